@@ -1,0 +1,98 @@
+#include "nb/data/kitti_sequence.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "nb/app/error.h"
+#include "nb/io/line_reader.h"
+#include "nb/io/pose_io.h"
+
+namespace nb {
+namespace fs = std::filesystem;
+
+std::string kitti_sequence_dir(const std::string& root, const std::string& seq) {
+  return (fs::path(root) / "sequences" / seq).string();
+}
+
+std::string kitti_pose_path(const std::string& root, const std::string& seq) {
+  return (fs::path(root) / "poses" / (seq + ".txt")).string();
+}
+
+std::vector<double> read_kitti_times(const std::string& path) {
+  LineReader reader(path);
+  std::vector<double> times;
+  std::string line;
+  while (reader.next(line)) {
+    const std::vector<double> v = reader.numbers(line);
+    if (v.size() != 1) reader.error("expected one timestamp, got " + std::to_string(v.size()) + " numbers");
+    times.push_back(v[0]);
+  }
+  return times;
+}
+
+KittiSequence::KittiSequence(const std::string& root, const std::string& seq, bool allow_missing_calib)
+    : root_(root), seq_(seq), dir_(kitti_sequence_dir(root, seq)) {
+  if (!fs::is_directory(dir_)) fail("KITTI sequence folder not found: ", dir_);
+  times_ = read_kitti_times((fs::path(dir_) / "times.txt").string());
+  // The native size comes from the first image present (cameras 2, then 0).
+  for (int cam : {2, 0, 3, 1}) {
+    const std::vector<size_t> frames = available_frames(cam);
+    if (frames.empty()) continue;
+    const std::string path = image_path(cam, frames.front());
+    const cv::Mat probe = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (probe.empty()) fail("cannot read image ", path);
+    width_ = probe.cols;
+    height_ = probe.rows;
+    break;
+  }
+  const std::string calib_path = (fs::path(dir_) / "calib.txt").string();
+  if (fs::exists(calib_path)) {
+    calib_ = read_kitti_calib(calib_path, width_, height_);
+  } else if (!allow_missing_calib) {
+    fail("calibration file not found: ", calib_path);
+  }
+  const std::string pose_path = kitti_pose_path(root, seq);
+  if (fs::exists(pose_path)) {
+    poses_ = read_kitti_poses(pose_path);
+    if (poses_.size() != times_.size())
+      fail(pose_path, ": ", poses_.size(), " poses but ", times_.size(), " timestamps in times.txt");
+  }
+}
+
+const KittiCalib& KittiSequence::calib() const {
+  if (!calib_) fail("sequence ", dir_, " has no calib.txt");
+  return *calib_;
+}
+
+std::string KittiSequence::image_path(int camera, size_t frame) const {
+  if (camera < 0 || camera > 3) fail("camera index must be 0-3, got ", camera);
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu.png", frame);
+  return (fs::path(dir_) / ("image_" + std::to_string(camera)) / name).string();
+}
+
+std::vector<size_t> KittiSequence::available_frames(int camera) const {
+  std::vector<size_t> frames;
+  for (size_t i = 0; i < times_.size(); ++i)
+    if (fs::exists(image_path(camera, i))) frames.push_back(i);
+  return frames;
+}
+
+cv::Mat KittiSequence::image(int camera, size_t frame, bool colour, int width, int height) const {
+  if (frame >= size()) fail("frame ", frame, " out of range: sequence ", seq_, " has ", size(), " frames");
+  const std::string path = image_path(camera, frame);
+  cv::Mat img = cv::imread(path, colour ? cv::IMREAD_COLOR : cv::IMREAD_GRAYSCALE);
+  if (img.empty()) fail(fs::exists(path) ? "cannot read image " : "image not found: ", path);
+  if (width > 0 && height > 0 && (img.cols != width || img.rows != height))
+    cv::resize(img, img, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+  return img;
+}
+
+PinholeCamera KittiSequence::camera(int camera, int width, int height) const {
+  const PinholeCamera native = calib().camera(camera);
+  return width > 0 && height > 0 ? native.resized(width, height) : native;
+}
+
+}  // namespace nb

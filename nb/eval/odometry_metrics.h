@@ -1,0 +1,48 @@
+// Trajectory metrics: KITTI odometry segment errors exactly as the devkit's evaluate_odometry.cpp,
+// ATE/RPE as kitti-odom-eval, and evo-style APE / RPE over a path distance.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "nb/geometry/se3.h"
+
+namespace nb {
+
+enum class Alignment { none, scale, six_dof, seven_dof };
+Alignment parse_alignment(const std::string& name);  // "none", "scale", "6dof", "7dof"
+std::string alignment_name(Alignment a);
+
+struct SegmentError {
+  size_t first_frame = 0;
+  double length_m = 0;   // 100 .. 800
+  double t_err = 0;      // |t_E| / length (fraction, not %)
+  double r_err = 0;      // rotation angle of E / length (rad / m)
+  double speed = 0;      // length / (frames * 0.1 s), as the devkit
+};
+
+struct OdometryMetrics {
+  double t_err_pct = 0;             // mean over segments of t_err, in %
+  double r_err_deg_per_100m = 0;    // mean over segments of r_err, in deg / 100 m
+  double ate_m = 0;                 // RMSE of positions after alignment
+  double rpe_trans_m = 0;           // mean translation error between consecutive frames (m)
+  double rpe_rot_deg = 0;           // mean rotation error between consecutive frames (deg)
+  double scale = 1;                 // scale applied by the alignment (1 for none / 6dof)
+  Alignment align = Alignment::none;
+  size_t frames = 0;                // frames evaluated
+  std::vector<SegmentError> segments;
+  // Per segment length (100..800): mean t_err (%) and r_err (deg/100 m), NaN where no segment exists.
+  std::vector<double> t_err_by_length_pct, r_err_by_length_deg;
+};
+
+struct MetricOptions {
+  Alignment align = Alignment::none;
+  int step_size = 10;  // first frames of segments, every 10 frames as the devkit
+  std::vector<double> lengths = {100, 200, 300, 400, 500, 600, 700, 800};
+};
+
+// gt and est are T_world_cam per frame. When est has fewer poses than gt, only the first est.size()
+// frames are evaluated (kitti-odom-eval's behaviour). Throws nb::Error if est is empty.
+OdometryMetrics evaluate_odometry(const std::vector<Pose>& gt, const std::vector<Pose>& est,
+                                  const MetricOptions& options = {});
+
+}  // namespace nb

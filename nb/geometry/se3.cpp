@@ -1,0 +1,40 @@
+#include "nb/geometry/se3.h"
+
+#include "nb/geometry/so3.h"
+
+namespace nb::se3 {
+
+Pose exp(const Vec6& xi) {
+  const Eigen::Vector3d rho = xi.head<3>();
+  const Eigen::Vector3d phi = xi.tail<3>();
+  Pose T = Pose::Identity();
+  T.linear() = so3::exp(phi);
+  T.translation() = so3::left_jacobian(phi) * rho;
+  return T;
+}
+
+Vec6 log(const Pose& T) {
+  Vec6 xi;
+  const Eigen::Vector3d phi = so3::log(T.linear());
+  xi.head<3>() = so3::left_jacobian_inverse(phi) * T.translation();
+  xi.tail<3>() = phi;
+  return xi;
+}
+
+Pose from_matrix(const Eigen::Matrix4d& M) {
+  Pose T = Pose::Identity();
+  T.linear() = M.topLeftCorner<3, 3>();
+  T.translation() = M.topRightCorner<3, 1>();
+  return T;
+}
+
+Mat6 adjoint(const Pose& T) {
+  Mat6 A = Mat6::Zero();
+  const Eigen::Matrix3d& R = T.linear();
+  A.topLeftCorner<3, 3>() = R;
+  A.topRightCorner<3, 3>() = so3::hat(T.translation()) * R;
+  A.bottomRightCorner<3, 3>() = R;
+  return A;
+}
+
+}  // namespace nb::se3

@@ -1,0 +1,27 @@
+// SE(3) on Eigen: poses as Eigen::Isometry3d, with exp/log on 6-vectors ordered [translation; rotation].
+// The translation-first order matches g2o's information matrices.
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace nb {
+
+using Pose = Eigen::Isometry3d;  // T_a_b: maps points in frame b into frame a
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+namespace se3 {
+
+// T = exp(xi), xi = [rho; phi]; t = J_l(phi) rho.
+Pose exp(const Vec6& xi);
+// Inverse of exp: [J_l(phi)^-1 t; log(R)].
+Vec6 log(const Pose& T);
+// Pose from the top 3x4 block of a 4x4 matrix (no re-orthonormalisation).
+Pose from_matrix(const Eigen::Matrix4d& M);
+// Adjoint of T acting on [rho; phi] twists: Ad_T xi = log(T exp(xi) T^-1).
+Mat6 adjoint(const Pose& T);
+// Relative pose T_a_b = T_w_a^-1 T_w_b.
+inline Pose between(const Pose& T_w_a, const Pose& T_w_b) { return T_w_a.inverse() * T_w_b; }
+
+}  // namespace se3
+}  // namespace nb

@@ -1,0 +1,24 @@
+// Locating ../shared/data for tests: NB_SHARED_DATA overrides; missing data skips locally, fails under CI.
+#pragma once
+#include <cstdlib>
+#include <string>
+
+namespace nb::test {
+
+// Root of the shared data folder, or "" if absent (the caller then calls require_shared_data()).
+std::string shared_data_dir();
+// A path below the shared data root.
+std::string shared_data(const std::string& relative);
+// A fresh empty temporary directory for one test.
+std::string temp_dir(const std::string& name);
+
+}  // namespace nb::test
+
+// Skips the test (or fails it when CI=true) if ../shared/data is missing.
+#define NB_REQUIRE_SHARED_DATA()                                                                  \
+  do {                                                                                            \
+    if (nb::test::shared_data_dir().empty()) {                                                   \
+      if (std::getenv("CI")) FAIL() << "shared data folder missing (set NB_SHARED_DATA)";         \
+      GTEST_SKIP() << "shared data folder not found (../shared/data or NB_SHARED_DATA)";         \
+    }                                                                                             \
+  } while (0)
