@@ -1,7 +1,7 @@
-# nb_core: the torch-free core (geometry, io, data, eval, config, app, synth).
+# nb_core: the torch-free core (geometry, io, data, eval, config, app).
 # nb_torch: the learning parts (models, losses, torch geometry), only with NB_WITH_TORCH.
 # Sources are globbed per folder so a new concept is a new file, not a CMake edit.
-set(NB_CORE_DIRS app config data eval geometry io synth)
+set(NB_CORE_DIRS app config data eval geometry io)
 set(NB_TORCH_DIRS models losses torch)
 
 set(core_sources)
@@ -37,3 +37,18 @@ foreach(src ${app_sources})
   target_link_libraries(${name} PRIVATE nb_core)
   nb_warnings(${name})
 endforeach()
+
+# The synthetic stereo world (nb_synth), a library of its own: synth/*.cpp; its app is synth/apps/.
+file(GLOB synth_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/synth/*.cpp)
+if(synth_sources)
+  add_library(nb_synth_lib STATIC ${synth_sources})
+  target_link_libraries(nb_synth_lib PUBLIC nb_core)
+  nb_warnings(nb_synth_lib)
+  file(GLOB synth_apps CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/synth/apps/*.cpp)
+  foreach(src ${synth_apps})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE nb_synth_lib)
+    nb_warnings(${name})
+  endforeach()
+endif()
