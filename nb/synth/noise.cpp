@@ -1,0 +1,49 @@
+#include "nb/synth/noise.h"
+
+namespace nb::synth {
+
+float value_noise(float x, float y, uint32_t seed) {
+  const float fx = std::floor(x), fy = std::floor(y);
+  const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
+  float u = x - fx, v = y - fy;
+  u = u * u * u * (u * (u * 6 - 15) + 10);
+  v = v * v * v * (v * (v * 6 - 15) + 10);
+  const float a = unit(hash(seed, ix, iy)), b = unit(hash(seed, ix + 1, iy));
+  const float c = unit(hash(seed, ix, iy + 1)), d = unit(hash(seed, ix + 1, iy + 1));
+  return (a + (b - a) * u) + ((c + (d - c) * u) - (a + (b - a) * u)) * v;
+}
+
+float fbm(float x, float y, uint32_t seed, float wavelength, int octaves, float footprint) {
+  float sum = 0, norm = 0, amp = 1;
+  for (int k = 0; k < octaves; ++k, wavelength *= 0.5f, amp *= 0.5f) {
+    norm += amp;
+    const float keep = 1 - smoothstep(0.25f * wavelength, 0.5f * wavelength, footprint);
+    float n = 0.5f;  // a filtered-out octave contributes its mean
+    if (keep > 0) n += keep * (value_noise(x / wavelength, y / wavelength, seed + 977u * static_cast<uint32_t>(k)) - 0.5f);
+    sum += amp * n;
+  }
+  return sum / norm;
+}
+
+float filtered_pulse(float x, float a, float b, float footprint) {
+  const float h = 0.5f * std::fmax(footprint, 1e-4f);
+  const float lo = std::fmax(x - h, a), hi = std::fmin(x + h, b);
+  return hi > lo ? (hi - lo) / (2 * h) : 0.0f;
+}
+
+namespace {
+// Integral over [0, x] of the periodic pulse [a, b] with period p.
+float pulse_integral(float x, float p, float a, float b) {
+  const float n = std::floor(x / p);
+  const float r = x - n * p;
+  return n * (b - a) + std::fmin(std::fmax(r - a, 0.0f), b - a);
+}
+}  // namespace
+
+float filtered_periodic_pulse(float x, float period, float a, float b, float footprint) {
+  const float w = std::fmax(footprint, 1e-4f);
+  if (w >= 4 * period) return (b - a) / period;  // many periods inside the pixel: the mean
+  return (pulse_integral(x + 0.5f * w, period, a, b) - pulse_integral(x - 0.5f * w, period, a, b)) / w;
+}
+
+}  // namespace nb::synth

@@ -1,0 +1,96 @@
+#include "nb/synth/synth_writer.h"
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <mutex>
+#include <ostream>
+#include <thread>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "nb/app/error.h"
+#include "nb/data/kitti_sequence.h"
+#include "nb/io/atomic_file.h"
+#include "nb/io/pose_io.h"
+#include "nb/synth/depth_png.h"
+#include "nb/synth/synth_scene.h"
+
+namespace nb::synth {
+namespace fs = std::filesystem;
+
+namespace {
+
+void write_png(const std::string& path, const cv::Mat& image) {
+  write_path_atomic(path, [&](const std::string& tmp) {
+    if (!cv::imwrite(tmp, image, {cv::IMWRITE_PNG_COMPRESSION, 1})) fail("cannot write image ", path);
+  });
+}
+
+std::string frame_name(size_t frame) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu.png", frame);
+  return name;
+}
+
+}  // namespace
+
+SequenceInfo generate_sequence(const SynthOptions& options, const std::string& root, const std::string& seq,
+                               const LoopCriteria& loops) {
+  const auto start = std::chrono::steady_clock::now();
+  const SynthScene scene(options);
+  const fs::path dir = kitti_sequence_dir(root, seq);
+  for (const char* sub : {"image_2", "image_3", "depth_2"}) fs::create_directories(dir / sub);
+
+  write_kitti_calib((dir / "calib.txt").string(), scene.rig().calib());
+  write_file_atomic((dir / "times.txt").string(), [&](std::ostream& os) {
+    os << std::scientific << std::setprecision(6);
+    for (size_t f = 0; f < scene.frames(); ++f) os << f * 0.1 << '\n';
+  });
+  const std::vector<Pose> poses = scene.kitti_poses();
+  write_kitti_poses(kitti_pose_path(root, seq), poses);
+  const std::vector<LoopPair> same = find_loop_pairs(poses, loops, false), opposite = find_loop_pairs(poses, loops, true);
+  write_loop_pairs((fs::path(root) / "loops" / (seq + ".txt")).string(), same);
+  write_loop_pairs((fs::path(root) / "loops" / (seq + "_opposite.txt")).string(), opposite);
+
+  // Frames in parallel, one thread per frame: rows are too few at 416x128 to split well.
+  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::atomic<size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&]() {
+    try {
+      cv::Mat bgr, depth;
+      for (size_t f = next++; f < scene.frames(); f = next++) {
+        scene.render(f, 2, bgr, options.write_depth ? &depth : nullptr);
+        write_png((dir / "image_2" / frame_name(f)).string(), bgr);
+        if (options.write_depth) write_png((dir / "depth_2" / frame_name(f)).string(), depth_to_png16(depth));
+        if (options.write_right) {
+          scene.render(f, 3, bgr);
+          write_png((dir / "image_3" / frame_name(f)).string(), bgr);
+        }
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next = scene.frames();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < threads; ++k) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+
+  SequenceInfo info;
+  info.frames = scene.frames();
+  for (size_t f = 1; f < poses.size(); ++f) info.length_m += (poses[f].translation() - poses[f - 1].translation()).norm();
+  info.loop_pairs = same.size();
+  info.opposite_pairs = opposite.size();
+  info.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return info;
+}
+
+}  // namespace nb::synth
