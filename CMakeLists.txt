@@ -28,6 +28,7 @@ endif()
 # Paths that tests and benchmarks use to find ../shared/data (overridable by NB_SHARED_DATA at run time).
 set(NB_SHARED_DATA_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data")
 
+enable_testing()
 add_subdirectory(nb)
 # Modules added by later work; each folder has its own CMakeLists.txt.
 foreach(module backend train infer bench tests)

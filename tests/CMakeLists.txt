@@ -27,5 +27,13 @@ if(TARGET nb_synth_lib)
   nb_test_group(synth nb_synth_lib)
 endif()
 if(TARGET nb_torch)
-  nb_test_group(torch nb_torch $<TARGET_NAME_IF_EXISTS:nb_synth_lib>)
+  nb_test_group(torch nb_torch $<TARGET_NAME_IF_EXISTS:nb_synth_lib> $<TARGET_NAME_IF_EXISTS:nb_train_lib>)
+endif()
+
+# Cross-check of nb_eval against an independent numpy implementation (Debian's python3 with numpy).
+if(TARGET nb_eval)
+  add_test(NAME eval.python_reference
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/kitti_eval_reference.py
+                   --nb-eval $<TARGET_FILE:nb_eval> --gt-dir ${NB_SHARED_DATA_DEFAULT}/kitti/poses
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/eval_reference)
 endif()

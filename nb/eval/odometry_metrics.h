@@ -32,16 +32,29 @@ struct OdometryMetrics {
   std::vector<SegmentError> segments;
   // Per segment length (100..800): mean t_err (%) and r_err (deg/100 m), NaN where no segment exists.
   std::vector<double> t_err_by_length_pct, r_err_by_length_deg;
+  // evo-style figures on the raw (not first-frame-relative) poses.
+  double ape_trans_rmse_m = 0;      // APE after SE(3) Umeyama alignment (Sim(3) when align = 7dof)
+  double rpe_delta_m = 0;           // path distance of the RPE pairs (0 = not computed)
+  double rpe_delta_trans_rmse_m = 0, rpe_delta_rot_rmse_deg = 0;
+  size_t rpe_delta_pairs = 0;
+  // Matched positions after the first-frame change and the alignment (for plots).
+  std::vector<Eigen::Vector3d> gt_positions, est_positions;
 };
 
 struct MetricOptions {
   Alignment align = Alignment::none;
   int step_size = 10;  // first frames of segments, every 10 frames as the devkit
   std::vector<double> lengths = {100, 200, 300, 400, 500, 600, 700, 800};
+  double rpe_delta_m = 0;  // > 0: also evo's RPE between poses this path distance apart
 };
 
-// gt and est are T_world_cam per frame. When est has fewer poses than gt, only the first est.size()
-// frames are evaluated (kitti-odom-eval's behaviour). Throws nb::Error if est is empty.
+// gt: T_world_cam for every frame; est: poses for the frames est_frames (increasing indices into gt).
+// As kitti-odom-eval: frames missing from est are skipped (a segment counts only if both ends are
+// estimated); the path distances are those of the whole ground truth. Throws nb::Error if est is
+// empty or names a frame beyond gt.
+OdometryMetrics evaluate_odometry(const std::vector<Pose>& gt, const std::vector<Pose>& est,
+                                  const std::vector<long>& est_frames, const MetricOptions& options = {});
+// est[i] is frame i (a plain KITTI file, possibly shorter than gt).
 OdometryMetrics evaluate_odometry(const std::vector<Pose>& gt, const std::vector<Pose>& est,
                                   const MetricOptions& options = {});
 

@@ -1,0 +1,136 @@
+// nb_eval: KITTI odometry metrics (devkit segment errors, ATE, RPE, evo-style APE/RPE) for one
+// trajectory or a batch of sequences, with a table on stdout, JSON and PNG plots.
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "nb/app/app.h"
+#include "nb/app/error.h"
+#include "nb/eval/eval_plots.h"
+#include "nb/eval/metrics_report.h"
+#include "nb/io/atomic_file.h"
+#include "nb/io/pose_io.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Options {
+  std::string gt, est, gt_dir, est_dir, seqs, json, plot_dir, align = "none", format = "auto";
+  double rpe_delta_m = 0;
+};
+
+nb::OdometryMetrics evaluate_files(const std::string& gt_path, const std::string& est_path, const Options& o) {
+  const nb::Trajectory gt = nb::read_trajectory(gt_path, nb::PoseFormat::kitti);
+  const nb::Trajectory est = nb::read_trajectory(est_path, nb::parse_pose_format(o.format));
+  if (est.size() == 0) nb::fail(est_path, ": no poses");
+  nb::MetricOptions mo;
+  mo.align = nb::parse_alignment(o.align);
+  mo.rpe_delta_m = o.rpe_delta_m;
+  try {
+    return nb::evaluate_odometry(gt.poses, est.poses, est.frames, mo);
+  } catch (const nb::Error& e) {
+    nb::fail(est_path, " vs ", gt_path, ": ", e.what());
+  }
+}
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+int run(const Options& o) {
+  std::vector<std::pair<std::string, nb::OdometryMetrics>> rows;
+  if (!o.gt.empty()) {
+    if (o.est.empty()) nb::fail("--gt needs --est");
+    rows.emplace_back(fs::path(o.est).stem().string(), evaluate_files(o.gt, o.est, o));
+  } else {
+    if (o.gt_dir.empty() || o.est_dir.empty()) nb::fail("give --gt and --est, or --gt-dir and --est-dir");
+    std::vector<std::string> seqs = split_list(o.seqs);
+    if (seqs.empty()) {  // every estimate that has a ground truth
+      for (const auto& entry : fs::directory_iterator(o.est_dir))
+        if (entry.path().extension() == ".txt" && fs::exists(fs::path(o.gt_dir) / entry.path().filename()))
+          seqs.push_back(entry.path().stem().string());
+      std::sort(seqs.begin(), seqs.end());
+      if (seqs.empty()) nb::fail("no estimate in ", o.est_dir, " has a ground truth file in ", o.gt_dir);
+    }
+    for (const std::string& seq : seqs) {
+      const std::string gt = (fs::path(o.gt_dir) / (seq + ".txt")).string();
+      const std::string est = (fs::path(o.est_dir) / (seq + ".txt")).string();
+      for (const auto& p : {gt, est})
+        if (!fs::exists(p)) nb::fail("sequence ", seq, ": file not found: ", p);
+      rows.emplace_back(seq, evaluate_files(gt, est, o));
+    }
+  }
+  nb::print_metrics_table(std::cout, rows);
+
+  if (!o.plot_dir.empty()) {
+    for (const auto& [name, m] : rows) {
+      nb::plot_top_view((fs::path(o.plot_dir) / (name + "_top.png")).string(), m, "sequence " + name);
+      nb::plot_segment_errors((fs::path(o.plot_dir) / (name + "_errors.png")).string(), m, "sequence " + name);
+    }
+    std::cout << "plots written to " << o.plot_dir << "\n";
+  }
+  if (!o.json.empty()) {
+    nb::write_file_atomic(o.json, [&](std::ostream& os) {
+      nb::JsonWriter json(os);
+      json.begin_object();
+      if (rows.size() == 1 && !o.gt.empty()) {
+        nb::write_metrics_json(json, rows.front().second);
+      } else {
+        // Top-level figures are the means over sequences, as papers report them.
+        nb::OdometryMetrics mean;
+        mean.align = rows.front().second.align;
+        mean.scale = 0;
+        for (const auto& [name, m] : rows) {
+          const double n = static_cast<double>(rows.size());
+          mean.t_err_pct += m.t_err_pct / n;
+          mean.r_err_deg_per_100m += m.r_err_deg_per_100m / n;
+          mean.ate_m += m.ate_m / n;
+          mean.rpe_trans_m += m.rpe_trans_m / n;
+          mean.rpe_rot_deg += m.rpe_rot_deg / n;
+          mean.scale += m.scale / n;
+          mean.ape_trans_rmse_m += m.ape_trans_rmse_m / n;
+          mean.frames += m.frames;
+          mean.segments.insert(mean.segments.end(), m.segments.begin(), m.segments.end());
+        }
+        nb::write_metrics_json(json, mean);
+        json.key("sequences").begin_object();
+        for (const auto& [name, m] : rows) {
+          json.key(name).begin_object();
+          nb::write_metrics_json(json, m);
+          json.end_object();
+        }
+        json.end_object();
+      }
+      json.end_object();
+    });
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"KITTI odometry evaluation: devkit segment errors (t_err %, r_err deg/100 m), ATE, RPE, evo APE", "nb_eval"};
+  Options o;
+  cli.add_option("--gt", o.gt, "Ground-truth poses (KITTI, 12 columns)");
+  cli.add_option("--est", o.est, "Estimated poses (KITTI 12 or 13 columns, or TUM)");
+  cli.add_option("--gt-dir", o.gt_dir, "Batch: folder of ground-truth XX.txt");
+  cli.add_option("--est-dir", o.est_dir, "Batch: folder of estimated XX.txt");
+  cli.add_option("--seqs", o.seqs, "Batch: comma-separated sequences (default: all estimates with ground truth)");
+  cli.add_option("--align", o.align, "none | scale | 6dof | 7dof")
+      ->check(CLI::IsMember({"none", "scale", "6dof", "7dof"}));
+  cli.add_option("--format", o.format, "Estimate format: auto | kitti | kitti13 | tum")
+      ->check(CLI::IsMember({"auto", "kitti", "kitti13", "tum"}));
+  cli.add_option("--rpe-delta-m", o.rpe_delta_m, "Also evo's RPE between poses this path distance apart (m)")
+      ->check(CLI::NonNegativeNumber);
+  cli.add_option("--json", o.json, "Write the metrics as JSON");
+  cli.add_option("--plot", o.plot_dir, "Write PNG plots (top view, errors vs segment length) to this folder");
+  return nb::run_app(cli, argc, argv, [&] { return run(o); });
+}

@@ -1,0 +1,105 @@
+// KITTI odometry reader on the real calib and frames in ../shared/data/kitti.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "nb/app/error.h"
+#include "nb/data/kitti_sequence.h"
+#include "support/test_data.h"
+
+namespace {
+namespace fs = std::filesystem;
+
+TEST(KittiCalib, RealCalibIntrinsicsAndBaseline) {
+  NB_REQUIRE_SHARED_DATA();
+  const nb::KittiCalib c = nb::read_kitti_calib(nb::test::shared_data("kitti/sequences/00/calib.txt"), 1241, 376);
+  const nb::PinholeCamera cam = c.camera(2);
+  EXPECT_DOUBLE_EQ(cam.fx, 718.856);
+  EXPECT_DOUBLE_EQ(cam.cx, 607.1928);
+  EXPECT_DOUBLE_EQ(cam.cy, 185.2157);
+  // Camera 2 sits ~6 cm right of camera 0; t = K^-1 P2(:,3) includes the non-zero y/z parts.
+  EXPECT_NEAR(c.offset(2).x(), (45.38225 - 607.1928 * 3.779761e-3) / 718.856, 1e-12);
+  EXPECT_NEAR(c.offset(2).z(), 3.779761e-3, 1e-12);
+  // The colour stereo baseline from P2/P3 (0.5327 m; KITTI quotes 0.54 m) and the grey one from P1.
+  EXPECT_NEAR(c.baseline(2, 3), 0.5333, 5e-4);
+  EXPECT_NEAR(c.baseline(0, 1), 386.1448 / 718.856, 1e-12);
+}
+
+TEST(PinholeCamera, ResizeScalesIntrinsics) {
+  const nb::PinholeCamera cam{718.856, 718.856, 607.1928, 185.2157, 1241, 376};
+  const nb::PinholeCamera r = cam.resized(416, 128);
+  EXPECT_NEAR(r.fx, 718.856 * 416 / 1241, 1e-12);
+  EXPECT_NEAR(r.fy, 718.856 * 128 / 376, 1e-12);
+  EXPECT_NEAR(r.cx, 607.1928 * 416 / 1241, 1e-12);
+  EXPECT_NEAR(r.cy, 185.2157 * 128 / 376, 1e-12);
+  EXPECT_EQ(r.width, 416);
+  EXPECT_EQ(r.height, 128);
+}
+
+TEST(KittiSequence, ReadsRealSequence00) {
+  NB_REQUIRE_SHARED_DATA();
+  const nb::KittiSequence seq(nb::test::shared_data("kitti"), "00");
+  EXPECT_EQ(seq.size(), 4541u);
+  EXPECT_EQ(seq.width(), 1241);
+  EXPECT_EQ(seq.height(), 376);
+  ASSERT_TRUE(seq.has_poses());
+  EXPECT_EQ(seq.poses().size(), 4541u);
+  EXPECT_EQ(seq.available_frames(2), (std::vector<size_t>{0, 1}));
+  const cv::Mat colour = seq.image(2, 0);
+  EXPECT_EQ(colour.type(), CV_8UC3);
+  EXPECT_EQ(colour.cols, 1241);
+  const cv::Mat grey = seq.image(0, 3, false, 416, 128);
+  EXPECT_EQ(grey.type(), CV_8UC1);
+  EXPECT_EQ(grey.size(), cv::Size(416, 128));
+  const cv::Mat grey_as_colour = seq.image(0, 3, true);
+  EXPECT_EQ(grey_as_colour.type(), CV_8UC3);
+  const nb::PinholeCamera cam = seq.camera(2, 416, 128);
+  EXPECT_NEAR(cam.fx, 718.856 * 416 / 1241, 1e-9);
+}
+
+TEST(KittiSequence, Sequence06HasItsOwnFrameSizeAndNoCalib) {
+  NB_REQUIRE_SHARED_DATA();
+  EXPECT_THROW(nb::KittiSequence(nb::test::shared_data("kitti"), "06"), nb::Error);  // calib.txt missing
+  const nb::KittiSequence seq(nb::test::shared_data("kitti"), "06", /*allow_missing_calib=*/true);
+  EXPECT_EQ(seq.size(), 1101u);
+  EXPECT_EQ(seq.width(), 1226);
+  EXPECT_EQ(seq.height(), 370);
+}
+
+TEST(KittiSequence, MissingImageErrorNamesThePath) {
+  NB_REQUIRE_SHARED_DATA();
+  const nb::KittiSequence seq(nb::test::shared_data("kitti"), "00");
+  try {
+    seq.image(2, 5);
+    FAIL() << "expected an error";
+  } catch (const nb::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("image not found: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sequences/00/image_2/000005.png"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(seq.image(2, 99999), nb::Error);
+}
+
+TEST(KittiSequence, UnreadableImageAndBadCalib) {
+  const std::string root = nb::test::temp_dir("kitti_bad");
+  const fs::path dir = fs::path(root) / "sequences" / "00";
+  fs::create_directories(dir / "image_2");
+  std::ofstream(dir / "times.txt") << "0.0\n0.1\n";
+  std::ofstream(dir / "image_2" / "000000.png") << "not a png";
+  std::ofstream(dir / "calib.txt") << "P0: 1 0 0 0 0 1 0 0 0 0 1 0\nP1: 1 0 0\n";
+  try {
+    nb::KittiSequence seq(root, "00");
+    FAIL() << "expected an error";
+  } catch (const nb::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot read image"), std::string::npos) << e.what();
+  }
+  fs::remove(dir / "image_2" / "000000.png");
+  try {
+    nb::KittiSequence seq(root, "00");
+    FAIL() << "expected an error";
+  } catch (const nb::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("calib.txt:2: P1: expected 12 numbers, got 3"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
