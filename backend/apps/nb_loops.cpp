@@ -1,0 +1,94 @@
+// links: nb_place
+// nb_loops: loop detection on one KITTI-layout sequence (ORB bag of words, islands, temporal consistency,
+// geometric check); writes the accepted loops "i j score inliers" a line, i the earlier frame.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "backend/place_recognition/loop_detector.h"
+#include "backend/place_recognition/progress_bar.h"
+#include "backend/place_recognition/vocabulary_io.h"
+#include "nb/app/app.h"
+#include "nb/data/kitti_sequence.h"
+#include "nb/io/atomic_file.h"
+
+namespace {
+
+// depth_2/NNNNNN.png of nb_synth: uint16 depth x 256, 0 = unknown; empty if absent.
+cv::Mat read_depth(const std::string& sequence_dir, size_t frame, const cv::Size& size) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06zu.png", frame);
+  const std::string path = sequence_dir + "/depth_2/" + name;
+  if (!std::filesystem::exists(path)) return {};
+  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (raw.type() != CV_16U) nb::fail(path, ": expected a 16-bit depth PNG");
+  cv::Mat depth;
+  raw.convertTo(depth, CV_32F, 1.0 / 256);
+  if (depth.size() != size) cv::resize(depth, depth, size, 0, 0, cv::INTER_NEAREST);
+  return depth;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli("Loop detection on one sequence with an ORB vocabulary (DBoW2-style)");
+  std::string sequence, vocab_path, config, out, decisions_path;
+  std::vector<std::string> overrides;
+  int camera = 2, width = 0, height = 0;
+  bool use_depth = false, quiet = false;
+  cli.add_option("--sequence", sequence, "Sequence folder .../sequences/XX (times.txt, calib.txt, image_<camera>/)")
+      ->required()->check(CLI::ExistingDirectory);
+  cli.add_option("--vocab", vocab_path, "Vocabulary (nb_vocab binary or DBoW2/ORB-SLAM2 text)")->required()
+      ->check(CLI::ExistingFile);
+  cli.add_option("--config", config, "Loop detector YAML (see configs/loops.yaml); built-in defaults otherwise");
+  cli.add_option("--set", overrides, "Override a config key, e.g. --set min_consecutive=3");
+  cli.add_option("--out", out, "Accepted loops, 'i j score inliers' a line")->required();
+  cli.add_option("--decisions", decisions_path, "Also write one line per frame: frame status candidate score consecutive inliers");
+  cli.add_option("--camera", camera, "Camera (image_<camera>)")->check(CLI::Range(0, 3));
+  cli.add_option("--width", width, "Resize images to this width (with --height; intrinsics follow)")->check(CLI::NonNegativeNumber);
+  cli.add_option("--height", height, "Resize images to this height")->check(CLI::NonNegativeNumber);
+  cli.add_flag("--depth", use_depth, "Use depth_2/ (nb_synth) for a metric PnP check instead of the essential matrix");
+  cli.add_flag("--quiet", quiet, "No progress bar");
+  return nb::run_app(cli, argc, argv, [&]() {
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::weakly_canonical(fs::path(sequence));
+    if (dir.parent_path().filename() != "sequences") nb::fail(sequence, ": expected a folder .../sequences/XX");
+    const nb::KittiSequence seq(dir.parent_path().parent_path().string(), dir.filename().string());
+    nb::place::LoopDetectorConfig cfg;
+    if (!config.empty()) cfg = nb::place::load_loop_detector_config(config, overrides);
+    else if (!overrides.empty()) nb::fail("--set needs --config");
+    const nb::place::Vocabulary vocabulary = nb::place::load_vocabulary(vocab_path);
+    nb::place::LoopDetector detector(vocabulary, cfg, seq.camera(camera, width, height));
+
+    const std::vector<size_t> frames = seq.available_frames(camera);
+    if (frames.empty()) nb::fail(seq.dir(), ": no images for camera ", camera);
+    std::vector<nb::place::Loop> loops;
+    std::ostringstream decisions;
+    nb::place::ProgressBar bar("loops", !quiet);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (size_t n = 0; n < frames.size(); ++n) {
+      const size_t f = frames[n];
+      const cv::Mat image = seq.image(camera, f, false, width, height);
+      const cv::Mat depth = use_depth ? read_depth(seq.dir(), f, image.size()) : cv::Mat();
+      const nb::place::FrameDecision d = detector.process(static_cast<int>(f), seq.times().at(f), image, depth);
+      if (d.loop) loops.push_back(*d.loop);
+      decisions << f << ' ' << nb::place::status_name(d.status) << ' ' << d.candidate << ' ' << d.score << ' '
+                << d.consecutive << ' ' << d.inliers << '\n';
+      bar.update(double(n + 1) / frames.size());
+    }
+    bar.done();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    nb::write_file_atomic(out, [&](std::ostream& os) {
+      for (const auto& l : loops) os << l.earlier << ' ' << l.later << ' ' << l.score << ' ' << l.inliers << '\n';
+    });
+    if (!decisions_path.empty()) nb::write_file_atomic(decisions_path, [&](std::ostream& os) { os << decisions.str(); });
+    std::cout << frames.size() << " frames, " << loops.size() << " loops accepted, "
+              << 1000 * seconds / frames.size() << " ms/frame (including image reading) -> " << out << "\n";
+    return 0;
+  });
+}

@@ -1,0 +1,165 @@
+#include "backend/place_recognition/loop_detector.h"
+
+#include <algorithm>
+
+#include "nb/app/error.h"
+
+namespace nb::place {
+
+LoopDetectorConfig read_loop_detector_config(ConfigReader r) {
+  LoopDetectorConfig c;
+  if (r.has("orb")) c.orb = read_orb_config(r.child("orb"));
+  r.get("direct_index_levels", c.direct_index_levels);
+  r.get("max_results", c.max_results);
+  r.get("exclude_recent_frames", c.exclude_recent_frames);
+  r.get("exclude_recent_seconds", c.exclude_recent_seconds);
+  r.get("min_previous_score", c.min_previous_score);
+  r.get("min_normalised_score", c.min_normalised_score);
+  r.get("island_gap", c.island_gap);
+  r.get("min_island_size", c.min_island_size);
+  r.get("max_island_distance", c.max_island_distance);
+  r.get("max_query_gap", c.max_query_gap);
+  r.get("min_consecutive", c.min_consecutive);
+  r.get("geometric_check", c.geometric_check);
+  if (r.has("geometry")) c.geometry = read_geometric_check_config(r.child("geometry"));
+  check_range(r, "direct_index_levels", c.direct_index_levels, 0, 10);
+  check_range(r, "max_results", c.max_results, 1, 100000);
+  check_range(r, "exclude_recent_frames", c.exclude_recent_frames, 1, 1000000);
+  check_range(r, "exclude_recent_seconds", c.exclude_recent_seconds, 0.0, 1e6);
+  check_range(r, "min_previous_score", c.min_previous_score, 0.0, 1.0);
+  check_range(r, "min_normalised_score", c.min_normalised_score, 0.0, 10.0);
+  check_range(r, "island_gap", c.island_gap, 0, 10000);
+  check_range(r, "min_island_size", c.min_island_size, 1, 10000);
+  check_range(r, "max_island_distance", c.max_island_distance, 0, 10000);
+  check_range(r, "max_query_gap", c.max_query_gap, 1, 10000);
+  check_range(r, "min_consecutive", c.min_consecutive, 1, 10000);
+  r.finish();
+  return c;
+}
+
+LoopDetectorConfig load_loop_detector_config(const std::string& yaml_path, const std::vector<std::string>& overrides) {
+  YAML::Node root = load_yaml_file(yaml_path);
+  for (const std::string& o : overrides) apply_yaml_override(root, o);
+  return read_loop_detector_config(ConfigReader(root, yaml_path));
+}
+
+const char* status_name(FrameDecision::Status s) {
+  switch (s) {
+    case FrameDecision::Status::first_frame: return "first_frame";
+    case FrameDecision::Status::low_previous_score: return "low_previous_score";
+    case FrameDecision::Status::no_candidates: return "no_candidates";
+    case FrameDecision::Status::no_island: return "no_island";
+    case FrameDecision::Status::not_consistent: return "not_consistent";
+    case FrameDecision::Status::geometry_failed: return "geometry_failed";
+    case FrameDecision::Status::accepted: return "accepted";
+  }
+  return "?";
+}
+
+LoopDetector::LoopDetector(const Vocabulary& vocabulary, const LoopDetectorConfig& config, const PinholeCamera& camera)
+    : vocabulary_(vocabulary),
+      config_(config),
+      camera_(camera),
+      extractor_(config.orb),
+      database_(vocabulary, config.direct_index_levels),
+      consistency_(config.max_query_gap, config.max_island_distance) {
+  if (vocabulary.empty()) fail("loop detector: empty vocabulary");
+  if (vocabulary.scoring() == Scoring::kl)
+    fail("loop detector: the KL scoring is a divergence and cannot be normalised; use a similarity scoring");
+}
+
+FrameDecision LoopDetector::process(int frame, double time, const cv::Mat& image, const cv::Mat& depth) {
+  const OrbFeatures features = extractor_.extract(image);
+  std::vector<float> kp_depth;
+  if (!depth.empty()) {
+    if (depth.type() != CV_32F || depth.size() != image.size())
+      fail("loop detector: depth must be CV_32F with the image size (frame ", frame, ")");
+    for (const cv::KeyPoint& kp : features.keypoints)
+      kp_depth.push_back(depth.at<float>(cvRound(std::min<float>(kp.pt.y, depth.rows - 1)),
+                                         cvRound(std::min<float>(kp.pt.x, depth.cols - 1))));
+  }
+  return process(frame, time, features, kp_depth);
+}
+
+int64_t LoopDetector::newest_candidate(int frame, double time) const {
+  // Entries are in increasing frame (and time) order: the last one far enough back in both.
+  const auto it = std::partition_point(frames_.begin(), frames_.end(), [&](const Stored& s) {
+    return s.frame <= frame - config_.exclude_recent_frames && s.time <= time - config_.exclude_recent_seconds;
+  });
+  return static_cast<int64_t>(it - frames_.begin()) - 1;
+}
+
+uint32_t LoopDetector::entry_of(int frame) const {
+  const auto it = std::lower_bound(frames_.begin(), frames_.end(), frame, [](const Stored& s, int f) { return s.frame < f; });
+  return static_cast<uint32_t>(it - frames_.begin());
+}
+
+FrameDecision::Status LoopDetector::verify(int frame, const Island& island, const OrbFeatures& features,
+                                           const FeatureVector& direct, FrameDecision& d) const {
+  const uint32_t entry = entry_of(island.best);
+  const Stored& e = frames_[entry];
+  Loop loop;
+  loop.earlier = e.frame, loop.later = frame, loop.score = island.best_score;
+  if (config_.geometric_check) {
+    std::vector<cv::Point2f> points;
+    for (const cv::KeyPoint& kp : features.keypoints) points.push_back(kp.pt);
+    const std::vector<Match> matches = match_guided(database_.direct_index(entry), e.descriptors, direct,
+                                                    features.descriptors, config_.geometry.max_hamming,
+                                                    config_.geometry.ratio);
+    const GeometricResult g = e.depth.empty() ? verify_essential(e.points, points, matches, camera_, config_.geometry)
+                                              : verify_pnp(e.points, e.depth, points, matches, camera_, config_.geometry);
+    d.inliers = loop.inliers = g.inliers;
+    loop.T_earlier_later = g.T_a_b;
+    loop.metric = g.metric;
+    if (!g.accepted) return FrameDecision::Status::geometry_failed;
+  }
+  d.loop = loop;
+  return FrameDecision::Status::accepted;
+}
+
+FrameDecision LoopDetector::process(int frame, double time, const OrbFeatures& features, const std::vector<float>& depth) {
+  using Status = FrameDecision::Status;
+  if (!frames_.empty() && frame <= frames_.back().frame)
+    fail("loop detector: frame ", frame, " does not follow frame ", frames_.back().frame);
+  if (!depth.empty() && depth.size() != features.keypoints.size())
+    fail("loop detector: ", depth.size(), " depths for ", features.keypoints.size(), " keypoints (frame ", frame, ")");
+  BowVector bow;
+  FeatureVector direct;
+  vocabulary_.transform(features.descriptors, bow, direct, config_.direct_index_levels);
+
+  FrameDecision d;
+  if (has_previous_) {
+    const double ns = vocabulary_.score(bow, previous_);
+    const int64_t newest = newest_candidate(frame, time);
+    if (ns < config_.min_previous_score) {
+      d.status = Status::low_previous_score;
+    } else if (newest < 0) {
+      d.status = Status::no_candidates;
+    } else {
+      std::vector<Candidate> candidates;
+      for (const QueryResult& r : database_.query(bow, config_.max_results, newest))
+        if (r.score / ns >= config_.min_normalised_score) candidates.push_back({frames_[r.id].frame, r.score / ns});
+      const std::optional<Island> best =
+          best_island(group_islands(candidates, config_.island_gap, config_.min_island_size));
+      if (candidates.empty()) {
+        d.status = Status::no_candidates;
+      } else if (!best) {
+        d.status = Status::no_island;
+      } else {
+        d.consecutive = consistency_.update(frame, *best);
+        d.candidate = best->best;
+        d.score = best->best_score;
+        d.status = d.consecutive < config_.min_consecutive ? Status::not_consistent : verify(frame, *best, features, direct, d);
+      }
+    }
+  }
+  Stored s{frame, time, {}, features.descriptors, depth};
+  for (const cv::KeyPoint& kp : features.keypoints) s.points.push_back(kp.pt);
+  frames_.push_back(std::move(s));
+  database_.add(bow, direct);
+  previous_ = std::move(bow);
+  has_previous_ = true;
+  return d;
+}
+
+}  // namespace nb::place

@@ -1,0 +1,97 @@
+// Loop detection over an image stream (Galvez-Lopez & Tardos 2012): per frame ORB -> bag of words, query of
+// the database excluding the recent past, scores normalised by the score against the previous frame,
+// grouping of neighbouring candidates into islands, temporal consistency over consecutive frames, and a
+// geometric check of the best candidate. Frames are added to the database as they come.
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "backend/place_recognition/database.h"
+#include "backend/place_recognition/geometric_check.h"
+#include "backend/place_recognition/loop_islands.h"
+#include "backend/place_recognition/orb_extractor.h"
+#include "nb/config/config_reader.h"
+
+namespace nb::place {
+
+struct LoopDetectorConfig {
+  OrbConfig orb;
+  int direct_index_levels = 4;     // direct index this many levels above the words (guided matching)
+  int max_results = 50;            // database results per query
+  int exclude_recent_frames = 50;  // frames closer than this in index (and ...
+  double exclude_recent_seconds = 0;  // ... closer than this in time) are never candidates
+  double min_previous_score = 0.005;  // below it s(v_t, v_t-1) cannot normalise: the frame is skipped
+  double min_normalised_score = 0.3;  // alpha: eta = s(v_t, v_j) / s(v_t, v_t-1)
+  int island_gap = 3;                 // candidates at most this many frames apart form one island
+  int min_island_size = 1;
+  int max_island_distance = 3;  // frames between the islands of consecutive queries that still agree
+  int max_query_gap = 2;        // frames between queries that still count as consecutive
+  int min_consecutive = 6;      // consistent queries needed before a candidate is verified
+  bool geometric_check = true;
+  GeometricCheckConfig geometry;
+};
+// Reads a loop detector config mapping (configs/loops.yaml): unknown keys and bad ranges are errors.
+LoopDetectorConfig read_loop_detector_config(ConfigReader reader);
+LoopDetectorConfig load_loop_detector_config(const std::string& yaml_path, const std::vector<std::string>& overrides = {});
+
+struct Loop {
+  int earlier = 0, later = 0;  // frame indices as passed to process()
+  double score = 0;            // normalised score of the verified candidate
+  int inliers = 0;
+  Pose T_earlier_later = Pose::Identity();
+  bool metric = false;  // translation in metres (PnP with depth) or a unit direction (essential matrix)
+};
+
+// What happened to one frame (for diagnostics and evaluation).
+struct FrameDecision {
+  enum class Status { first_frame, low_previous_score, no_candidates, no_island, not_consistent, geometry_failed, accepted };
+  Status status = Status::first_frame;
+  int candidate = -1;  // best entry of the chosen island (frame index)
+  double score = 0;    // its normalised score
+  int consecutive = 0;
+  int inliers = 0;
+  std::optional<Loop> loop;
+};
+const char* status_name(FrameDecision::Status s);
+
+class LoopDetector {
+ public:
+  LoopDetector(const Vocabulary& vocabulary, const LoopDetectorConfig& config, const PinholeCamera& camera);
+
+  // Adds a frame and tells whether it closes a loop. `frame` indices must increase; `time` in seconds.
+  // `depth` (optional, CV_32F metres, the image size): the geometric check uses PnP against this frame
+  // when it is later the earlier side of a loop.
+  FrameDecision process(int frame, double time, const cv::Mat& image, const cv::Mat& depth = cv::Mat());
+  // The same with features extracted already (and optional depth per keypoint).
+  FrameDecision process(int frame, double time, const OrbFeatures& features, const std::vector<float>& depth = {});
+
+  const Database& database() const { return database_; }
+  const OrbExtractor& extractor() const { return extractor_; }
+
+ private:
+  struct Stored {
+    int frame;
+    double time;
+    std::vector<cv::Point2f> points;
+    std::vector<Descriptor> descriptors;
+    std::vector<float> depth;
+  };
+  int64_t newest_candidate(int frame, double time) const;
+  uint32_t entry_of(int frame) const;  // database entry of a stored frame
+  // Geometric check of the island's best frame against the current one; fills d.inliers and d.loop.
+  FrameDecision::Status verify(int frame, const Island& island, const OrbFeatures& features,
+                               const FeatureVector& direct, FrameDecision& d) const;
+
+  const Vocabulary& vocabulary_;
+  LoopDetectorConfig config_;
+  PinholeCamera camera_;
+  OrbExtractor extractor_;
+  Database database_;
+  std::vector<Stored> frames_;  // per database entry
+  BowVector previous_;
+  bool has_previous_ = false;
+  TemporalConsistency consistency_;
+};
+
+}  // namespace nb::place

@@ -1,0 +1,81 @@
+#include "backend/place_recognition/orb_extractor.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "nb/app/error.h"
+
+namespace nb::place {
+
+OrbConfig read_orb_config(ConfigReader r) {
+  OrbConfig c;
+  r.get("features", c.features);
+  r.get("scale_factor", c.scale_factor);
+  r.get("levels", c.levels);
+  r.get("fast_threshold", c.fast_threshold);
+  r.get("min_fast_threshold", c.min_fast_threshold);
+  r.get("edge_threshold", c.edge_threshold);
+  r.get("grid_cols", c.grid_cols);
+  r.get("grid_rows", c.grid_rows);
+  r.get("oversample", c.oversample);
+  check_range(r, "features", c.features, 10, 100000);
+  check_range(r, "scale_factor", c.scale_factor, 1.01, 2.0);
+  check_range(r, "levels", c.levels, 1, 16);
+  check_range(r, "fast_threshold", c.fast_threshold, 1, 255);
+  check_range(r, "min_fast_threshold", c.min_fast_threshold, 1, c.fast_threshold);
+  check_range(r, "edge_threshold", c.edge_threshold, 3, 100);
+  check_range(r, "grid_cols", c.grid_cols, 1, 100);
+  check_range(r, "grid_rows", c.grid_rows, 1, 100);
+  check_range(r, "oversample", c.oversample, 1.0, 20.0);
+  r.finish();
+  return c;
+}
+
+OrbExtractor::OrbExtractor(const OrbConfig& c) : config_(c) {
+  const int candidates = static_cast<int>(std::lround(c.features * c.oversample));
+  const auto make = [&](int n, int threshold) {
+    return cv::ORB::create(n, static_cast<float>(c.scale_factor), c.levels, c.edge_threshold, 0, 2,
+                           cv::ORB::HARRIS_SCORE, 31, threshold);
+  };
+  detector_ = make(candidates, c.fast_threshold);
+  detector_low_ = make(candidates, c.min_fast_threshold);
+  describer_ = make(c.features, c.fast_threshold);
+}
+
+OrbFeatures OrbExtractor::extract(const cv::Mat& image) const {
+  if (image.empty() || image.depth() != CV_8U) fail("ORB: expected a non-empty 8-bit image");
+  cv::Mat grey = image;
+  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+
+  std::vector<cv::KeyPoint> candidates;
+  detector_->detect(grey, candidates);
+  if (static_cast<int>(candidates.size()) < config_.features) detector_low_->detect(grey, candidates);
+
+  // Round robin over grid cells, strongest first within each cell.
+  const int cols = config_.grid_cols, rows = config_.grid_rows;
+  std::vector<std::vector<cv::KeyPoint>> cells(static_cast<size_t>(cols * rows));
+  for (const cv::KeyPoint& kp : candidates) {
+    const int cx = std::clamp(static_cast<int>(kp.pt.x * cols / grey.cols), 0, cols - 1);
+    const int cy = std::clamp(static_cast<int>(kp.pt.y * rows / grey.rows), 0, rows - 1);
+    cells[static_cast<size_t>(cy * cols + cx)].push_back(kp);
+  }
+  for (auto& cell : cells)
+    std::sort(cell.begin(), cell.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
+  std::vector<cv::KeyPoint> kept;
+  const size_t target = std::min(candidates.size(), static_cast<size_t>(config_.features));
+  kept.reserve(target);
+  for (size_t rank = 0; kept.size() < target; ++rank)
+    for (const auto& cell : cells)
+      if (rank < cell.size() && kept.size() < target) kept.push_back(cell[rank]);
+
+  cv::Mat descriptors;
+  OrbFeatures out;
+  describer_->compute(grey, kept, descriptors);  // may drop keypoints whose patch leaves the image
+  out.keypoints = std::move(kept);
+  out.descriptors = descriptors_from_mat(descriptors);
+  return out;
+}
+
+}  // namespace nb::place
