@@ -1,0 +1,55 @@
+# The synthetic stereo world (nb_synth), sized to learn within 30 minutes on 2 CPU cores: ResNet-18
+# depth net, 256x64 input, 2 disparity scales, window N = 3, batch 4. Make the data first (see below).
+#   nb_synth --out runs/synth --seq 00 --frames 600 --seed 1 --width 256 --height 64   (and 01, 02 with seeds 2, 3)
+#   nb_synth --out runs/synth --seq 10 --frames 300 --seed 11 --route open --width 256 --height 64   (held out)
+data:
+  root: runs/synth
+  train_sequences: ["00", "01", "02"]
+  val_sequences: ["10"]
+  width: 256
+  height: 64
+  window: 3
+  left_camera: 2
+  right_camera: 3
+  val_max_frames: 0
+  depth_eval_frames: 20
+model:
+  encoder_depth: 18
+  scales: 2
+  min_depth: 0.5
+  max_depth: 80.0
+  pose_widths: [16, 32, 64, 128, 256, 256, 256]
+  pose_rotation_scale: 0.01
+  pose_translation_scale: 0.01
+loss:
+  ssim_weight: 0.25
+  temporal: 1.0
+  stereo: 1.0
+  cycle: 0.1
+  smoothness: 0.001
+  min_reprojection: false
+  automask: false
+loader:
+  batch_size: 4
+  workers: 1
+  prefetch: 4
+  augment: true
+  brightness: 0.2
+  contrast: 0.2
+  saturation: 0.2
+  hue: 0.05
+optim:
+  lr: 2.0e-4
+  beta1: 0.9
+  beta2: 0.999
+  lr_halve_every: 0.4
+  epochs: 100
+  max_steps: 0
+device: auto
+threads: 0
+seed: 1
+out_dir: runs/synth_train
+checkpoint_every: 200
+log_every: 10
+validate_every: 500
+max_minutes: 30

@@ -1,0 +1,82 @@
+#include "nb/torch/window_dataset.h"
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <set>
+
+#include <opencv2/imgproc.hpp>
+
+#include "nb/app/error.h"
+
+namespace nb {
+
+WindowDataset::WindowDataset(const WindowDatasetOptions& options) : options_(options) {
+  if (options.window < 2) fail("window must be >= 2 frames, got ", options.window);
+  if (options.width % 32 != 0 || options.height % 32 != 0)
+    fail("image size must be a multiple of 32, got ", options.width, "x", options.height);
+  for (const auto& name : options.sequences) {
+    auto seq = std::make_unique<KittiSequence>(options.root, name);
+    const auto left = seq->available_frames(options.left_camera);
+    const auto right = seq->available_frames(options.right_camera);
+    const std::set<size_t> have(left.begin(), left.end()), have_right(right.begin(), right.end());
+    for (size_t t : left) {
+      bool ok = have_right.count(t) > 0;
+      for (int k = 1; ok && k < options.window; ++k) ok = have.count(t + k) > 0;
+      if (ok) windows_.emplace_back(sequences_.size(), t);
+    }
+    sequences_.push_back(std::move(seq));
+  }
+  if (windows_.empty()) fail("no window of ", options.window, " frames found in ", options.root, " sequences");
+}
+
+torch::Tensor image_to_tensor(const cv::Mat& bgr) {
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  const auto t = torch::from_blob(rgb.data, {rgb.rows, rgb.cols, 3}, torch::kUInt8);
+  return t.permute({2, 0, 1}).to(torch::kFloat32).div(255.0).contiguous();
+}
+
+WindowSample WindowDataset::get(size_t index) const {
+  const auto& seq = *sequences_.at(windows_.at(index).first);
+  const size_t t0 = windows_[index].second;
+  const int w = options_.width, h = options_.height;
+  std::vector<torch::Tensor> frames;
+  for (int k = 0; k < options_.window; ++k) frames.push_back(image_to_tensor(seq.image(options_.left_camera, t0 + k, true, w, h)));
+  WindowSample s;
+  s.frames = torch::stack(frames, 0);
+  s.right = image_to_tensor(seq.image(options_.right_camera, t0, true, w, h));
+  const Eigen::Matrix3d K = seq.camera(options_.left_camera, w, h).K();
+  s.K = torch::empty({3, 3}, torch::kFloat32);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) s.K[r][c] = static_cast<float>(K(r, c));
+  // X_i = X_0 + t_i (t_i: camera 0 origin in camera i), so X_right = X_left + t_right - t_left.
+  const Eigen::Vector3d d = seq.calib().offset(options_.right_camera) - seq.calib().offset(options_.left_camera);
+  s.T_right_left = torch::eye(4, torch::kFloat32);
+  for (int r = 0; r < 3; ++r) s.T_right_left[r][3] = static_cast<float>(d(r));
+  return s;
+}
+
+torch::Tensor colour_jitter(const torch::Tensor& images, const ColourJitter& j, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const auto uniform = [&](double r) { return std::uniform_real_distribution<double>(-r, r)(rng); };
+  const double brightness = 1 + uniform(j.brightness), contrast = 1 + uniform(j.contrast),
+               saturation = 1 + uniform(j.saturation), hue = uniform(j.hue) * 2 * M_PI;
+  const int64_t c = images.dim() - 3;  // channel dimension
+  auto x = images * brightness;
+  const auto grey = (0.299 * x.select(c, 0) + 0.587 * x.select(c, 1) + 0.114 * x.select(c, 2)).unsqueeze(c);
+  const auto mean = grey.mean({c, c + 1, c + 2}, true);
+  x = (x - mean) * contrast + mean;
+  x = (x - grey) * saturation + grey;
+  // Hue: rotate the chroma plane of YIQ.
+  const double ch = std::cos(hue), sh = std::sin(hue);
+  const auto R = x.select(c, 0), G = x.select(c, 1), Bc = x.select(c, 2);
+  const auto Y = 0.299 * R + 0.587 * G + 0.114 * Bc;
+  const auto I = 0.596 * R - 0.274 * G - 0.322 * Bc;
+  const auto Q = 0.211 * R - 0.523 * G + 0.312 * Bc;
+  const auto I2 = ch * I - sh * Q, Q2 = sh * I + ch * Q;
+  x = torch::stack({Y + 0.956 * I2 + 0.621 * Q2, Y - 0.272 * I2 - 0.647 * Q2, Y - 1.106 * I2 + 1.703 * Q2}, c);
+  return x.clamp(0, 1);
+}
+
+}  // namespace nb

@@ -1,0 +1,58 @@
+// Training samples: windows of N consecutive left frames plus the right image of the first frame, read
+// from KITTI-layout sequences (real or synthetic), resized, with intrinsics rescaled to the new size.
+#pragma once
+#include <torch/types.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nb/data/kitti_sequence.h"
+
+namespace nb {
+
+struct ColourJitter {
+  double brightness = 0.2, contrast = 0.2, saturation = 0.2, hue = 0.05;  // max relative change (hue: turns)
+};
+
+struct WindowDatasetOptions {
+  std::string root;                    // folder holding sequences/ (and poses/)
+  std::vector<std::string> sequences;  // e.g. {"00", "01"}
+  int width = 416, height = 128;       // network input size
+  int window = 3;                      // N
+  int left_camera = 2, right_camera = 3;
+};
+
+struct WindowSample {
+  torch::Tensor frames;        // [N, 3, H, W] float RGB in [0, 1]
+  torch::Tensor right;         // [3, H, W]
+  torch::Tensor K;             // [3, 3] at (H, W)
+  torch::Tensor T_right_left;  // [4, 4] points of the left camera into the right camera
+};
+
+class WindowDataset {
+ public:
+  // Lists every window whose N left frames and first right frame exist. Bad root/sequence: nb::Error.
+  explicit WindowDataset(const WindowDatasetOptions& options);
+  size_t size() const { return windows_.size(); }
+  const WindowDatasetOptions& options() const { return options_; }
+  // Window `index` (0..size-1); loads and resizes the images (thread-safe).
+  WindowSample get(size_t index) const;
+  // The sequence and first frame of window `index`.
+  const KittiSequence& sequence_of(size_t index) const { return *sequences_[windows_[index].first]; }
+  size_t first_frame(size_t index) const { return windows_[index].second; }
+
+ private:
+  WindowDatasetOptions options_;
+  std::vector<std::unique_ptr<KittiSequence>> sequences_;
+  std::vector<std::pair<size_t, size_t>> windows_;  // (sequence, first frame)
+};
+
+// BGR 8-bit image -> [3, H, W] float RGB in [0, 1].
+torch::Tensor image_to_tensor(const cv::Mat& bgr);
+// Random brightness, contrast, saturation and hue change drawn from `seed`, the same for every image of
+// one window ([..., 3, H, W] in [0, 1]), clamped to [0, 1].
+torch::Tensor colour_jitter(const torch::Tensor& images, const ColourJitter& jitter, uint64_t seed);
+
+}  // namespace nb

@@ -1,0 +1,153 @@
+// Losses: closed-form SSIM / cycle cases, and the cross-check of SSIM, photometric error, Euler angles,
+// view synthesis, cycle, smoothness and the whole window objective against an independent PyTorch
+// Python implementation (tests/torch/cross_check.py run by Debian's /usr/bin/python3).
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "nb/losses/cycle_consistency.h"
+#include "nb/losses/photometric.h"
+#include "nb/losses/smoothness.h"
+#include "nb/losses/ssim.h"
+#include "nb/losses/window_loss.h"
+#include "nb/models/pose_net.h"
+#include "nb/torch/geometry.h"
+#include "support/test_data.h"
+
+namespace {
+const auto kF64 = torch::TensorOptions().dtype(torch::kFloat64);
+
+TEST(Ssim, ConstantImagesMatchClosedForm) {
+  // Constant images: all variances vanish, SSIM = (2 a b + C1) / (a^2 + b^2 + C1).
+  const double a = 0.3, b = 0.7, C1 = 1e-4;
+  const auto s = nb::ssim(torch::full({1, 3, 5, 6}, a, kF64), torch::full({1, 3, 5, 6}, b, kF64));
+  EXPECT_NEAR(s.min().item<double>(), (2 * a * b + C1) / (a * a + b * b + C1), 1e-12);
+  EXPECT_NEAR(s.max().item<double>(), (2 * a * b + C1) / (a * a + b * b + C1), 1e-12);
+  const auto x = torch::rand({2, 3, 8, 9}, kF64);
+  EXPECT_NEAR(nb::ssim(x, x).min().item<double>(), 1.0, 1e-12);
+  EXPECT_LT(nb::ssim(x, torch::rand({2, 3, 8, 9}, kF64)).mean().item<double>(), 0.5);
+}
+
+TEST(Photometric, PureL1WhenSsimWeightIsZero) {
+  const auto x = torch::rand({1, 3, 4, 4}, kF64), y = torch::rand({1, 3, 4, 4}, kF64);
+  EXPECT_TRUE(torch::allclose(nb::photometric_error(x, y, 0.0), (x - y).abs().mean(1, true)));
+  const auto mask = torch::zeros({1, 1, 4, 4}, kF64);
+  EXPECT_EQ(nb::masked_mean(nb::photometric_error(x, y, 0.25), mask).item<double>(), 0.0);
+}
+
+TEST(Cycle, ZeroForAConsistentGraphAndClosedFormOtherwise) {
+  // Poses of 3 views in a world frame; T_ij = T_j_w T_w_i maps points of view i into view j.
+  const int n = 3;
+  const auto world_from = nb::torch_geo::pose_vec_to_matrix(torch::randn({n, 6}, kF64) * 0.3);
+  std::vector<torch::Tensor> edges;
+  for (const auto& [i, j] : nb::pose_edges(n))
+    edges.push_back(torch::mm(nb::torch_geo::inverse_rigid(world_from[j].unsqueeze(0))[0], world_from[i]));
+  const auto T = torch::stack(edges).unsqueeze(0);
+  EXPECT_LT(nb::cycle_consistency_loss(T, n).item<double>(), 1e-12);
+  // Two views, T_01 = translation a, T_10 = identity: T_10 T_01 - I has only the column a.
+  auto T2 = torch::eye(4, kF64).repeat({1, 2, 1, 1});
+  T2[0][0][0][3] = 0.3;
+  T2[0][0][1][3] = -0.6;
+  EXPECT_NEAR(nb::cycle_consistency_loss(T2, 2).item<double>(), 0.9 / 12, 1e-12);
+}
+
+TEST(Smoothness, ZeroForConstantDisparityAndScaleInvariant) {
+  const auto img = torch::rand({2, 3, 6, 7}, kF64);
+  EXPECT_LT(nb::edge_aware_smoothness(torch::full({2, 1, 6, 7}, 0.4, kF64), img).item<double>(), 1e-12);
+  const auto d = torch::rand({2, 1, 6, 7}, kF64) + 0.1;
+  EXPECT_NEAR(nb::edge_aware_smoothness(d, img).item<double>(), nb::edge_aware_smoothness(3 * d, img).item<double>(), 1e-6);
+}
+
+// Raw float64 tensors + manifest for the Python side.
+class Dump {
+ public:
+  explicit Dump(std::string dir) : dir_(std::move(dir)), manifest_(dir_ + "/manifest.txt") {}
+  void add(const std::string& name, const torch::Tensor& t) {
+    const auto c = t.detach().to(torch::kFloat64).contiguous();
+    std::ofstream(dir_ + "/" + name + ".bin", std::ios::binary)
+        .write(reinterpret_cast<const char*>(c.data_ptr<double>()), static_cast<std::streamsize>(c.numel() * 8));
+    manifest_ << name;
+    for (auto s : c.sizes()) manifest_ << ' ' << s;
+    manifest_ << '\n';
+  }
+  void close() { manifest_.close(); }
+
+ private:
+  std::string dir_;
+  std::ofstream manifest_;
+};
+
+TEST(CrossCheck, MatchesIndependentPythonImplementation) {
+  const char* python = "/usr/bin/python3";
+  if (!std::filesystem::exists(python)) GTEST_SKIP() << "Debian's /usr/bin/python3 not found";
+  if (std::system("/usr/bin/python3 -c 'import torch, numpy' > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "/usr/bin/python3 has no torch";
+  torch::manual_seed(7);
+  const std::string dir = nb::test::temp_dir("torch_cross_check");
+  Dump dump(dir);
+  const int64_t B = 2, N = 3, H = 16, W = 24;
+  const auto img_a = torch::rand({B, 3, H, W}, kF64), img_b = torch::rand({B, 3, H, W}, kF64);
+  const auto depth = 2.0 + 8.0 * torch::rand({B, 1, H, W}, kF64);
+  const auto pose_vec = torch::tensor({0.1, -0.05, 0.3, 0.02, -0.04, 0.03, -0.2, 0.1, 0.5, -0.03, 0.05, 0.01}, kF64).view({B, 6});
+  auto K = torch::tensor({20.0, 0.0, 11.5, 0.0, 18.0, 7.5, 0.0, 0.0, 1.0}, kF64).view({1, 3, 3}).repeat({B, 1, 1});
+  const auto euler = torch::randn({5, 3}, kF64);
+  const double a = 0.25;
+  dump.add("img_a", img_a);
+  dump.add("img_b", img_b);
+  dump.add("depth", depth);
+  dump.add("pose_vec", pose_vec);
+  dump.add("K", K);
+  dump.add("euler", euler);
+  dump.add("out_ssim", nb::ssim(img_a, img_b));
+  dump.add("out_photometric", nb::photometric_error(img_a, img_b, a));
+  dump.add("out_rotation", nb::torch_geo::euler_to_rotation(euler));
+  const auto syn = nb::torch_geo::synthesise_view(img_b, depth, nb::torch_geo::pose_vec_to_matrix(pose_vec), K,
+                                                  torch::linalg_inv(K));
+  dump.add("out_synth_image", syn.image);
+  dump.add("out_synth_valid", syn.valid);
+  EXPECT_GT(syn.valid.mean().item<double>(), 0.3);  // the check covers valid and invalid pixels
+  EXPECT_LT(syn.valid.mean().item<double>(), 1.0);
+
+  // The window objective on a random window: 2 disparity scales, small motions.
+  nb::WindowBatch batch;
+  batch.frames = torch::rand({B, N, 3, H * 2, W * 2}, kF64);
+  batch.right = torch::rand({B, 3, H * 2, W * 2}, kF64);
+  batch.K = K * torch::tensor({2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 1.0, 1.0, 1.0}, kF64).view({1, 3, 3});
+  batch.K_inv = torch::linalg_inv(batch.K);
+  batch.T_right_left = torch::eye(4, kF64).repeat({B, 1, 1});
+  batch.T_right_left.select(1, 0).select(1, 3).fill_(-0.5);
+  const std::vector<torch::Tensor> disps = {torch::rand({B * N, 1, H * 2, W * 2}, kF64), torch::rand({B * N, 1, H, W}, kF64)};
+  const auto poses = torch::randn({B, N * (N - 1), 6}, kF64) * 0.05;
+  nb::WindowLossOptions o;
+  o.ssim_weight = a;
+  o.cycle = 0.5;
+  o.smoothness = 0.01;
+  o.min_depth = 0.5;
+  o.max_depth = 50;
+  const auto loss = nb::window_loss(batch, disps, poses, o);
+  dump.add("frames", batch.frames);
+  dump.add("right", batch.right);
+  dump.add("K_window", batch.K);
+  dump.add("T_right_left", batch.T_right_left);
+  dump.add("disp0", disps[0]);
+  dump.add("disp1", disps[1]);
+  dump.add("poses", poses);
+  dump.add("params", torch::tensor({a, o.temporal, o.stereo, o.cycle, o.smoothness, o.min_depth, o.max_depth}, kF64));
+  const auto T = nb::torch_geo::pose_vec_to_matrix(poses.reshape({-1, 6})).view({B, N * (N - 1), 4, 4});
+  dump.add("out_cycle", nb::cycle_consistency_loss(T, N));
+  dump.add("out_smoothness", nb::edge_aware_smoothness(disps[0], batch.frames.view({B * N, 3, H * 2, W * 2})));
+  dump.add("out_window_loss", loss.total);
+  dump.close();
+  const auto script = std::filesystem::path(__FILE__).parent_path() / "cross_check.py";
+  const std::string cmd = std::string(python) + " " + script.string() + " " + dir + " > " + dir + "/result.txt 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream result(dir + "/result.txt");
+  const std::string text((std::istreambuf_iterator<char>(result)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(rc, 0) << text;
+  EXPECT_NE(text.find("OK"), std::string::npos) << text;
+}
+
+}  // namespace

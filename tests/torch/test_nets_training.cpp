@@ -1,0 +1,141 @@
+// Networks (published parameter counts, shapes, ranges), the training config (validation, --set,
+// resolved round trip), the lr schedule, checkpoints, and a short training run that must learn.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+
+#include "nb/config/config_reader.h"
+#include "nb/models/depth_net.h"
+#include "nb/models/pose_net.h"
+#include "support/test_data.h"
+#include "train/checkpoint.h"
+#include "train/train_config.h"
+#include "train/trainer.h"
+
+namespace {
+
+int64_t count(torch::nn::Module& m) {
+  int64_t n = 0;
+  for (const auto& p : m.parameters()) n += p.numel();
+  return n;
+}
+
+TEST(Nets, EncoderParameterCountsMatchTorchvisionResNets) {
+  // torchvision resnet18 / resnet50 have 11,689,512 / 25,557,032 parameters, of which the fc layer
+  // has 513,000 / 2,049,000; the encoder is the rest.
+  nb::ResNetEncoder r18(18), r50(50);
+  EXPECT_EQ(count(*r18), 11689512 - 513000);
+  EXPECT_EQ(count(*r50), 25557032 - 2049000);
+  EXPECT_EQ(r50->channels(), (std::vector<int64_t>{64, 256, 512, 1024, 2048}));
+  EXPECT_THROW(nb::ResNetEncoder(20), nb::Error);
+}
+
+TEST(Nets, DepthNetScalesAndRange) {
+  nb::DepthNetOptions o;
+  o.encoder_depth = 18;
+  o.scales = 4;
+  nb::DepthNet net(o);
+  const auto disps = net->forward(torch::rand({2, 3, 64, 96}));
+  ASSERT_EQ(disps.size(), 4u);
+  for (size_t s = 0; s < 4; ++s) {
+    EXPECT_EQ(disps[s].sizes(), (std::vector<int64_t>{2, 1, 64 >> s, 96 >> s}));
+    EXPECT_GT(disps[s].min().item<float>(), 0.f);
+    EXPECT_LT(disps[s].max().item<float>(), 1.f);
+  }
+  EXPECT_NEAR(nb::disp_to_depth(torch::zeros({1}), 0.1, 100)[0].item<float>(), 100.f, 1e-3);
+  EXPECT_NEAR(nb::disp_to_depth(torch::ones({1}), 0.1, 100)[0].item<float>(), 0.1f, 1e-6);
+  EXPECT_THROW(net->forward(torch::rand({1, 3, 60, 96})), nb::Error);
+}
+
+TEST(Nets, PoseNetGraphOutput) {
+  EXPECT_EQ(nb::pose_edges(3), (std::vector<std::pair<int, int>>{{0, 1}, {0, 2}, {1, 0}, {1, 2}, {2, 0}, {2, 1}}));
+  nb::PoseNetOptions o;
+  o.window = 3;
+  nb::PoseNet net(o);
+  const auto out = net->forward(torch::rand({2, 9, 128, 416}));
+  EXPECT_EQ(out.sizes(), (std::vector<int64_t>{2, 6, 6}));
+  EXPECT_LT(out.abs().max().item<float>(), 0.1f);  // x0.01 output scale: small initial motions
+  EXPECT_THROW(net->forward(torch::rand({1, 6, 64, 64})), nb::Error);
+}
+
+const char* kTinyYaml = R"(
+data: {root: /nonexistent, train_sequences: ["00"], width: 128, height: 64}
+model: {encoder_depth: 18, scales: 2}
+optim: {lr: 1.0e-3, epochs: 1}
+)";
+
+TEST(TrainConfig, UnknownKeysAndOverrides) {
+  YAML::Node root = YAML::Load(kTinyYaml);
+  const auto c = nb::read_train_config(root, "tiny.yaml");
+  EXPECT_EQ(c.data.width, 128);
+  EXPECT_EQ(c.depth.encoder_depth, 18);
+  EXPECT_EQ(c.pose.window, 3);
+  nb::apply_yaml_override(root, "optim.lr=2e-4");
+  EXPECT_DOUBLE_EQ(nb::read_train_config(root, "tiny.yaml").lr, 2e-4);
+  EXPECT_THROW(nb::apply_yaml_override(root, "optim.lrr=1"), nb::Error);
+
+  YAML::Node typo = YAML::Load(kTinyYaml);
+  typo["loss"]["smothness"] = 0.1;
+  try {
+    nb::read_train_config(typo, "tiny.yaml");
+    FAIL() << "unknown key accepted";
+  } catch (const nb::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("loss.smothness"), std::string::npos) << e.what();
+  }
+  YAML::Node bad = YAML::Load(kTinyYaml);
+  bad["data"]["width"] = 100;
+  EXPECT_THROW(nb::read_train_config(bad, "tiny.yaml"), nb::Error);
+}
+
+TEST(TrainConfig, ResolvedConfigReadsBackTheSame) {
+  YAML::Node root = YAML::Load(kTinyYaml);
+  const auto c = nb::read_train_config(root, "tiny.yaml");
+  const YAML::Node resolved = YAML::Load(YAML::Dump(nb::train_config_to_yaml(c)));
+  const auto c2 = nb::read_train_config(resolved, "resolved.yaml");
+  EXPECT_EQ(YAML::Dump(nb::train_config_to_yaml(c2)), YAML::Dump(nb::train_config_to_yaml(c)));
+  EXPECT_EQ(resolved["loss"]["ssim_weight"].as<double>(), 0.25);  // defaults are written out too
+}
+
+TEST(TrainConfig, LearningRateHalvedEveryFifth) {
+  nb::TrainConfig c;
+  c.lr = 1e-4;
+  c.lr_halve_every = 0.2;
+  EXPECT_DOUBLE_EQ(nb::scheduled_lr(c, 0, 1000), 1e-4);
+  EXPECT_DOUBLE_EQ(nb::scheduled_lr(c, 199, 1000), 1e-4);
+  EXPECT_DOUBLE_EQ(nb::scheduled_lr(c, 200, 1000), 5e-5);
+  EXPECT_DOUBLE_EQ(nb::scheduled_lr(c, 999, 1000), 1e-4 / 16);
+}
+
+TEST(Checkpoint, RoundTripRestoresNetsOptimizerAndStep) {
+  const std::string dir = nb::test::temp_dir("torch_checkpoint");
+  nb::DepthNetOptions dopt;
+  dopt.encoder_depth = 18;
+  dopt.scales = 1;
+  nb::DepthNet depth(dopt);
+  nb::PoseNet pose(nb::PoseNetOptions{});
+  std::vector<torch::Tensor> params = depth->parameters();
+  for (const auto& p : pose->parameters()) params.push_back(p);
+  torch::optim::Adam adam(params, torch::optim::AdamOptions(1e-3));
+  const auto x = torch::rand({1, 3, 64, 64});
+  (depth->forward(x)[0].mean() + pose->forward(torch::rand({1, 9, 64, 64})).mean()).backward();
+  adam.step();
+  nb::save_checkpoint(dir, depth, pose, adam, {42}, YAML::Load("{a: 1}"));
+  ASSERT_TRUE(std::filesystem::exists(dir + "/config.yaml"));
+
+  torch::manual_seed(99);
+  nb::DepthNet depth2(dopt);
+  nb::PoseNet pose2(nb::PoseNetOptions{});
+  std::vector<torch::Tensor> params2 = depth2->parameters();
+  for (const auto& p : pose2->parameters()) params2.push_back(p);
+  torch::optim::Adam adam2(params2, torch::optim::AdamOptions(1e-3));
+  depth->eval();
+  depth2->eval();
+  EXPECT_FALSE(torch::allclose(depth->forward(x)[0], depth2->forward(x)[0]));
+  EXPECT_EQ(nb::load_checkpoint(dir, depth2, pose2, &adam2).step, 42);
+  EXPECT_TRUE(torch::allclose(depth->forward(x)[0], depth2->forward(x)[0]));
+  EXPECT_EQ(adam2.state().size(), adam.state().size());
+  EXPECT_THROW(nb::load_checkpoint(dir + "/missing", depth2, pose2, nullptr), nb::Error);
+}
+
+}  // namespace

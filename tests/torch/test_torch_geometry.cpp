@@ -1,0 +1,157 @@
+// Torch camera geometry: Euler angles against the Eigen version, autograd against central differences,
+// closed-form view synthesis (identity and a known stereo shift), and the dataset's rescaled intrinsics on
+// real KITTI frames.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "nb/app/error.h"
+#include "nb/geometry/euler.h"
+#include "nb/torch/geometry.h"
+#include "nb/torch/runtime.h"
+#include "nb/torch/window_dataset.h"
+#include "support/test_data.h"
+
+namespace {
+namespace tg = nb::torch_geo;
+const auto kF64 = torch::TensorOptions().dtype(torch::kFloat64);
+
+TEST(TorchGeometry, EulerMatchesEigenConvention) {
+  const auto e = torch::randn({20, 3}, kF64) * 1.2;
+  const auto R = tg::euler_to_rotation(e);
+  for (int64_t b = 0; b < e.size(0); ++b) {
+    const Eigen::Vector3d v(e[b][0].item<double>(), e[b][1].item<double>(), e[b][2].item<double>());
+    const Eigen::Matrix3d ref = nb::euler_to_rotation(v);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(R[b][r][c].item<double>(), ref(r, c), 1e-12);
+  }
+}
+
+TEST(TorchGeometry, PoseMatrixInverse) {
+  const auto T = tg::pose_vec_to_matrix(torch::randn({4, 6}, kF64));
+  EXPECT_TRUE(torch::allclose(torch::bmm(T, tg::inverse_rigid(T)), torch::eye(4, kF64).expand({4, 4, 4}), 1e-12, 1e-12));
+}
+
+// Central-difference gradient of scalar f at x, compared with autograd.
+void expect_gradient_matches(const std::function<torch::Tensor(const torch::Tensor&)>& f, torch::Tensor x, double tol) {
+  x = x.detach().clone().set_requires_grad(true);
+  f(x).backward();
+  const auto analytic = x.grad().clone();
+  auto flat = x.detach().clone().view(-1);
+  const double h = 1e-6;
+  for (int64_t k = 0; k < flat.numel(); ++k) {
+    auto xp = flat.clone(), xm = flat.clone();
+    xp[k] += h;
+    xm[k] -= h;
+    const double num = (f(xp.view(x.sizes())).item<double>() - f(xm.view(x.sizes())).item<double>()) / (2 * h);
+    EXPECT_NEAR(analytic.view(-1)[k].item<double>(), num, tol) << "component " << k;
+  }
+}
+
+TEST(TorchGeometry, EulerGradientMatchesNumerical) {
+  const auto w = torch::randn({2, 3, 3}, kF64);
+  expect_gradient_matches([&](const torch::Tensor& e) { return (tg::euler_to_rotation(e) * w).sum(); },
+                          torch::randn({2, 3}, kF64), 1e-7);
+}
+
+TEST(TorchGeometry, ViewSynthesisGradientMatchesNumerical) {
+  // Smooth image so bilinear sampling is differentiable almost everywhere at the sampled points.
+  const int64_t H = 12, W = 16;
+  const auto ys = torch::arange(H, kF64).view({1, 1, H, 1}), xs = torch::arange(W, kF64).view({1, 1, 1, W});
+  const auto img = (0.5 + 0.3 * torch::sin(xs * 0.4 + ys * 0.2)).expand({1, 3, H, W}).contiguous();
+  const auto depth = torch::full({1, 1, H, W}, 5.0, kF64);
+  const auto K = torch::tensor({14.0, 0.0, 7.5, 0.0, 12.0, 5.5, 0.0, 0.0, 1.0}, kF64).view({1, 3, 3});
+  const auto f = [&](const torch::Tensor& v) {
+    const auto s = tg::synthesise_view(img, depth, tg::pose_vec_to_matrix(v), K, torch::linalg_inv(K));
+    return (s.image * s.valid).sum();
+  };
+  expect_gradient_matches(f, torch::tensor({0.013, -0.021, 0.052, 0.011, 0.017, -0.009}, kF64).view({1, 6}), 1e-4);
+}
+
+TEST(TorchGeometry, IdentityPoseReproducesTheImage) {
+  const int64_t H = 20, W = 30;
+  const auto img = torch::rand({2, 3, H, W}, kF64);
+  const auto depth = 1.0 + 10 * torch::rand({2, 1, H, W}, kF64);
+  const auto K = torch::tensor({25.0, 0.0, 14.5, 0.0, 22.0, 9.5, 0.0, 0.0, 1.0}, kF64).view({1, 3, 3}).repeat({2, 1, 1});
+  const auto s = tg::synthesise_view(img, depth, torch::eye(4, kF64).repeat({2, 1, 1}), K, torch::linalg_inv(K));
+  EXPECT_LT((s.image - img).abs().max().item<double>(), 1e-9);
+  EXPECT_EQ(s.valid.min().item<double>(), 1.0);
+}
+
+TEST(TorchGeometry, StereoShiftIsFxBaselineOverDepth) {
+  // Target = left view at constant depth d; the right camera sees a point at u - fx b / d. Rebuilding the
+  // left view from a right image that is the left one shifted by s = fx b / d pixels gives the left image
+  // back, and marks the s columns whose source falls off the image as invalid.
+  const int64_t H = 10, W = 40, shift = 4;
+  const double fx = 20, d = 5, baseline = shift * d / fx;
+  const auto left = torch::rand({1, 3, H, W}, kF64);
+  auto right = torch::zeros_like(left);
+  right.narrow(3, 0, W - shift).copy_(left.narrow(3, shift, W - shift));
+  auto T_right_left = torch::eye(4, kF64).unsqueeze(0);
+  T_right_left[0][0][3] = -baseline;
+  const auto K = torch::tensor({fx, 0.0, 19.5, 0.0, fx, 4.5, 0.0, 0.0, 1.0}, kF64).view({1, 3, 3});
+  const auto s = tg::synthesise_view(right, torch::full({1, 1, H, W}, d, kF64), T_right_left, K, torch::linalg_inv(K));
+  EXPECT_LT((s.image - left).narrow(3, shift, W - shift).abs().max().item<double>(), 1e-9);
+  EXPECT_EQ(s.valid.narrow(3, 0, shift).max().item<double>(), 0.0);
+  EXPECT_EQ(s.valid.narrow(3, shift, W - shift).min().item<double>(), 1.0);
+}
+
+TEST(TorchGeometry, PointsBehindTheCameraAreInvalid) {
+  const auto K = torch::tensor({10.0, 0.0, 4.5, 0.0, 10.0, 4.5, 0.0, 0.0, 1.0}, kF64).view({1, 3, 3});
+  const auto pts = tg::backproject(torch::full({1, 1, 10, 10}, 2.0, kF64), torch::linalg_inv(K));
+  auto T = torch::eye(4, kF64).unsqueeze(0);
+  T[0][2][3] = -3.0;  // move the camera 3 m forward past the plane at 2 m
+  EXPECT_EQ(tg::project(tg::transform_points(T, pts), K, 10, 10).valid.max().item<double>(), 0.0);
+}
+
+TEST(TorchRuntime, DeviceSelection) {
+  EXPECT_TRUE(nb::select_device("cpu").is_cpu());
+  EXPECT_THROW(nb::select_device("tpu", "run.device"), nb::Error);
+  if (!torch::cuda::is_available()) {
+    EXPECT_TRUE(nb::select_device("auto").is_cpu());
+    EXPECT_THROW(nb::select_device("cuda"), nb::Error);
+  }
+}
+
+TEST(WindowDataset, RealKittiFramesWithRescaledIntrinsics) {
+  NB_REQUIRE_SHARED_DATA();
+  nb::WindowDatasetOptions o;
+  o.root = nb::test::shared_data("kitti");
+  o.sequences = {"00"};
+  o.width = 416;
+  o.height = 128;
+  o.window = 2;  // only frames 0 and 1 are present in colour
+  const nb::WindowDataset ds(o);
+  ASSERT_EQ(ds.size(), 1u);
+  const auto s = ds.get(0);
+  EXPECT_EQ(s.frames.sizes(), (std::vector<int64_t>{2, 3, 128, 416}));
+  EXPECT_EQ(s.right.sizes(), (std::vector<int64_t>{3, 128, 416}));
+  EXPECT_GE(s.frames.min().item<float>(), 0.f);
+  EXPECT_LE(s.frames.max().item<float>(), 1.f);
+  EXPECT_GT(s.frames.std().item<float>(), 0.05f);
+  // KITTI seq 00 calib (fx = 718.856, cx = 607.1928 at 1241x376) scaled to 416x128.
+  EXPECT_NEAR(s.K[0][0].item<float>(), 718.856 * 416 / 1241, 1e-3);
+  EXPECT_NEAR(s.K[1][2].item<float>(), 185.2157 * 128 / 376, 1e-3);
+  // Right camera about 0.54 m to the right: points of the left frame move by -b in x.
+  EXPECT_NEAR(s.T_right_left[0][3].item<float>(), -0.537, 0.01);
+  // Consecutive frames differ, but less than unrelated noise would.
+  const double diff = (s.frames[0] - s.frames[1]).abs().mean().item<double>();
+  EXPECT_GT(diff, 0.005);
+  EXPECT_LT(diff, 0.2);
+}
+
+TEST(WindowDataset, ColourJitterKeepsRangeAndIsShared) {
+  const auto frames = torch::rand({3, 3, 8, 8});
+  const auto j = nb::colour_jitter(frames, nb::ColourJitter{}, 42);
+  EXPECT_GE(j.min().item<float>(), 0.f);
+  EXPECT_LE(j.max().item<float>(), 1.f);
+  EXPECT_TRUE(torch::equal(j, nb::colour_jitter(frames, nb::ColourJitter{}, 42)));
+  EXPECT_FALSE(torch::equal(j, nb::colour_jitter(frames, nb::ColourJitter{}, 43)));
+  // The same change for every frame of a window: identical frames stay identical.
+  const auto same = frames[0].unsqueeze(0).repeat({3, 1, 1, 1});
+  const auto js = nb::colour_jitter(same, nb::ColourJitter{}, 5);
+  EXPECT_TRUE(torch::allclose(js[0], js[2]));
+  // Zero ranges: unchanged (up to the YIQ round trip).
+  EXPECT_LT((nb::colour_jitter(frames, nb::ColourJitter{0, 0, 0, 0}, 1) - frames).abs().max().item<float>(), 2e-3f);
+}
+
+}  // namespace

@@ -1,0 +1,43 @@
+// Settings of nb_train, read from YAML (nb/config/config_reader.h: unknown keys are errors) and written
+// back in full as the resolved config saved beside every checkpoint.
+#pragma once
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+#include "nb/losses/window_loss.h"
+#include "nb/models/depth_net.h"
+#include "nb/models/pose_net.h"
+#include "nb/torch/window_loader.h"
+
+namespace nb {
+
+struct TrainConfig {
+  WindowDatasetOptions data;              // data.root, width, height, window, cameras
+  std::vector<std::string> train_sequences, val_sequences;
+  int val_max_frames = 0;                 // 0 = whole val sequences
+  int depth_eval_frames = 20;             // frames per val sequence scored against depth_2/ (0 = off)
+  DepthNetOptions depth;
+  PoseNetOptions pose;
+  WindowLossOptions loss;
+  LoaderOptions loader;
+  double lr = 1e-4, beta1 = 0.9, beta2 = 0.999;
+  double lr_halve_every = 0.2;  // fraction of all iterations after which lr is halved (the paper: 1/5)
+  int epochs = 30;
+  long long max_steps = 0;      // 0 = epochs x batches per epoch
+  std::string device = "auto";
+  int threads = 0;              // torch threads; 0 = nb_train --threads
+  unsigned long long seed = 1;
+  std::string out_dir = "runs/train";
+  int checkpoint_every = 500, log_every = 10;
+  int validate_every = 0;       // steps between validations; 0 = once per epoch
+  double max_minutes = 0;       // wall-clock budget; 0 = none
+};
+
+// Reads `root` (already merged with --set overrides). `file` names the source in errors.
+TrainConfig read_train_config(const YAML::Node& root, const std::string& file);
+// Every setting, defaults included, in the same layout read_train_config reads.
+YAML::Node train_config_to_yaml(const TrainConfig& config);
+
+}  // namespace nb

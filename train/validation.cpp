@@ -1,0 +1,146 @@
+#include "train/validation.h"
+
+#include <torch/nn/functional/upsampling.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "nb/app/error.h"
+#include "nb/torch/geometry.h"
+#include "nb/torch/window_dataset.h"
+
+namespace nb {
+namespace {
+
+Pose tensor_to_pose(const torch::Tensor& T) {
+  const auto c = T.to(torch::kCPU, torch::kFloat64).contiguous();
+  const double* p = c.data_ptr<double>();
+  Eigen::Matrix4d M;
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) M(r, k) = p[r * 4 + k];
+  return se3::from_matrix(M);
+}
+
+// Switches modules to eval mode for a scope and back to their previous mode.
+struct EvalScope {
+  explicit EvalScope(torch::nn::Module& m) : module(m), was_training(m.is_training()) { module.eval(); }
+  ~EvalScope() { module.train(was_training); }
+  torch::nn::Module& module;
+  bool was_training;
+};
+
+size_t frames_scored(const KittiSequence& seq, const ValidationInput& in) {
+  const size_t n = seq.size();
+  return in.max_frames > 0 ? std::min(n, static_cast<size_t>(in.max_frames)) : n;
+}
+
+}  // namespace
+
+std::vector<Pose> pose_net_trajectory(PoseNet& pose, const KittiSequence& seq, const ValidationInput& in) {
+  EvalScope eval(*pose);
+  torch::NoGradGuard no_grad;
+  const size_t n = frames_scored(seq, in);
+  const size_t N = static_cast<size_t>(in.window);
+  if (n < N) fail("sequence ", seq.name(), " has ", n, " frames, fewer than one window of ", N);
+  // Load each frame once; windows overlap by N-1 frames.
+  std::vector<torch::Tensor> frames(n);
+  for (size_t t = 0; t < n; ++t) frames[t] = image_to_tensor(seq.image(in.left_camera, t, true, in.width, in.height));
+  std::vector<Pose> traj{Pose::Identity()};
+  const int64_t edge_10 = static_cast<int64_t>(N) - 1;  // (1, 0) in pose_edges order
+  constexpr size_t kBatch = 16;
+  for (size_t t0 = 0; t0 + N <= n; t0 += kBatch) {
+    std::vector<torch::Tensor> windows;
+    for (size_t t = t0; t < std::min(t0 + kBatch, n - N + 1); ++t)
+      windows.push_back(torch::cat(std::vector<torch::Tensor>(frames.begin() + t, frames.begin() + t + N), 0));
+    const auto out = pose->forward(torch::stack(windows).to(in.device));  // [b, E, 6]
+    const auto T10 = torch_geo::pose_vec_to_matrix(out.select(1, edge_10));
+    for (int64_t b = 0; b < T10.size(0); ++b) traj.push_back(traj.back() * tensor_to_pose(T10[b]));
+  }
+  return traj;
+}
+
+std::vector<Pose> zero_motion_trajectory(size_t frames) { return std::vector<Pose>(frames, Pose::Identity()); }
+
+std::vector<Pose> constant_velocity_trajectory(const std::vector<Pose>& gt) {
+  std::vector<Pose> traj{gt.empty() ? Pose::Identity() : gt.front()};
+  if (gt.size() < 2) return traj;
+  Vec6 mean = Vec6::Zero();
+  for (size_t k = 1; k < gt.size(); ++k) mean += se3::log(se3::between(gt[k - 1], gt[k]));
+  const Pose step = se3::exp(mean / static_cast<double>(gt.size() - 1));
+  for (size_t k = 1; k < gt.size(); ++k) traj.push_back(traj.back() * step);
+  return traj;
+}
+
+DepthErrors depth_errors(DepthNet& depth, const KittiSequence& seq, const ValidationInput& in) {
+  namespace F = torch::nn::functional;
+  DepthErrors out;
+  if (in.depth_frames <= 0) return out;
+  EvalScope eval(*depth);
+  torch::NoGradGuard no_grad;
+  const auto& o = depth->options();
+  const size_t n = frames_scored(seq, in);
+  const size_t count = std::min(n, static_cast<size_t>(in.depth_frames));
+  std::vector<double> ratios;
+  double abs_rel = 0, sq = 0, a1 = 0, pixels = 0;
+  for (size_t k = 0; k < count; ++k) {
+    const size_t t = count > 1 ? k * (n - 1) / (count - 1) : 0;
+    char name[32];
+    std::snprintf(name, sizeof name, "%06zu.png", t);
+    const auto path = std::filesystem::path(seq.dir()) / ("depth_" + std::to_string(in.left_camera)) / name;
+    if (!std::filesystem::exists(path)) continue;
+    const cv::Mat raw = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    if (raw.empty() || raw.depth() != CV_16U) fail("depth image ", path.string(), " is not a 16-bit PNG");
+    cv::Mat gt_m;
+    raw.convertTo(gt_m, CV_32F, 1.0 / 256.0);
+    const auto gt = torch::from_blob(gt_m.data, {gt_m.rows, gt_m.cols}, torch::kFloat32).clone();
+    const auto img = image_to_tensor(seq.image(in.left_camera, t, true, in.width, in.height)).unsqueeze(0).to(in.device);
+    const auto disp = depth->forward(img)[0];
+    const auto pred_small = disp_to_depth(disp, o.min_depth, o.max_depth);
+    const auto pred = F::interpolate(pred_small, F::InterpolateFuncOptions()
+                                                     .size(std::vector<int64_t>{gt_m.rows, gt_m.cols})
+                                                     .mode(torch::kBilinear)
+                                                     .align_corners(false))
+                          .squeeze()
+                          .to(torch::kCPU);
+    const auto mask = (gt > o.min_depth) & (gt < o.max_depth);
+    const auto g = gt.masked_select(mask), p = pred.masked_select(mask);
+    if (g.numel() == 0) continue;
+    abs_rel += ((p - g).abs() / g).sum().item<double>();
+    sq += (p - g).pow(2).sum().item<double>();
+    a1 += (torch::max(p / g, g / p) < 1.25).sum().item<double>();
+    pixels += static_cast<double>(g.numel());
+    ratios.push_back((g.median() / p.median()).item<double>());
+    ++out.frames;
+  }
+  if (out.frames == 0) return out;
+  out.abs_rel = abs_rel / pixels;
+  out.rmse = std::sqrt(sq / pixels);
+  out.a1 = a1 / pixels;
+  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+  out.median_ratio = ratios[ratios.size() / 2];
+  return out;
+}
+
+SequenceValidation validate_sequence(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, const ValidationInput& in) {
+  if (!seq.has_poses()) fail("validation sequence ", seq.name(), " has no ground-truth poses (",
+                             kitti_pose_path("<root>", seq.name()), ")");
+  SequenceValidation v;
+  v.sequence = seq.name();
+  const auto est = pose_net_trajectory(pose, seq, in);
+  std::vector<Pose> gt(seq.poses().begin(), seq.poses().begin() + static_cast<std::ptrdiff_t>(est.size()));
+  // Express the ground truth relative to its first frame, as the estimate starts at identity.
+  const Pose first_inv = gt.front().inverse();
+  for (Pose& T : gt) T = first_inv * T;
+  v.raw = evaluate_odometry(gt, est);
+  MetricOptions sim3;
+  sim3.align = Alignment::seven_dof;
+  v.sim3 = evaluate_odometry(gt, est, sim3);
+  v.zero_motion = evaluate_odometry(gt, zero_motion_trajectory(gt.size()));
+  v.constant_velocity = evaluate_odometry(gt, constant_velocity_trajectory(gt));
+  v.depth = depth_errors(depth, seq, in);
+  return v;
+}
+
+}  // namespace nb

@@ -1,0 +1,47 @@
+// Validation of a training run on held-out sequences: pose-net odometry (the chained T_{1->0} of
+// consecutive windows) scored with the KITTI metrics, against zero-motion and constant-velocity
+// baselines, plus depth error where ground-truth depth (depth_<cam>/, 16-bit PNG, metres x 256) exists.
+#pragma once
+#include <c10/core/Device.h>
+
+#include <string>
+#include <vector>
+
+#include "nb/data/kitti_sequence.h"
+#include "nb/eval/odometry_metrics.h"
+#include "nb/models/depth_net.h"
+#include "nb/models/pose_net.h"
+
+namespace nb {
+
+struct ValidationInput {
+  int width = 416, height = 128, window = 3, left_camera = 2;
+  int max_frames = 0;         // 0 = all frames
+  int depth_frames = 20;      // frames spread over the sequence for the depth error (0 = off)
+  c10::Device device = c10::Device(c10::kCPU);
+};
+
+struct DepthErrors {
+  size_t frames = 0;
+  double abs_rel = 0, rmse = 0, a1 = 0;  // a1: fraction with max(d/gt, gt/d) < 1.25
+  double median_ratio = 0;               // median of gt / prediction (1 = metric scale)
+};
+
+struct SequenceValidation {
+  std::string sequence;
+  OdometryMetrics raw, sim3;                 // no alignment (metric), and 7-DoF aligned
+  OdometryMetrics zero_motion, constant_velocity;  // baselines, no alignment
+  DepthErrors depth;
+};
+
+// Trajectory T_world_cam (first frame = identity) from the pose net over frames 0..n-1, n = frames scored.
+std::vector<Pose> pose_net_trajectory(PoseNet& pose, const KittiSequence& seq, const ValidationInput& in);
+// Every frame at rest (identity).
+std::vector<Pose> zero_motion_trajectory(size_t frames);
+// Every step the mean ground-truth motion of the sequence (se(3) mean): knows the true average speed.
+std::vector<Pose> constant_velocity_trajectory(const std::vector<Pose>& gt);
+DepthErrors depth_errors(DepthNet& depth, const KittiSequence& seq, const ValidationInput& in);
+// Scores one sequence (needs ground-truth poses: nb::Error otherwise). Sets the nets to eval mode and back.
+SequenceValidation validate_sequence(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, const ValidationInput& in);
+
+}  // namespace nb
