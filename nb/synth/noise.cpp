@@ -8,8 +8,11 @@ float value_noise(float x, float y, uint32_t seed) {
   float u = x - fx, v = y - fy;
   u = u * u * u * (u * (u * 6 - 15) + 10);
   v = v * v * v * (v * (v * 6 - 15) + 10);
-  const float a = unit(hash(seed, ix, iy)), b = unit(hash(seed, ix + 1, iy));
-  const float c = unit(hash(seed, ix, iy + 1)), d = unit(hash(seed, ix + 1, iy + 1));
+  // One mixing round per lattice point (the full hash() would cost four): the noise's hot loop.
+  auto lattice = [seed](int i, int j) {
+    return unit(mix32(seed ^ (static_cast<uint32_t>(i) * 0x8da6b343u) ^ (static_cast<uint32_t>(j) * 0xd8163841u)));
+  };
+  const float a = lattice(ix, iy), b = lattice(ix + 1, iy), c = lattice(ix, iy + 1), d = lattice(ix + 1, iy + 1);
   return (a + (b - a) * u) + ((c + (d - c) * u) - (a + (b - a) * u)) * v;
 }
 

@@ -16,10 +16,9 @@ inline uint32_t mix32(uint32_t h) {
   return h;
 }
 inline uint32_t hash(uint32_t seed, int32_t a, int32_t b = 0, int32_t c = 0) {
-  uint32_t h = mix32(seed + 0x9e3779b9u);
-  h = mix32(h ^ (static_cast<uint32_t>(a) * 0x27d4eb2du));
-  h = mix32(h ^ (static_cast<uint32_t>(b) * 0x165667b1u));
-  return mix32(h ^ (static_cast<uint32_t>(c) * 0xd3a2646cu));
+  uint32_t h = mix32(seed ^ (static_cast<uint32_t>(a) * 0x27d4eb2du));
+  h = mix32(h ^ (static_cast<uint32_t>(b) * 0x165667b1u) ^ (static_cast<uint32_t>(c) * 0xd3a2646cu));
+  return h;
 }
 inline uint32_t fold_seed(uint64_t seed) { return mix32(static_cast<uint32_t>(seed) ^ mix32(static_cast<uint32_t>(seed >> 32))); }
 // Uniform in [0, 1) from a hash.

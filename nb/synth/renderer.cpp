@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <thread>
 
 #include "nb/app/error.h"
@@ -13,9 +14,12 @@ namespace {
 
 using Eigen::Vector3f;
 
-struct Sample {
-  Vector3f colour;
-  float depth;  // z in the camera frame, 0 for the sky
+// One ray: what it hit (box -2 for the sky) and, once shaded, its colour.
+struct Probe {
+  Hit hit;
+  Vector3f d;
+  // Which face was hit: equal keys mean one continuous, prefiltered texture.
+  int32_t surface() const { return (hit.box + 2) * 8 + (hit.box == -2 ? 0 : hit.axis * 2 + (hit.sign > 0)); }
 };
 
 class ViewCaster {
@@ -31,16 +35,19 @@ class ViewCaster {
   }
 
   // Ray through image point (x, y); its parameter t equals the depth z because d_cam.z = 1.
-  Sample cast(float x, float y) const {
+  void cast(float x, float y, Probe& p) const {
     const Vector3f d_cam((x - static_cast<float>(cam_.cx)) * inv_fx_, (y - static_cast<float>(cam_.cy)) / static_cast<float>(cam_.fy), 1);
-    const Vector3f d = R_ * d_cam;
-    Hit hit;
-    if (!world_.intersect(o_, d, settings_.max_distance / d.norm(), hit, moving_)) return {sky(d, world_.seed()), 0};
+    p.d = R_ * d_cam;
+    if (!world_.intersect(o_, p.d, settings_.max_distance / p.d.norm(), p.hit, moving_)) p.hit.box = -2;
+  }
+
+  Vector3f colour(const Probe& p) const {
+    if (p.hit.box == -2) return sky(p.d, world_.seed());
     // Footprint on the surface: pixel size at that depth, stretched on slanted surfaces (half the
     // anisotropy, as a compromise between blur along and aliasing across).
-    const float cos_angle = std::abs(d[hit.axis]) / d.norm();
-    const float fp = hit.t * pixel_ / std::sqrt(std::max(cos_angle, 0.02f));
-    return {shade(world_, hit, fp, moving_), hit.t};
+    const float cos_angle = std::abs(p.d[p.hit.axis]) / p.d.norm();
+    const float fp = p.hit.t * pixel_ / std::sqrt(std::max(cos_angle, 0.02f));
+    return shade(world_, p.hit, fp, moving_);
   }
 
  private:
@@ -64,37 +71,77 @@ void render_view(const World& world, const PinholeCamera& camera, const Pose& T_
   bgr.create(H, W, CV_8UC3);
   if (depth) depth->create(H, W, CV_32F);
   const ViewCaster caster(world, camera, T_map_cam, settings, moving);
-  constexpr int kBand = 8;  // rows per work item
-  const int bands = (H + kBand - 1) / kBand;
-  std::atomic<int> next{0};
-  auto work = [&]() {
-    std::vector<Vector3f> upper(W + 1), lower(W + 1);
-    for (int band = next++; band < bands; band = next++) {
-      const int r0 = band * kBand, r1 = std::min(H, r0 + kBand);
-      if (settings.antialias)
-        for (int c = 0; c <= W; ++c) upper[c] = caster.cast(c - 0.5f, r0 - 0.5f).colour;
-      for (int r = r0; r < r1; ++r) {
-        if (settings.antialias)
-          for (int c = 0; c <= W; ++c) lower[c] = caster.cast(c - 0.5f, r + 0.5f).colour;
+  // Pass 1: one ray through each pixel centre, shaded with textures prefiltered to the pixel footprint.
+  // Pass 2 (antialiasing): pixels whose 8 neighbours do not all see the same face lie on a geometric
+  // edge; they get 4 more rays at their corners, blended with quincunx weights (centre 1/2, corners 1/8).
+  std::vector<Vector3f> colour(static_cast<size_t>(W) * H);
+  std::vector<int32_t> surface(static_cast<size_t>(W) * H);
+  auto parallel_rows = [&](const std::function<void(int)>& row) {
+    std::atomic<int> next{0};
+    auto work = [&]() {
+      for (int r = next++; r < H; r = next++) row(r);
+    };
+    const int threads = std::clamp(settings.threads, 1, H);
+    std::vector<std::thread> pool;
+    for (int k = 1; k < threads; ++k) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+  };
+  parallel_rows([&](int r) {
+    Probe p;
+    float* z = depth ? depth->ptr<float>(r) : nullptr;
+    for (int c = 0; c < W; ++c) {
+      caster.cast(static_cast<float>(c), static_cast<float>(r), p);
+      const size_t k = static_cast<size_t>(r) * W + c;
+      colour[k] = caster.colour(p);
+      surface[k] = p.surface();
+      if (z) z[c] = p.hit.box == -2 ? 0.0f : p.hit.t;
+    }
+  });
+  // Pass 2 by bands of rows, each with its own cache of corner colours (a corner serves up to 4 pixels).
+  constexpr int kBand = 16;
+  std::atomic<int> next_band{0};
+  auto antialias = [&]() {
+    std::vector<Vector3f> corner(static_cast<size_t>(kBand + 1) * (W + 1));
+    std::vector<uint8_t> cached(corner.size());
+    Probe p;
+    for (int r0 = kBand * next_band++; r0 < H; r0 = kBand * next_band++) {
+      std::fill(cached.begin(), cached.end(), 0);
+      for (int r = r0; r < std::min(H, r0 + kBand); ++r) {
         uint8_t* out = bgr.ptr<uint8_t>(r);
-        float* z = depth ? depth->ptr<float>(r) : nullptr;
         for (int c = 0; c < W; ++c) {
-          const Sample s = caster.cast(static_cast<float>(c), static_cast<float>(r));
-          Vector3f colour = s.colour;
-          if (settings.antialias) colour = 0.5f * colour + 0.125f * (upper[c] + upper[c + 1] + lower[c] + lower[c + 1]);
-          out[3 * c + 0] = to_byte(colour.z());
-          out[3 * c + 1] = to_byte(colour.y());
-          out[3 * c + 2] = to_byte(colour.x());
-          if (z) z[c] = s.depth;
+          const size_t k = static_cast<size_t>(r) * W + c;
+          Vector3f v = colour[k];
+          bool edge = false;
+          for (int dr = -1; dr <= 1 && !edge; ++dr)
+            for (int dc = -1; dc <= 1 && !edge; ++dc) {
+              const int rr = std::clamp(r + dr, 0, H - 1), cc = std::clamp(c + dc, 0, W - 1);
+              edge = surface[static_cast<size_t>(rr) * W + cc] != surface[k];
+            }
+          if (edge && settings.antialias) {
+            v *= 0.5f;
+            for (int dy = 0; dy < 2; ++dy)
+              for (int dx = 0; dx < 2; ++dx) {
+                const size_t q = static_cast<size_t>(r - r0 + dy) * (W + 1) + c + dx;
+                if (!cached[q]) {
+                  caster.cast(c + dx - 0.5f, r + dy - 0.5f, p);
+                  corner[q] = caster.colour(p);
+                  cached[q] = 1;
+                }
+                v += 0.125f * corner[q];
+              }
+          }
+          out[3 * c + 0] = to_byte(v.z());
+          out[3 * c + 1] = to_byte(v.y());
+          out[3 * c + 2] = to_byte(v.x());
         }
-        std::swap(upper, lower);
       }
     }
   };
-  const int threads = std::clamp(settings.threads, 1, bands);
+  const int threads = std::clamp(settings.threads, 1, (H + kBand - 1) / kBand);
   std::vector<std::thread> pool;
-  for (int k = 1; k < threads; ++k) pool.emplace_back(work);
-  work();
+  for (int k = 1; k < threads; ++k) pool.emplace_back(antialias);
+  antialias();
   for (auto& t : pool) t.join();
 }
 

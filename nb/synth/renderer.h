@@ -12,7 +12,7 @@
 namespace nb::synth {
 
 struct RenderSettings {
-  bool antialias = true;      // quincunx: the pixel centre (weight 1/2) and its 4 corners (1/8 each)
+  bool antialias = true;      // at geometric edges: the pixel centre (1/2) and its 4 corners (1/8 each)
   float max_distance = 250;   // along the ray; nothing is drawn beyond (sky colour, depth 0)
   int threads = 1;
 };

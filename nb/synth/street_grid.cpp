@@ -6,10 +6,17 @@
 
 namespace nb::synth {
 
-StreetGrid::StreetGrid(uint64_t seed) : seed_(hash(fold_seed(seed), 0x57)) {}
+StreetGrid::StreetGrid(uint64_t seed) : seed_(hash(fold_seed(seed), 0x57)) {
+  for (int axis = 0; axis < 2; ++axis)
+    for (int i = -kTable; i < kTable; ++i) table_[axis].push_back(compute_street(axis, i));
+}
+
+double StreetGrid::compute_street(int axis, int i) const {
+  return i * kPitch + uniform(hash(seed_, axis, i), -kJitter, kJitter);
+}
 
 double StreetGrid::street(int axis, int i) const {
-  return i * kPitch + uniform(hash(seed_, axis, i), -kJitter, kJitter);
+  return i >= -kTable && i < kTable ? table_[axis][static_cast<size_t>(i + kTable)] : compute_street(axis, i);
 }
 double StreetGrid::street_x(int i) const { return street(0, i); }
 double StreetGrid::street_z(int j) const { return street(1, j); }

@@ -3,6 +3,7 @@
 // what kind of ground lies at a point (road, crossing, pavement, block interior).
 #pragma once
 #include <cstdint>
+#include <vector>
 
 namespace nb::synth {
 
@@ -36,8 +37,12 @@ class StreetGrid {
 
  private:
   double street(int axis, int i) const;
+  double compute_street(int axis, int i) const;
   int nearest(int axis, double v) const;
   uint32_t seed_;
+  // Street positions for |i| < kTable, looked up by every ground sample.
+  static constexpr int kTable = 512;
+  std::vector<double> table_[2];
 };
 
 }  // namespace nb::synth

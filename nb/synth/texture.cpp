@@ -55,7 +55,7 @@ Vector3f ground(const StreetGrid& streets, const Vector3f& p, uint32_t seed, flo
       if (g.to_crossing > 1) paint += filtered_pulse(std::abs(a), 2.95f, 3.07f, fp);
       if (g.to_crossing > 0.5f && g.to_crossing < 3.5f && std::abs(a) < 4.5f)
         paint += filtered_periodic_pulse(a + 10, 1.0f, 0, 0.5f, fp) * filtered_pulse(g.to_crossing, 0.5f, 3.5f, fp);
-      c = mix(c, white * vary(fbm(x, z, seed + 5, 2, 5, fp), 0.1f), std::min(paint, 1.0f) * 0.9f);
+      if (paint > 0) c = mix(c, white * vary(fbm(x, z, seed + 5, 2, 4, fp), 0.1f), std::min(paint, 1.0f) * 0.9f);
       const float kerb = filtered_pulse(std::abs(a), kRoadHalf - 0.18f, kRoadHalf, fp);
       return mix(c, Vector3f(0.62f, 0.62f, 0.6f), kerb);
     }
@@ -240,7 +240,7 @@ Vector3f sky(const Vector3f& d, uint32_t seed) {
   if (e <= 0) return Vector3f(0.42f, 0.42f, 0.40f);  // ground beyond the drawing distance
   Vector3f c = mix(Vector3f(0.80f, 0.84f, 0.90f), Vector3f(0.30f, 0.50f, 0.82f), std::sqrt(e));
   const float k = 1 / std::max(e, 0.05f);
-  const float cloud = smoothstep(0.5f, 0.75f, fbm(n.x() * k, n.z() * k, seed + 61, 3, 5, 0));
+  const float cloud = smoothstep(0.5f, 0.75f, fbm(n.x() * k, n.z() * k, seed + 61, 3, 3, 0));
   return mix(c, Vector3f(0.95f, 0.95f, 0.96f), cloud * smoothstep(0.0f, 0.15f, e));
 }
 

@@ -18,24 +18,19 @@ Box make_box(float x0, float x1, float y_top, float y_bottom, float z0, float z1
           m, seed};
 }
 
-// Slab test; on a hit closer than `best` (and beyond a small epsilon) updates best, axis and sign.
+// Slab test, branch-free; on a hit closer than `best` (and in front of the origin) updates best, axis
+// and sign. Origins inside a box see nothing of it.
 inline bool hit_box(const Box& b, const Vector3f& o, const Vector3f& inv, float& best, int& axis, float& sign) {
-  float tmin = 0, tmax = best;
-  int a_min = -1;
-  for (int a = 0; a < 3; ++a) {
-    float t0 = (b.lo[a] - o[a]) * inv[a], t1 = (b.hi[a] - o[a]) * inv[a];
-    if (t0 > t1) std::swap(t0, t1);
-    if (t0 > tmin) {
-      tmin = t0;
-      a_min = a;
-    }
-    tmax = std::min(tmax, t1);
-    if (tmin > tmax) return false;
-  }
-  if (a_min < 0 || tmin >= best) return false;  // a_min < 0: the origin is inside the box
+  const float x0 = (b.lo.x() - o.x()) * inv.x(), x1 = (b.hi.x() - o.x()) * inv.x();
+  const float y0 = (b.lo.y() - o.y()) * inv.y(), y1 = (b.hi.y() - o.y()) * inv.y();
+  const float z0 = (b.lo.z() - o.z()) * inv.z(), z1 = (b.hi.z() - o.z()) * inv.z();
+  const float nx = std::min(x0, x1), ny = std::min(y0, y1), nz = std::min(z0, z1);
+  const float tmin = std::max(nx, std::max(ny, nz));
+  const float tmax = std::min(std::min(std::max(x0, x1), std::max(y0, y1)), std::min(std::max(z0, z1), best));
+  if (!(tmin <= tmax && tmin > 0)) return false;
   best = tmin;
-  axis = a_min;
-  sign = inv[a_min] > 0 ? -1.0f : 1.0f;
+  axis = tmin == nx ? 0 : tmin == ny ? 1 : 2;
+  sign = inv[axis] > 0 ? -1.0f : 1.0f;
   return true;
 }
 
@@ -164,6 +159,7 @@ void World::build_grid() {
     xmax = std::max(xmax, b.hi.x());
     zmax = std::max(zmax, b.hi.z());
   }
+  for (const Box& b : boxes_) top_ = std::min(top_, b.lo.y());
   gx0_ = xmin;
   gz0_ = zmin;
   nx_ = static_cast<int>(std::ceil((xmax - xmin) / kCell)) + 1;
@@ -208,6 +204,8 @@ bool World::intersect(const Vector3f& o, const Vector3f& d_in, float t_max, Hit&
       ta = std::max(ta, t0);
       tb = std::min(tb, t1);
     }
+    // A rising ray is done once it is above the tallest box (most sky pixels stop here, not at t_max).
+    if (d.y() < 0) tb = std::min(tb, (top_ - o.y()) * inv.y());
     if (ta <= tb) {
       const float px = o.x() + d.x() * ta, pz = o.z() + d.z() * ta;
       int ix = std::clamp(static_cast<int>((px - gx0_) / kCell), 0, nx_ - 1);

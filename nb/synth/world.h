@@ -55,7 +55,7 @@ class World {
   std::vector<Box> boxes_;
   // Grid: cells of kCell metres over [gx0, gx0 + nx kCell) x [gz0, gz0 + nz kCell).
   static constexpr float kCell = 8;
-  float gx0_ = 0, gz0_ = 0;
+  float gx0_ = 0, gz0_ = 0, top_ = 0;  // top_: y of the highest box top
   int nx_ = 0, nz_ = 0;
   std::vector<uint32_t> cell_start_, cell_items_;  // CSR lists of box indices per cell
 };

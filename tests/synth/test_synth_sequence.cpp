@@ -70,7 +70,7 @@ TEST(SynthSequence, WritesKittiLayoutThatTheReaderLoads) {
   const OdometryMetrics m = evaluate_odometry(seq.poses(), seq.poses());
   EXPECT_NEAR(m.ate_m, 0, 1e-9);
   EXPECT_NEAR(m.rpe_trans_m, 0, 1e-9);
-  EXPECT_NEAR(m.rpe_rot_deg, 0, 1e-9);
+  EXPECT_NEAR(m.rpe_rot_deg, 0, 1e-5);  // acos near 1 resolves ~1e-6 deg
 }
 
 TEST(SynthSequence, DepthPngFollowsKittiConvention) {

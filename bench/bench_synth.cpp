@@ -1,0 +1,64 @@
+// links: nb_synth_lib
+// Benchmark of nb_synth: a stereo sequence rendered and written (PNG images + depth) at the training
+// size and at KITTI's size, and rendering alone, in frames/s (a frame = left + right + depth).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "nb/app/app.h"
+#include "nb/synth/synth_scene.h"
+#include "nb/synth/synth_writer.h"
+
+namespace {
+
+double render_only(const nb::synth::SynthOptions& o, int frames) {
+  const nb::synth::SynthScene scene(o);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::thread> pool;
+  for (int k = 0; k < o.threads; ++k)
+    pool.emplace_back([&, k]() {
+      cv::Mat bgr, depth;
+      for (int f = k; f < frames; f += o.threads) {
+        scene.render(f, 2, bgr, &depth);
+        scene.render(f, 3, bgr);
+      }
+    });
+  for (auto& t : pool) t.join();
+  return frames / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli("nb_synth benchmark: frames/s of stereo rendering and writing");
+  int frames = 2000, big_frames = 100;
+  std::string out = (std::filesystem::temp_directory_path() / "nb_bench_synth").string();
+  cli.add_option("--frames", frames, "Frames at 416x128");
+  cli.add_option("--big-frames", big_frames, "Frames at 1241x376");
+  cli.add_option("--out", out, "Scratch folder (removed afterwards)");
+  return nb::run_app(cli, argc, argv, [&]() {
+    std::printf("| size | antialias | frames | threads | write s | written frames/s | render-only frames/s |\n");
+    std::printf("|---|---|---|---|---|---|---|\n");
+    for (const auto& [w, h, n] : {std::tuple{416, 128, frames}, std::tuple{1241, 376, big_frames}}) {
+      for (bool aa : {true, false}) {
+        nb::synth::SynthOptions o;
+        o.width = w;
+        o.height = h;
+        o.frames = n;
+        o.seed = 1;
+        o.antialias = aa;
+        o.threads = nb::app_threads();
+        std::filesystem::remove_all(out);
+        const nb::synth::SequenceInfo info = nb::synth::generate_sequence(o, out, "00");
+        const double render_fps = render_only(o, std::min(n, 200));
+        std::printf("| %dx%d | %s | %d | %d | %.1f | %.1f | %.1f |\n", w, h, aa ? "yes" : "no", n, o.threads,
+                    info.seconds, n / info.seconds, render_fps);
+        std::fflush(stdout);
+      }
+    }
+    std::filesystem::remove_all(out);
+    return 0;
+  });
+}
