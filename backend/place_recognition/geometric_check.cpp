@@ -87,11 +87,14 @@ GeometricResult verify_essential(const std::vector<cv::Point2f>& points_a, const
   // Points of b as the first view: recoverPose then gives x_a = R x_b + t, i.e. T_a_b.
   const cv::Mat E = cv::findEssentialMat(pb, pa, K, cv::RANSAC, config.confidence, config.essential_threshold_px, mask);
   if (E.rows != 3 || E.cols != 3) return r;  // degenerate, or several solutions stacked
-  cv::Mat R, t;
-  r.inliers = cv::recoverPose(E, pb, pa, K, R, t, mask);
-  r.T_a_b = pose_from(R, t);
+  // Inliers are the epipolar RANSAC inliers; the cheirality test of the decomposition would reject most of
+  // them when the revisit is from nearly the same position (tiny baseline), a normal case for loops.
   for (int i = 0; i < mask.rows; ++i)
     if (mask.at<uint8_t>(i)) r.inlier_matches.push_back(matches[static_cast<size_t>(i)]);
+  r.inliers = static_cast<int>(r.inlier_matches.size());
+  cv::Mat R, t;
+  cv::recoverPose(E, pb, pa, K, R, t, mask);
+  r.T_a_b = pose_from(R, t);
   r.accepted = r.inliers >= config.min_inliers;
   return r;
 }

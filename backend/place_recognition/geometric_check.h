@@ -44,8 +44,8 @@ struct GeometricResult {
   std::vector<Match> inlier_matches;
 };
 
-// Essential matrix (cv::findEssentialMat, RANSAC) and its decomposition (cheirality): inliers are the
-// matches in front of both cameras.
+// Essential matrix (cv::findEssentialMat, RANSAC; inliers = matches within the epipolar threshold) and its
+// decomposition (cv::recoverPose, cheirality) for the pose.
 GeometricResult verify_essential(const std::vector<cv::Point2f>& points_a, const std::vector<cv::Point2f>& points_b,
                                  const std::vector<Match>& matches, const PinholeCamera& camera,
                                  const GeometricCheckConfig& config);

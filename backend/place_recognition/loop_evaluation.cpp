@@ -1,0 +1,58 @@
+#include "backend/place_recognition/loop_evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "nb/io/line_reader.h"
+
+namespace nb::place {
+
+std::vector<std::pair<int, int>> read_loop_pair_file(const std::string& path, bool optional) {
+  if (optional && !std::filesystem::exists(path)) return {};
+  LineReader in(path);
+  std::vector<std::pair<int, int>> out;
+  for (std::string line; in.next(line);) {
+    const std::vector<double> v = in.numbers(line);
+    if (v.size() < 2 || v[0] < 0 || v[1] < 0 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
+      in.error("expected two frame indices 'i j'");
+    out.emplace_back(static_cast<int>(v[0]), static_cast<int>(v[1]));
+  }
+  return out;
+}
+
+bool is_true_loop(const std::vector<Pose>& T, int i, int j, const LoopTruthCriteria& c) {
+  if (i < 0 || j < 0 || static_cast<size_t>(std::max(i, j)) >= T.size()) return false;
+  const double distance = (T[i].translation() - T[j].translation()).norm();
+  const double cos_angle = T[i].linear().col(2).dot(T[j].linear().col(2));
+  const double angle = std::acos(std::clamp(cos_angle, -1.0, 1.0)) * 180 / M_PI;
+  return (distance <= c.max_distance && angle <= c.max_angle_deg) ||
+         (distance <= c.opposite_max_distance && angle >= c.opposite_min_angle_deg);
+}
+
+LoopScores evaluate_loops(const std::vector<Loop>& loops, const std::vector<Pose>& T_world_cam,
+                          const std::vector<std::pair<int, int>>& same, const std::vector<std::pair<int, int>>& opposite,
+                          const LoopTruthCriteria& c) {
+  LoopScores s;
+  std::set<int> found;  // later frames with a true detection
+  for (const Loop& l : loops) {
+    ++s.accepted;
+    if (is_true_loop(T_world_cam, l.earlier, l.later, c)) {
+      ++s.true_positives;
+      found.insert(l.later);
+    } else {
+      ++s.false_positives;
+    }
+  }
+  std::set<int> revisits, opposite_revisits;
+  for (const auto& p : same) revisits.insert(p.second);
+  for (const auto& p : opposite) opposite_revisits.insert(p.second);
+  s.revisits = static_cast<int>(revisits.size());
+  s.opposite_revisits = static_cast<int>(opposite_revisits.size());
+  for (int j : revisits) s.revisits_found += found.count(j) > 0;
+  for (int j : opposite_revisits) s.opposite_revisits_found += found.count(j) > 0;
+  return s;
+}
+
+}  // namespace nb::place

@@ -1,0 +1,41 @@
+// Precision and recall of detected loops against ground truth: a detection is true when the two camera
+// poses are close (same direction, or reversed for opposite-direction revisits); recall counts the revisit
+// frames of ground-truth pair files ("i j" a line, as nb_synth writes loops/XX.txt) that got a true loop.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "backend/place_recognition/loop_detector.h"
+#include "nb/geometry/se3.h"
+
+namespace nb::place {
+
+struct LoopTruthCriteria {
+  double max_distance = 5;       // m between camera centres, same direction
+  double max_angle_deg = 45;     // between optical axes
+  double opposite_max_distance = 8;
+  double opposite_min_angle_deg = 135;
+};
+
+struct LoopScores {
+  int accepted = 0, true_positives = 0, false_positives = 0;
+  int revisits = 0, revisits_found = 0;                    // distinct later frames of the same-direction pairs
+  int opposite_revisits = 0, opposite_revisits_found = 0;  // and of the opposite-direction pairs
+  double precision() const { return accepted ? double(true_positives) / accepted : 1.0; }
+  double recall() const { return revisits ? double(revisits_found) / revisits : 0.0; }
+  double opposite_recall() const { return opposite_revisits ? double(opposite_revisits_found) / opposite_revisits : 0.0; }
+};
+
+// "i j" a line; nb::Error naming the file and line otherwise. A missing file reads as no pairs when
+// `optional` is set.
+std::vector<std::pair<int, int>> read_loop_pair_file(const std::string& path, bool optional = false);
+
+// True when frames i and j (indices into T_world_cam) show the same place by the criteria.
+bool is_true_loop(const std::vector<Pose>& T_world_cam, int i, int j, const LoopTruthCriteria& c);
+
+LoopScores evaluate_loops(const std::vector<Loop>& loops, const std::vector<Pose>& T_world_cam,
+                          const std::vector<std::pair<int, int>>& same_direction,
+                          const std::vector<std::pair<int, int>>& opposite_direction, const LoopTruthCriteria& c = {});
+
+}  // namespace nb::place
