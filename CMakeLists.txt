@@ -15,6 +15,7 @@ option(NB_WITH_TORCH "Build the learning parts (libtorch)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/third_party/cmake)
 include(NbWarnings)
+include(NbExecutables)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)

@@ -1,21 +1,3 @@
-# Benchmarks: one executable per bench/*.cpp, printing a table. The first line names extra libraries:
-# "// links: nb_posegraph". Files that need a library that is not built are skipped.
-file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-foreach(src ${bench_sources})
-  get_filename_component(name ${src} NAME_WE)
-  file(STRINGS ${src} links_line LIMIT_COUNT 1 REGEX "^// links:")
-  string(REPLACE "// links:" "" links "${links_line}")
-  separate_arguments(links)
-  set(ok TRUE)
-  foreach(lib ${links})
-    if(NOT TARGET ${lib})
-      set(ok FALSE)
-    endif()
-  endforeach()
-  if(ok)
-    add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE nb_core ${links})
-    target_compile_definitions(${name} PRIVATE NB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    nb_warnings(${name})
-  endif()
-endforeach()
+# Benchmarks: one executable per bench/*.cpp, printing a table; the first line names extra libraries
+# ("// links: nb_posegraph"). Files that need a library that is not built are skipped.
+nb_add_executables(${CMAKE_CURRENT_SOURCE_DIR} nb_core)

@@ -83,8 +83,9 @@ std::vector<size_t> KittiSequence::available_frames(int camera) const {
 cv::Mat KittiSequence::image(int camera, size_t frame, bool colour, int width, int height) const {
   if (frame >= size()) fail("frame ", frame, " out of range: sequence ", seq_, " has ", size(), " frames");
   const std::string path = image_path(camera, frame);
+  if (!fs::exists(path)) fail("image not found: ", path);
   cv::Mat img = cv::imread(path, colour ? cv::IMREAD_COLOR : cv::IMREAD_GRAYSCALE);
-  if (img.empty()) fail(fs::exists(path) ? "cannot read image " : "image not found: ", path);
+  if (img.empty()) fail("cannot read image ", path);
   if (width > 0 && height > 0 && (img.cols != width || img.rows != height))
     cv::resize(img, img, cv::Size(width, height), 0, 0, cv::INTER_AREA);
   return img;

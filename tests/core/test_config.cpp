@@ -8,6 +8,7 @@
 #include "nb/config/config_reader.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/json_writer.h"
+#include "support/error_message.h"
 #include "support/test_data.h"
 
 namespace {
@@ -16,15 +17,6 @@ std::string write_yaml(const std::string& name, const std::string& text) {
   const std::string path = nb::test::temp_dir("config") + "/" + name;
   std::ofstream(path) << text;
   return path;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const nb::Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 struct Optim {
@@ -52,17 +44,17 @@ TEST(ConfigReader, ReadsValuesAndKeepsDefaults) {
 
 TEST(ConfigReader, UnknownKeyWrongTypeAndMissingKeyAreErrors) {
   std::string path = write_yaml("b.yaml", "optim:\n  epochs: 5\n  lrr: 0.1\n");
-  EXPECT_NE(error_of([&] { read_optim(nb::load_yaml_file(path), path); }).find("b.yaml:3: unknown key 'optim.lrr'"),
+  EXPECT_NE(nb::test::error_message([&] { read_optim(nb::load_yaml_file(path), path); }).find("b.yaml:3: unknown key 'optim.lrr'"),
             std::string::npos);
   path = write_yaml("c.yaml", "optim:\n  epochs: five\n");
-  EXPECT_NE(error_of([&] { read_optim(nb::load_yaml_file(path), path); }).find("c.yaml:2: 'optim.epochs' has the wrong type"),
+  EXPECT_NE(nb::test::error_message([&] { read_optim(nb::load_yaml_file(path), path); }).find("c.yaml:2: 'optim.epochs' has the wrong type"),
             std::string::npos);
   path = write_yaml("d.yaml", "optim:\n  lr: 0.1\n");
-  EXPECT_NE(error_of([&] { read_optim(nb::load_yaml_file(path), path); }).find("missing required key 'optim.epochs'"),
+  EXPECT_NE(nb::test::error_message([&] { read_optim(nb::load_yaml_file(path), path); }).find("missing required key 'optim.epochs'"),
             std::string::npos);
   path = write_yaml("e.yaml", "optim: [1, 2\n");
-  EXPECT_NE(error_of([&] { nb::load_yaml_file(path); }).find("e.yaml:"), std::string::npos);
-  EXPECT_NE(error_of([&] { nb::load_yaml_file("/nonexistent.yaml"); }).find("config file not found"), std::string::npos);
+  EXPECT_NE(nb::test::error_message([&] { nb::load_yaml_file(path); }).find("e.yaml:"), std::string::npos);
+  EXPECT_NE(nb::test::error_message([&] { nb::load_yaml_file("/nonexistent.yaml"); }).find("config file not found"), std::string::npos);
 }
 
 TEST(ConfigReader, SetOverridesExistingKeysOnly) {
@@ -70,9 +62,9 @@ TEST(ConfigReader, SetOverridesExistingKeysOnly) {
   YAML::Node root = nb::load_yaml_file(path);
   nb::apply_yaml_override(root, "optim.lr=2e-4");
   EXPECT_DOUBLE_EQ(read_optim(root, path).lr, 2e-4);
-  EXPECT_NE(error_of([&] { nb::apply_yaml_override(root, "optim.lrr=1"); }).find("unknown key 'lrr'"), std::string::npos);
-  EXPECT_NE(error_of([&] { nb::apply_yaml_override(root, "optim"); }).find("expects key.path=value"), std::string::npos);
-  EXPECT_NE(error_of([&] { nb::apply_yaml_override(root, "optim.lr.x=1"); }).find("'lr' is not a mapping"),
+  EXPECT_NE(nb::test::error_message([&] { nb::apply_yaml_override(root, "optim.lrr=1"); }).find("unknown key 'lrr'"), std::string::npos);
+  EXPECT_NE(nb::test::error_message([&] { nb::apply_yaml_override(root, "optim"); }).find("expects key.path=value"), std::string::npos);
+  EXPECT_NE(nb::test::error_message([&] { nb::apply_yaml_override(root, "optim.lr.x=1"); }).find("'lr' is not a mapping"),
             std::string::npos);
 }
 

@@ -6,6 +6,7 @@
 
 #include "nb/app/error.h"
 #include "nb/data/kitti_sequence.h"
+#include "support/error_message.h"
 #include "support/test_data.h"
 
 namespace {
@@ -70,13 +71,9 @@ TEST(KittiSequence, Sequence06HasItsOwnFrameSizeAndNoCalib) {
 TEST(KittiSequence, MissingImageErrorNamesThePath) {
   NB_REQUIRE_SHARED_DATA();
   const nb::KittiSequence seq(nb::test::shared_data("kitti"), "00");
-  try {
-    seq.image(2, 5);
-    FAIL() << "expected an error";
-  } catch (const nb::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("image not found: "), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("sequences/00/image_2/000005.png"), std::string::npos) << e.what();
-  }
+  const std::string message = nb::test::error_message([&] { seq.image(2, 5); });
+  EXPECT_NE(message.find("image not found: "), std::string::npos) << message;
+  EXPECT_NE(message.find("sequences/00/image_2/000005.png"), std::string::npos) << message;
   EXPECT_THROW(seq.image(2, 99999), nb::Error);
 }
 
@@ -87,19 +84,11 @@ TEST(KittiSequence, UnreadableImageAndBadCalib) {
   std::ofstream(dir / "times.txt") << "0.0\n0.1\n";
   std::ofstream(dir / "image_2" / "000000.png") << "not a png";
   std::ofstream(dir / "calib.txt") << "P0: 1 0 0 0 0 1 0 0 0 0 1 0\nP1: 1 0 0\n";
-  try {
-    nb::KittiSequence seq(root, "00");
-    FAIL() << "expected an error";
-  } catch (const nb::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot read image"), std::string::npos) << e.what();
-  }
+  std::string message = nb::test::error_message([&] { nb::KittiSequence(root, "00"); });
+  EXPECT_NE(message.find("cannot read image"), std::string::npos) << message;
   fs::remove(dir / "image_2" / "000000.png");
-  try {
-    nb::KittiSequence seq(root, "00");
-    FAIL() << "expected an error";
-  } catch (const nb::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("calib.txt:2: P1: expected 12 numbers, got 3"), std::string::npos) << e.what();
-  }
+  message = nb::test::error_message([&] { nb::KittiSequence(root, "00"); });
+  EXPECT_NE(message.find("calib.txt:2: P1: expected 12 numbers, got 3"), std::string::npos) << message;
 }
 
 }  // namespace
