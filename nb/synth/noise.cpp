@@ -17,15 +17,17 @@ float value_noise(float x, float y, uint32_t seed) {
 }
 
 float fbm(float x, float y, uint32_t seed, float wavelength, int octaves, float footprint) {
-  float sum = 0, norm = 0, amp = 1;
-  for (int k = 0; k < octaves; ++k, wavelength *= 0.5f, amp *= 0.5f) {
-    norm += amp;
-    const float keep = 1 - smoothstep(0.25f * wavelength, 0.5f * wavelength, footprint);
-    float n = 0.5f;  // a filtered-out octave contributes its mean
-    if (keep > 0) n += keep * (value_noise(x / wavelength, y / wavelength, seed + 977u * static_cast<uint32_t>(k)) - 0.5f);
-    sum += amp * n;
+  // Octave k has weight 2^-k and fades as 1 - smoothstep(1/4, 1/2, footprint / wavelength_k); once one
+  // is gone all finer ones are, and a filtered-out octave contributes its mean 0.5.
+  const float norm = 2 * (1 - std::ldexp(1.0f, -octaves));
+  float sum = 0, amp = 1, inv = 1 / wavelength;
+  for (int k = 0; k < octaves; ++k, inv *= 2, amp *= 0.5f) {
+    const float r = footprint * inv;
+    if (r >= 0.5f) break;
+    const float keep = 1 - smoothstep(0.25f, 0.5f, r);
+    sum += amp * keep * (value_noise(x * inv, y * inv, seed + 977u * static_cast<uint32_t>(k)) - 0.5f);
   }
-  return sum / norm;
+  return 0.5f + sum / norm;
 }
 
 float filtered_pulse(float x, float a, float b, float footprint) {

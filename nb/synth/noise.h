@@ -17,7 +17,7 @@ inline uint32_t mix32(uint32_t h) {
 }
 inline uint32_t hash(uint32_t seed, int32_t a, int32_t b = 0, int32_t c = 0) {
   uint32_t h = mix32(seed ^ (static_cast<uint32_t>(a) * 0x27d4eb2du));
-  h = mix32(h ^ (static_cast<uint32_t>(b) * 0x165667b1u) ^ (static_cast<uint32_t>(c) * 0xd3a2646cu));
+  if (b | c) h = mix32(h ^ (static_cast<uint32_t>(b) * 0x165667b1u) ^ (static_cast<uint32_t>(c) * 0xd3a2646cu));
   return h;
 }
 inline uint32_t fold_seed(uint64_t seed) { return mix32(static_cast<uint32_t>(seed) ^ mix32(static_cast<uint32_t>(seed >> 32))); }

@@ -43,10 +43,11 @@ class ViewCaster {
 
   Vector3f colour(const Probe& p) const {
     if (p.hit.box == -2) return sky(p.d, world_.seed());
-    // Footprint on the surface: pixel size at that depth, stretched on slanted surfaces (half the
-    // anisotropy, as a compromise between blur along and aliasing across).
+    // Footprint on the surface: 1.5 pixels (a mild optical blur: sharp edges resampled by a warp
+    // otherwise dominate its photometric error) at that depth, stretched on slanted surfaces by half
+    // the anisotropy (a compromise between blur along and aliasing across the slant).
     const float cos_angle = std::abs(p.d[p.hit.axis]) / p.d.norm();
-    const float fp = p.hit.t * pixel_ / std::sqrt(std::max(cos_angle, 0.02f));
+    const float fp = 1.5f * p.hit.t * pixel_ / std::sqrt(std::max(cos_angle, 0.02f));
     return shade(world_, p.hit, fp, moving_);
   }
 

@@ -27,7 +27,9 @@ float lighting(int axis, float sign) {
 }
 
 Vector3f asphalt(float x, float z, uint32_t s, float fp) {
-  float g = 0.30f * vary(fbm(x, z, s, 8, 8, fp), 0.35f);
+  // Large tar stains and wear, then aggregate grain from 1 m down: contrast at every scale a camera
+  // at 416x128 resolves on the road, where photometric learning needs gradients.
+  float g = 0.30f * vary(fbm(x, z, s, 6, 3, fp), 0.3f) * vary(fbm(x, z, s + 3, 1.0f, 5, fp), 0.45f);
   // Repair patches: rectangles inside 5 m cells, edges inside the cell so the per-cell hash never shows.
   const float cx = std::floor(x / 5), cz = std::floor(z / 5);
   const uint32_t h = hash(s, 31, static_cast<int>(cx), static_cast<int>(cz));

@@ -171,7 +171,12 @@ void World::build_grid() {
     for (int cz = cz0; cz <= cz1; ++cz)
       for (int cx = cx0; cx <= cx1; ++cx) visit(static_cast<size_t>(cz) * nx_ + cx);
   };
-  for (const Box& b : boxes_) cells(b, [&](size_t c) { ++count[c + 1]; });
+  cell_top_.assign(static_cast<size_t>(nx_) * nz_, 0.0f);
+  for (const Box& b : boxes_)
+    cells(b, [&](size_t c) {
+      ++count[c + 1];
+      cell_top_[c] = std::min(cell_top_[c], b.lo.y());
+    });
   for (size_t c = 1; c < count.size(); ++c) count[c] += count[c - 1];
   cell_start_ = count;
   cell_items_.resize(count.back());
@@ -214,13 +219,18 @@ bool World::intersect(const Vector3f& o, const Vector3f& d_in, float t_max, Hit&
       const float dtx = kCell * std::abs(inv.x()), dtz = kCell * std::abs(inv.z());
       float tx = (gx0_ + (ix + (sx > 0)) * kCell - o.x()) * inv.x();
       float tz = (gz0_ + (iz + (sz > 0)) * kCell - o.z()) * inv.z();
+      float t_enter = ta;
       while (true) {
         const size_t c = static_cast<size_t>(iz) * nx_ + ix;
-        for (uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-          const uint32_t b = cell_items_[k];
-          if (hit_box(boxes_[b], o, inv, best, axis, sign)) best_box = static_cast<int>(b);
-        }
         const float t_exit = std::min(tx, tz);
+        // Skip the cell's boxes when the ray passes above all of them (y is down: above = smaller y).
+        if (std::max(o.y() + d.y() * t_enter, o.y() + d.y() * std::min(t_exit, best)) >= cell_top_[c]) {
+          for (uint32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+            const uint32_t b = cell_items_[k];
+            if (hit_box(boxes_[b], o, inv, best, axis, sign)) best_box = static_cast<int>(b);
+          }
+        }
+        t_enter = t_exit;
         if (best <= t_exit || t_exit > tb) break;
         if (tx < tz) {
           ix += sx;

@@ -54,10 +54,11 @@ class World {
   StreetGrid streets_;
   std::vector<Box> boxes_;
   // Grid: cells of kCell metres over [gx0, gx0 + nx kCell) x [gz0, gz0 + nz kCell).
-  static constexpr float kCell = 8;
+  static constexpr float kCell = 4;
   float gx0_ = 0, gz0_ = 0, top_ = 0;  // top_: y of the highest box top
   int nx_ = 0, nz_ = 0;
   std::vector<uint32_t> cell_start_, cell_items_;  // CSR lists of box indices per cell
+  std::vector<float> cell_top_;                    // y of the highest box top per cell
 };
 
 }  // namespace nb::synth

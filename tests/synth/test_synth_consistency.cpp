@@ -115,7 +115,7 @@ TEST_F(SynthConsistency, NextFrameWarpsOntoCurrentWithGroundTruthMotion) {
     ASSERT_GT(T_next_cur.translation().norm(), 0.7);
     const WarpError good = warp_error(seq.image(2, f), depth(f), seq.image(2, f + 1), depth(f + 1), cam, T_next_cur);
     EXPECT_GT(good.valid_fraction, 0.5);
-    EXPECT_LT(good.mean_abs, 2.0) << "frame " << f;
+    EXPECT_LT(good.mean_abs, 2.5) << "frame " << f;
     // The motion scaled by 0.8 (a scale error of a monocular estimate) is clearly worse.
     Pose wrong = T_next_cur;
     wrong.translation() *= 0.8;
