@@ -1,0 +1,154 @@
+// Loop detection on synthetic sequences with ground truth (nb_synth): a vocabulary trained on one town-drive
+// must find most revisits of another drive with no false loop, and the PnP check with depth must recover
+// the ground-truth relative pose. Also: configs/loops.yaml is the documented default.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+
+#include "backend/place_recognition/loop_detector.h"
+#include "backend/place_recognition/loop_evaluation.h"
+#include "nb/geometry/so3.h"
+#include "support/test_data.h"
+
+#if __has_include("nb/synth/synth_scene.h")
+#include "nb/synth/loop_pairs.h"
+#include "nb/synth/synth_scene.h"
+#define NB_PLACE_HAVE_SYNTH 1
+#endif
+
+namespace nb::place {
+namespace {
+
+TEST(LoopDetectorConfig, YamlFileIsTheBuiltInDefault) {
+  const std::string path = std::string(__FILE__).substr(0, std::string(__FILE__).rfind("/tests/")) + "/configs/loops.yaml";
+  const LoopDetectorConfig file = load_loop_detector_config(path), built_in;
+  EXPECT_EQ(file.orb.features, built_in.orb.features);
+  EXPECT_EQ(file.orb.levels, built_in.orb.levels);
+  EXPECT_EQ(file.orb.grid_cols, built_in.orb.grid_cols);
+  EXPECT_EQ(file.exclude_recent_frames, built_in.exclude_recent_frames);
+  EXPECT_EQ(file.min_normalised_score, built_in.min_normalised_score);
+  EXPECT_EQ(file.min_consecutive, built_in.min_consecutive);
+  EXPECT_EQ(file.geometry.min_inliers, built_in.geometry.min_inliers);
+  EXPECT_EQ(file.geometry.essential_threshold_px, built_in.geometry.essential_threshold_px);
+  // Unknown keys and values out of range are errors that name the key.
+  YAML::Node bad = load_yaml_file(path);
+  bad["geometry"]["min_inlier"] = 3;
+  try {
+    read_loop_detector_config(ConfigReader(bad, "bad.yaml"));
+    ADD_FAILURE() << "unknown key accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("min_inlier"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(load_loop_detector_config(path, {"min_consecutive=0"}), Error);
+}
+
+#ifdef NB_PLACE_HAVE_SYNTH
+
+// Rendered in memory (no files): a training drive through one town, and a loop drive through another
+// that comes back to its start (seed 6, 8-15 m/s: revisits from frame ~200 on).
+struct SynthLoops {
+  Vocabulary vocabulary;
+  PinholeCamera camera;
+  std::vector<Pose> poses;  // T_world_cam of the loop drive
+  std::vector<std::pair<int, int>> truth;
+  std::vector<OrbFeatures> features;
+  std::vector<std::vector<float>> depth;  // per keypoint
+};
+
+const SynthLoops& synth_loops() {
+  static const SynthLoops s = [] {
+    SynthLoops d;
+    const OrbExtractor orb{OrbConfig{}};
+    synth::SynthOptions o;
+    o.antialias = false;
+    o.route = synth::RouteKind::open, o.frames = 100, o.seed = 11;
+    const synth::SynthScene training(o);
+    std::vector<std::vector<Descriptor>> images;
+    cv::Mat bgr, depth;
+    for (size_t f = 0; f < training.frames(); ++f) {
+      training.render(f, 2, bgr, nullptr, 2);
+      images.push_back(orb.extract(bgr).descriptors);
+    }
+    VocabularyParams p;
+    p.k = 10, p.L = 4, p.threads = 2;
+    d.vocabulary = Vocabulary::train(images, p);
+
+    // A 300-frame loop drive; frames after its last revisit are not rendered.
+    o.route = synth::RouteKind::loop, o.frames = 300, o.seed = 6, o.min_speed = 8;
+    const synth::SynthScene scene(o);
+    d.camera = scene.rig().camera;
+    d.poses = scene.kitti_poses();
+    for (const synth::LoopPair& lp : synth::find_loop_pairs(d.poses))
+      d.truth.emplace_back(static_cast<int>(lp.i), static_cast<int>(lp.j));
+    if (!d.truth.empty()) d.poses.resize(static_cast<size_t>(d.truth.back().second) + 1);
+    for (size_t f = 0; f < d.poses.size(); ++f) {
+      scene.render(f, 2, bgr, &depth, 2);
+      d.features.push_back(orb.extract(bgr));
+      d.depth.emplace_back();
+      for (const cv::KeyPoint& kp : d.features.back().keypoints)
+        d.depth.back().push_back(depth.at<float>(cvRound(kp.pt.y), cvRound(kp.pt.x)));
+    }
+    return d;
+  }();
+  return s;
+}
+
+std::vector<Loop> detect(const SynthLoops& d, bool with_depth) {
+  LoopDetector detector(d.vocabulary, LoopDetectorConfig(), d.camera);
+  std::vector<Loop> loops;
+  for (size_t f = 0; f < d.features.size(); ++f) {
+    const FrameDecision r = detector.process(static_cast<int>(f), 0.1 * f, d.features[f],
+                                             with_depth ? d.depth[f] : std::vector<float>());
+    if (r.loop) loops.push_back(*r.loop);
+  }
+  return loops;
+}
+
+double rotation_error_deg(const SynthLoops& d, const Loop& l) {
+  const Pose T_gt = d.poses[l.earlier].inverse() * d.poses[l.later];
+  return so3::angle(T_gt.linear().transpose() * l.T_earlier_later.linear()) * 180 / M_PI;
+}
+
+TEST(LoopDetector, FindsMostSyntheticRevisitsWithoutFalseLoops) {
+  const SynthLoops& d = synth_loops();
+  ASSERT_GT(d.truth.size(), 100u) << "the synthetic loop drive (seed 6) no longer revisits its start: pick another seed";
+  const std::vector<Loop> loops = detect(d, false);
+  const LoopScores s = evaluate_loops(loops, d.poses, d.truth, {});
+  // A false loop is a different place: a loop must join cameras on the same street in the same direction
+  // (within 15 m and 45 deg; nb_synth's ground-truth pairs use 3 m and 30 deg, a subset), with an estimated
+  // relative rotation that agrees with the ground truth.
+  LoopTruthCriteria same_place;
+  same_place.max_distance = 15;
+  for (const Loop& l : loops) {
+    EXPECT_TRUE(is_true_loop(d.poses, l.earlier, l.later, same_place)) << "false loop " << l.earlier << " " << l.later;
+    EXPECT_LT(rotation_error_deg(d, l), 5.0) << "loop " << l.earlier << " " << l.later;
+    EXPECT_GE(l.later - l.earlier, LoopDetectorConfig().exclude_recent_frames);
+    EXPECT_GE(l.inliers, LoopDetectorConfig().geometry.min_inliers);
+    EXPECT_FALSE(l.metric);
+  }
+  EXPECT_GE(s.recall(), 0.7) << s.revisits_found << " of " << s.revisits << " revisit frames found";
+}
+
+TEST(LoopDetector, PnpWithDepthRecoversTheRelativePose) {
+  const SynthLoops& d = synth_loops();
+  const std::vector<Loop> loops = detect(d, true);
+  ASSERT_GT(loops.size(), 20u);
+  std::vector<double> t_err, r_err;
+  for (const Loop& l : loops) {
+    EXPECT_TRUE(l.metric);
+    const Pose T_gt = d.poses[l.earlier].inverse() * d.poses[l.later];
+    t_err.push_back((T_gt.translation() - l.T_earlier_later.translation()).norm());
+    r_err.push_back(rotation_error_deg(d, l));
+  }
+  std::sort(t_err.begin(), t_err.end());
+  std::sort(r_err.begin(), r_err.end());
+  EXPECT_LT(t_err[t_err.size() / 2], 0.2) << "median translation error (m)";
+  EXPECT_LT(r_err[r_err.size() / 2], 1.0) << "median rotation error (deg)";
+  EXPECT_LT(t_err[t_err.size() * 9 / 10], 1.0) << "90th percentile translation error (m)";
+}
+
+#endif
+
+}  // namespace
+}  // namespace nb::place
