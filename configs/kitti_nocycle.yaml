@@ -15,6 +15,7 @@ model:
   scales: 4
   min_depth: 0.1
   max_depth: 100.0
+  initial_depth: 10.0     # depth of the untrained net (disparity bias)
   pose_widths: [16, 32, 64, 128, 256, 256, 256]
   pose_rotation_scale: 0.01
   pose_translation_scale: 0.01

@@ -20,7 +20,8 @@ model:
   max_depth: 80.0
   pose_widths: [16, 32, 64, 128, 256, 256, 256]
   pose_rotation_scale: 0.01
-  pose_translation_scale: 0.01
+  initial_depth: 10.0
+  pose_translation_scale: 0.1   # metric motions of ~0.6 m/frame need raw outputs of ~6, not ~60
 loss:
   ssim_weight: 0.25
   temporal: 1.0
@@ -42,14 +43,14 @@ optim:
   lr: 2.0e-4
   beta1: 0.9
   beta2: 0.999
-  lr_halve_every: 0.4
+  lr_halve_every: 0.5
   epochs: 100
-  max_steps: 0
+  max_steps: 600          # about what 30 minutes allow on 2 busy cores; max_minutes stops it in any case
 device: auto
 threads: 0
 seed: 1
 out_dir: runs/synth_train
 checkpoint_every: 200
 log_every: 10
-validate_every: 500
+validate_every: 250
 max_minutes: 30

@@ -25,6 +25,7 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("model.scales", c.depth.scales);
   v("model.min_depth", c.depth.min_depth);
   v("model.max_depth", c.depth.max_depth);
+  v("model.initial_depth", c.depth.initial_depth);
   v("model.pose_widths", c.pose.widths);
   v("model.pose_rotation_scale", c.pose.rotation_scale);
   v("model.pose_translation_scale", c.pose.translation_scale);

@@ -85,7 +85,34 @@ void print_validation(const SequenceValidation& v) {
   }
 }
 
+ValidationInput validation_input(const TrainConfig& c, const c10::Device& device) {
+  ValidationInput in;
+  in.width = c.data.width;
+  in.height = c.data.height;
+  in.window = c.data.window;
+  in.left_camera = c.data.left_camera;
+  in.max_frames = c.val_max_frames;
+  in.depth_frames = c.depth_eval_frames;
+  in.device = device;
+  return in;
+}
+
 }  // namespace
+
+std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& c) {
+  const c10::Device device = select_device(c.device);
+  DepthNet depth(c.depth);
+  PoseNet pose(c.pose);
+  load_checkpoint(c.out_dir, depth, pose, nullptr);
+  depth->to(device);
+  pose->to(device);
+  std::vector<SequenceValidation> out;
+  for (const auto& name : c.val_sequences) {
+    out.push_back(validate_sequence(depth, pose, KittiSequence(c.data.root, name), validation_input(c, device)));
+    print_validation(out.back());
+  }
+  return out;
+}
 
 double scheduled_lr(const TrainConfig& c, long long step, long long total) {
   const double period = std::max(1.0, c.lr_halve_every * static_cast<double>(total));
@@ -138,19 +165,14 @@ TrainResult train(const TrainConfig& c, bool resume) {
   };
 
   const auto save = [&] { save_checkpoint(c.out_dir, depth, pose, optimizer, state, resolved); };
+  TrainResult result;
   const auto validate = [&](size_t epoch) {
-    ValidationInput in;
-    in.width = c.data.width;
-    in.height = c.data.height;
-    in.window = c.data.window;
-    in.left_camera = c.data.left_camera;
-    in.max_frames = c.val_max_frames;
-    in.depth_frames = c.depth_eval_frames;
-    in.device = device;
+    result.validation.clear();
     for (const auto& seq : val_seqs) {
-      const auto v = validate_sequence(depth, pose, *seq, in);
+      const auto v = validate_sequence(depth, pose, *seq, validation_input(c, device));
       print_validation(v);
       log_line([&](JsonWriter& j) { log_validation(j, state.step, epoch, v); });
+      result.validation.push_back(v);
     }
   };
 
@@ -161,7 +183,6 @@ TrainResult train(const TrainConfig& c, bool resume) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count() / 60.0;
   };
   ProgressBar bar(total, state.step);
-  TrainResult result;
   std::map<std::string, double> sums;
   int in_interval = 0;
   bool budget_spent = false, validated_last = false;
@@ -208,7 +229,7 @@ TrainResult train(const TrainConfig& c, bool resume) {
         std::map<std::string, double> means;
         for (const auto& [k, v] : sums) means[k] = v / in_interval;
         bar.update(state.step, means);
-        result.final_loss = means["loss"];
+        result.losses.push_back(means["loss"]);
         log_line([&](JsonWriter& j) {
           j.begin_object().field("type", "train").field("step", state.step).field("epoch", epoch).field("lr", lr);
           for (const auto& [k, v] : means) j.field(k, v);

@@ -2,15 +2,18 @@
 // atomic checkpoints, resume, Ctrl-C, NaN/Inf guard, wall-clock budget and per-epoch validation.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "train/train_config.h"
+#include "train/validation.h"
 
 namespace nb {
 
 struct TrainResult {
   long long steps = 0;       // steps done when the run ended
   bool interrupted = false;  // Ctrl-C
-  double final_loss = 0;     // mean total loss over the last log interval
+  std::vector<double> losses;                   // mean total loss of every log interval
+  std::vector<SequenceValidation> validation;   // the last validation, one per val sequence
 };
 
 // Runs training as configured. resume: continue from <out_dir>/checkpoint.pt (must exist).
@@ -18,6 +21,9 @@ struct TrainResult {
 TrainResult train(const TrainConfig& config, bool resume);
 
 // Learning rate at `step` of `total`: lr halved after every lr_halve_every * total steps.
+// Scores the checkpoint in <out_dir> on the val sequences (prints and returns the results).
+std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& config);
+
 double scheduled_lr(const TrainConfig& config, long long step, long long total);
 
 }  // namespace nb

@@ -4,6 +4,8 @@
 #include <torch/nn/functional/padding.h>
 #include <torch/nn/functional/upsampling.h>
 
+#include <cmath>
+
 #include "nb/app/error.h"
 
 namespace nb {
@@ -24,12 +26,20 @@ DepthNetImpl::DepthNetImpl(const DepthNetOptions& options) : options_(options) {
     fail("depth range must satisfy 0 < min_depth < max_depth, got ", options.min_depth, ", ", options.max_depth);
   encoder = register_module("encoder", ResNetEncoder(options.encoder_depth, 3));
   const auto& enc = encoder->channels();
+  if (!(options.initial_depth > options.min_depth && options.initial_depth < options.max_depth))
+    fail("initial depth ", options.initial_depth, " must lie inside the depth range");
+  const double s0 = (1 / options.initial_depth - 1 / options.max_depth) / (1 / options.min_depth - 1 / options.max_depth);
   for (int i = 4; i >= 0; --i) {
     const int64_t in0 = i == 4 ? enc[4] : kDecoderChannels[i + 1];
     upconv0->push_back(nn::Conv2d(nn::Conv2dOptions(in0, kDecoderChannels[i], 3)));
     const int64_t in1 = kDecoderChannels[i] + (i > 0 ? enc[i - 1] : 0);
     upconv1->push_back(nn::Conv2d(nn::Conv2dOptions(in1, kDecoderChannels[i], 3)));
-    if (i < options.scales) dispconv->push_back(nn::Conv2d(nn::Conv2dOptions(kDecoderChannels[i], 1, 3)));
+    if (i < options.scales) {
+      nn::Conv2d disp(nn::Conv2dOptions(kDecoderChannels[i], 1, 3));
+      torch::NoGradGuard no_grad;
+      disp->bias.fill_(std::log(s0 / (1 - s0)));
+      dispconv->push_back(disp);
+    }
   }
   register_module("upconv0", upconv0);
   register_module("upconv1", upconv1);

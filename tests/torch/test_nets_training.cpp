@@ -8,6 +8,7 @@
 #include "nb/config/config_reader.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
+#include "nb/synth/synth_writer.h"
 #include "support/test_data.h"
 #include "train/checkpoint.h"
 #include "train/train_config.h"
@@ -139,3 +140,47 @@ TEST(Checkpoint, RoundTripRestoresNetsOptimizerAndStep) {
 }
 
 }  // namespace
+
+// configs/tiny.yaml on a small synthetic world: the loss must fall and the pose net's consecutive-frame
+// translation error must drop well below the untrained net's (which predicts almost no motion).
+TEST(Training, TinyRunReducesLossAndPoseError) {
+  const std::string dir = nb::test::temp_dir("torch_tiny_train");
+  nb::synth::SynthOptions world;
+  world.width = 128;
+  world.height = 64;
+  world.frames = 40;
+  world.seed = 1;
+  world.threads = 2;
+  nb::synth::generate_sequence(world, dir + "/data", "00");
+
+  const auto config_path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml";
+  YAML::Node root = nb::load_yaml_file(config_path.string());
+  nb::apply_yaml_override(root, "data.root=" + dir + "/data");
+  nb::apply_yaml_override(root, "out_dir=" + dir + "/run");
+  const nb::TrainConfig c = nb::read_train_config(root, config_path.string());
+
+  // The untrained nets exactly as train() builds them (same seed).
+  torch::manual_seed(c.seed);
+  nb::DepthNet depth0(c.depth);
+  nb::PoseNet pose0(c.pose);
+  nb::ValidationInput in;
+  in.width = c.data.width;
+  in.height = c.data.height;
+  in.window = c.data.window;
+  in.depth_frames = 0;
+  const nb::KittiSequence seq(c.data.root, "00");
+  const auto before = nb::validate_sequence(depth0, pose0, seq, in);
+
+  const nb::TrainResult r = nb::train(c, false);
+  ASSERT_EQ(r.steps, c.max_steps);
+  ASSERT_GE(r.losses.size(), 4u);
+  ASSERT_EQ(r.validation.size(), 1u);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/run/checkpoint.pt"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/run/config.yaml"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/run/log.jsonl"));
+  EXPECT_LT(r.losses.back(), 0.9 * r.losses.front());
+  const auto& after = r.validation[0];
+  std::cerr << "rpe_trans before " << before.raw.rpe_trans_m << " m, after " << after.raw.rpe_trans_m
+            << " m (zero motion " << after.zero_motion.rpe_trans_m << " m)\n";
+  EXPECT_LT(after.raw.rpe_trans_m, 0.7 * before.raw.rpe_trans_m);
+}
