@@ -77,9 +77,9 @@ void time_queries(const char* label, const std::vector<cv::Mat>& images, const s
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
     return v[v.size() / 2];
   };
-  std::printf("%-10s %5dx%-4d %8zu %9.0f %8.2f %10.2f %8.2f %9.2f\n", label, images[0].cols, images[0].rows, db.size(),
-              static_cast<double>(features) / t_total.size(), median(t_orb), median(t_bow), median(t_query),
-              median(t_total));
+  std::printf("%-10s %5dx%-4d %8zu %9.0f %8.2f %10.2f %8.2f %9.2f %9.2f\n", label, images[0].cols, images[0].rows,
+              db.size(), static_cast<double>(features) / t_total.size(), median(t_orb), median(t_bow), median(t_query),
+              median(t_total), *std::min_element(t_total.begin(), t_total.end()));
 }
 
 }  // namespace
@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
   cli.add_flag("--depth", use_depth, "Use depth_2/ for the PnP check in the quality table (else essential matrix)");
   return nb::run_app(cli, argc, argv, [&]() {
     namespace fs = std::filesystem;
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);  // rows appear as they are measured
     const nb::place::LoopDetectorConfig cfg =
         config.empty() ? nb::place::LoopDetectorConfig() : nb::place::load_loop_detector_config(config, overrides);
     std::printf("threads %d, ORB %d features, %d levels\n\n", nb::app_threads(), cfg.orb.features, cfg.orb.levels);
@@ -169,12 +170,12 @@ int main(int argc, char** argv) {
     }
 
     // --- per-frame cost ---
-    std::printf("per-frame cost, medians (load average %.1f):\n", [] {
+    std::printf("per-frame cost, medians and the fastest frame's total (load average %.1f):\n", [] {
       double l[1] = {0};
       return getloadavg(l, 1) == 1 ? l[0] : 0.0;
     }());
-    std::printf("%-10s %10s %8s %9s %8s %10s %8s %9s\n", "images", "size", "db", "features", "ORB ms",
-                "BoW ms", "query ms", "total ms");
+    std::printf("%-10s %10s %8s %9s %8s %10s %8s %9s %9s\n", "images", "size", "db", "features", "ORB ms",
+                "BoW ms", "query ms", "total ms", "min ms");
     time_queries("synthetic", small_images, frames, db_size, vocabulary, cfg);
     std::vector<cv::Mat> large;
     for (const char* p : {"/sequences/00/image_0/", "/sequences/06/image_0/"})
@@ -199,7 +200,7 @@ int main(int argc, char** argv) {
                 "precision", "recall", "opp.recall", "ms/frame");
     for (bool geometric : {false, true})
       for (int consecutive : {1, 3, 6})
-        for (double alpha : {0.1, 0.2, 0.3, 0.5, 0.7}) {
+        for (double alpha : {0.1, 0.2, 0.3, 0.5}) {
           nb::place::LoopDetectorConfig c = cfg;
           c.min_normalised_score = alpha;
           c.min_consecutive = consecutive;

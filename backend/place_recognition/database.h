@@ -18,6 +18,7 @@ struct QueryResult {
 class Database {
  public:
   // `direct_index_levels`: levels above the words at which add(features) stores direct indices (< 0: none).
+  // The vocabulary must outlive the database.
   explicit Database(const Vocabulary& vocabulary, int direct_index_levels = 4);
 
   uint32_t add(const BowVector& bow, const FeatureVector& direct = {});

@@ -57,6 +57,7 @@ const char* status_name(FrameDecision::Status s);
 
 class LoopDetector {
  public:
+  // `camera`: intrinsics of the images given to process(). The vocabulary must outlive the detector.
   LoopDetector(const Vocabulary& vocabulary, const LoopDetectorConfig& config, const PinholeCamera& camera);
 
   // Adds a frame and tells whether it closes a loop. `frame` indices must increase; `time` in seconds.

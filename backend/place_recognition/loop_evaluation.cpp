@@ -22,27 +22,29 @@ std::vector<std::pair<int, int>> read_loop_pair_file(const std::string& path, bo
   return out;
 }
 
-bool is_true_loop(const std::vector<Pose>& T, int i, int j, const LoopTruthCriteria& c) {
-  if (i < 0 || j < 0 || static_cast<size_t>(std::max(i, j)) >= T.size()) return false;
+LoopKind classify_loop(const std::vector<Pose>& T, int i, int j, const LoopTruthCriteria& c) {
+  if (i < 0 || j < 0 || static_cast<size_t>(std::max(i, j)) >= T.size()) return LoopKind::none;
   const double distance = (T[i].translation() - T[j].translation()).norm();
   const double cos_angle = T[i].linear().col(2).dot(T[j].linear().col(2));
   const double angle = std::acos(std::clamp(cos_angle, -1.0, 1.0)) * 180 / M_PI;
-  return (distance <= c.max_distance && angle <= c.max_angle_deg) ||
-         (distance <= c.opposite_max_distance && angle >= c.opposite_min_angle_deg);
+  if (distance <= c.max_distance && angle <= c.max_angle_deg) return LoopKind::same_direction;
+  if (distance <= c.opposite_max_distance && angle >= c.opposite_min_angle_deg) return LoopKind::opposite_direction;
+  return LoopKind::none;
 }
 
 LoopScores evaluate_loops(const std::vector<Loop>& loops, const std::vector<Pose>& T_world_cam,
                           const std::vector<std::pair<int, int>>& same, const std::vector<std::pair<int, int>>& opposite,
                           const LoopTruthCriteria& c) {
   LoopScores s;
-  std::set<int> found;  // later frames with a true detection
+  std::set<int> found, found_opposite;  // later frames with a true detection of each kind
   for (const Loop& l : loops) {
     ++s.accepted;
-    if (is_true_loop(T_world_cam, l.earlier, l.later, c)) {
-      ++s.true_positives;
-      found.insert(l.later);
-    } else {
+    const LoopKind kind = classify_loop(T_world_cam, l.earlier, l.later, c);
+    if (kind == LoopKind::none) {
       ++s.false_positives;
+    } else {
+      ++s.true_positives;
+      (kind == LoopKind::same_direction ? found : found_opposite).insert(l.later);
     }
   }
   std::set<int> revisits, opposite_revisits;
@@ -51,7 +53,7 @@ LoopScores evaluate_loops(const std::vector<Loop>& loops, const std::vector<Pose
   s.revisits = static_cast<int>(revisits.size());
   s.opposite_revisits = static_cast<int>(opposite_revisits.size());
   for (int j : revisits) s.revisits_found += found.count(j) > 0;
-  for (int j : opposite_revisits) s.opposite_revisits_found += found.count(j) > 0;
+  for (int j : opposite_revisits) s.opposite_revisits_found += found_opposite.count(j) > 0;
   return s;
 }
 

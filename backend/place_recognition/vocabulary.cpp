@@ -78,6 +78,8 @@ void Vocabulary::finalise() {
       if (word_[u] >= n_words || words_[word_[u]] != kNoWord) fail("vocabulary: word ids are not 0..", n_words - 1);
       words_[word_[u]] = static_cast<NodeId>(u);
     }
+  tree_.resize(n);
+  for (size_t u = 0; u < n; ++u) tree_[u] = {descriptor_[u], n_children_[u] ? first_child_[u] : word_[u], n_children_[u]};
   // FNV-1a over the shape, word ids and descriptors.
   uint64_t h = 1469598103934665603ull;
   const auto mix = [&h](uint64_t x) { h = (h ^ x) * 1099511628211ull; };
@@ -93,12 +95,12 @@ WordId Vocabulary::transform(const Descriptor& d, double* weight, NodeId* node, 
   const int target_level = L_ - levels_up;
   NodeId u = 0, ancestor = 0;
   int level = 0;
-  while (n_children_[u] > 0) {
-    const NodeId first = first_child_[u], end = first + n_children_[u];
+  while (tree_[u].count > 0) {
+    const NodeId first = tree_[u].first, end = first + tree_[u].count;
     NodeId best = first;
-    int best_d = hamming(d, descriptor_[first]);
+    int best_d = hamming(d, tree_[first].descriptor);
     for (NodeId c = first + 1; c < end; ++c) {
-      const int dist = hamming(d, descriptor_[c]);
+      const int dist = hamming(d, tree_[c].descriptor);
       if (dist < best_d) best_d = dist, best = c;
     }
     u = best;
@@ -106,7 +108,7 @@ WordId Vocabulary::transform(const Descriptor& d, double* weight, NodeId* node, 
   }
   if (weight) *weight = weight_[u];
   if (node) *node = ancestor;
-  return word_[u];
+  return tree_[u].first;
 }
 
 void Vocabulary::transform(const std::vector<Descriptor>& features, BowVector& bow, FeatureVector& direct,

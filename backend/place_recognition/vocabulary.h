@@ -92,6 +92,13 @@ class Vocabulary {
   std::vector<uint32_t> parent_, first_child_, n_children_, word_;
   std::vector<NodeId> file_order_;
   std::vector<NodeId> words_;  // word id -> node
+  // What the descent reads, packed so that a child's descriptor and its own children share cache lines.
+  struct TreeNode {
+    Descriptor descriptor;
+    uint32_t first;  // first child, or the word id of a leaf
+    uint32_t count;  // children (0 = leaf)
+  };
+  std::vector<TreeNode> tree_;
   uint64_t fingerprint_ = 0;
 };
 
