@@ -1,0 +1,45 @@
+#include "backend/pose_graph/robust.h"
+
+#include "nb/app/error.h"
+
+namespace nb::posegraph {
+
+RobustKernel parse_robust_kernel(const std::string& name) {
+  if (name == "none") return RobustKernel::none;
+  if (name == "huber") return RobustKernel::huber;
+  if (name == "cauchy") return RobustKernel::cauchy;
+  fail("unknown robust kernel '", name, "' (none, huber, cauchy)");
+}
+
+std::string robust_kernel_name(RobustKernel kernel) {
+  switch (kernel) {
+    case RobustKernel::huber: return "huber";
+    case RobustKernel::cauchy: return "cauchy";
+    default: return "none";
+  }
+}
+
+RobustOn parse_robust_on(const std::string& name) {
+  if (name == "loops") return RobustOn::loops;
+  if (name == "all") return RobustOn::all;
+  fail("unknown --robust-on '", name, "' (loops, all)");
+}
+
+std::unique_ptr<ceres::LossFunction> make_loss(RobustKernel kernel, double scale) {
+  if (!(scale > 0)) fail("robust scale must be positive, got ", scale);
+  switch (kernel) {
+    case RobustKernel::huber: return std::make_unique<ceres::HuberLoss>(scale);
+    case RobustKernel::cauchy: return std::make_unique<ceres::CauchyLoss>(scale);
+    default: return nullptr;
+  }
+}
+
+std::vector<double> annealing_scales(double start, double target, double factor) {
+  if (!(factor > 1)) fail("annealing factor must be > 1, got ", factor);
+  std::vector<double> scales;
+  for (double s = start; s > target * factor; s /= factor) scales.push_back(s);
+  scales.push_back(target);
+  return scales;
+}
+
+}  // namespace nb::posegraph

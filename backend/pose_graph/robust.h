@@ -1,0 +1,28 @@
+// Robust kernels (Huber, Cauchy) on whitened edge residuals, with the scale in units of |L^T e|
+// (sqrt of the edge chi2), and the graduated non-convexity schedule that anneals that scale.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <ceres/loss_function.h>
+
+namespace nb::posegraph {
+
+enum class RobustKernel { none, huber, cauchy };
+enum class RobustOn { loops, all };
+
+RobustKernel parse_robust_kernel(const std::string& name);  // "none", "huber", "cauchy"
+std::string robust_kernel_name(RobustKernel kernel);
+RobustOn parse_robust_on(const std::string& name);          // "loops", "all"
+
+// The Ceres loss for `kernel` at `scale` (rho applied to |r|^2); nullptr for none.
+std::unique_ptr<ceres::LossFunction> make_loss(RobustKernel kernel, double scale);
+
+// Graduated non-convexity: from a drifted start the true loops' residuals are large too, so a
+// kernel at its final scale would discard them with the outliers. Start with a scale at which every
+// residual is in the quadratic zone (`start`, e.g. the largest initial residual) and divide by
+// `factor` per stage down to `target`; the last entry is `target`. A single {target} when start <= target.
+std::vector<double> annealing_scales(double start, double target, double factor = 2.0);
+
+}  // namespace nb::posegraph

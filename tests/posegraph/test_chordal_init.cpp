@@ -1,0 +1,71 @@
+// Chordal initialisation: exact recovery on noise-free graphs, and a start near the optimum.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "backend/pose_graph/chordal_init.h"
+#include "backend/pose_graph/relative_pose_error.h"
+#include "nb/app/error.h"
+
+namespace {
+using nb::Pose;
+using nb::Vec6;
+using namespace nb::posegraph;
+
+// Random poses with exact relative measurements on a chain plus random extra edges; anisotropic information.
+PoseGraph exact_graph(int n, std::mt19937& rng, std::vector<Pose>& truth) {
+  std::normal_distribution<double> g;
+  PoseGraph graph;
+  truth.clear();
+  for (int k = 0; k < n; ++k) {
+    Vec6 xi;
+    for (int c = 0; c < 6; ++c) xi[c] = g(rng) * (c < 3 ? 10.0 : 1.2);
+    truth.push_back(nb::se3::exp(xi));
+  }
+  auto add = [&](int i, int j) {
+    Edge e;
+    e.from = i;
+    e.to = j;
+    e.T_i_j = nb::se3::between(truth[i], truth[j]);
+    e.information.diagonal() << 10, 20, 5, 400, 300, 100;
+    graph.edges.push_back(e);
+  };
+  for (int k = 0; k + 1 < n; ++k) add(k, k + 1);
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  for (int k = 0; k < n; ++k) {
+    const int i = pick(rng), j = pick(rng);
+    if (i != j) add(i, j);
+  }
+  // Start: wrong poses everywhere except the gauge.
+  graph.nodes[0] = truth[0];
+  for (int k = 1; k < n; ++k) graph.nodes[k] = Pose::Identity();
+  return graph;
+}
+
+TEST(ChordalInit, RecoversNoiseFreeGraphsExactly) {
+  std::mt19937 rng(11);
+  std::vector<Pose> truth;
+  PoseGraph g = exact_graph(60, rng, truth);
+  chordal_initialization(g);
+  for (int k = 0; k < 60; ++k) {
+    EXPECT_LT((g.nodes.at(k).linear() - truth[k].linear()).norm(), 1e-9) << k;
+    EXPECT_LT((g.nodes.at(k).translation() - truth[k].translation()).norm(), 1e-8) << k;
+  }
+  EXPECT_LT(graph_chi2(g), 1e-12);
+}
+
+TEST(ChordalInit, KeepsFixedNodesAndRejectsDisconnectedGraphs) {
+  std::mt19937 rng(12);
+  std::vector<Pose> truth;
+  PoseGraph g = exact_graph(10, rng, truth);
+  g.fixed = {3};
+  g.nodes[3] = truth[3];
+  chordal_initialization(g);
+  EXPECT_TRUE(g.nodes.at(3).isApprox(truth[3], 1e-15));
+  EXPECT_LT((g.nodes.at(7).translation() - truth[7].translation()).norm(), 1e-8);
+
+  g.nodes[99] = Pose::Identity();  // no edge reaches it
+  EXPECT_THROW(chordal_initialization(g), nb::Error);
+}
+
+}  // namespace
