@@ -66,15 +66,15 @@ Vector3f ground(const StreetGrid& streets, const Vector3f& p, uint32_t seed, flo
       const float grout = std::max(filtered_periodic_pulse(x, tile, 0, 0.03f, fp), filtered_periodic_pulse(z, tile, 0, 0.03f, fp));
       const float n = value_noise(x / tile, z / tile, seed + 41);
       const float fade = 1 - smoothstep(0.1f, 0.25f, fp);
-      const Vector3f base = Vector3f(0.6f, 0.57f, 0.52f) * vary(fbm(x, z, seed + 43, 6, 6, fp), 0.25f) *
+      const Vector3f base = Vector3f(0.6f, 0.57f, 0.52f) * vary(fbm(x, z, seed + 43, 6, 4, fp), 0.25f) *
                             (1 + 0.15f * fade * (2 * n - 1));
       return mix(base, Vector3f(0.35f, 0.34f, 0.32f), grout);
     }
     case GroundKind::interior:
     default: {
-      const float grass = smoothstep(0.35f, 0.65f, fbm(x, z, seed + 51, 12, 3, fp));
+      const float grass = smoothstep(0.35f, 0.65f, fbm(x, z, seed + 51, 12, 2, fp));
       const Vector3f dirt = Vector3f(0.45f, 0.38f, 0.28f), green = Vector3f(0.28f, 0.42f, 0.18f);
-      return mix(dirt, green, grass) * vary(fbm(x, z, seed + 53, 2, 6, fp), 0.35f);
+      return mix(dirt, green, grass) * vary(fbm(x, z, seed + 53, 2, 5, fp), 0.35f);
     }
   }
 }
@@ -109,11 +109,11 @@ Vector3f facade(const Box& b, int axis, const Vector3f& p, float fp) {
   } else if (kind == 2) {  // concrete panels
     const float pw = uniform(hash(s, 4), 1.5f, 3.0f);
     const float lines = std::max(filtered_periodic_pulse(u, pw, 0, 0.05f, fp), filtered_periodic_pulse(v, 1.5f, 0, 0.05f, fp));
-    wall = mix(wall * vary(fbm(wu, v, s + 7, 3.0f, 6, fp), 0.2f), wall * 0.55f, lines);
+    wall = mix(wall * vary(fbm(wu, v, s + 7, 3.0f, 5, fp), 0.2f), wall * 0.55f, lines);
   } else {  // plaster with stains
-    wall *= vary(fbm(wu, v, s + 7, 2.0f, 6, fp), 0.2f);
+    wall *= vary(fbm(wu, v, s + 7, 2.0f, 5, fp), 0.2f);
   }
-  wall *= vary(fbm(wu, v, s + 9, 12.0f, 3, fp), 0.25f);  // weathering: large-scale and distinct per place
+  wall *= vary(fbm(wu, v, s + 9, 12.0f, 2, fp), 0.25f);  // weathering: large-scale and distinct per place
 
   // Upper floors: a grid of windows centred on the wall.
   const float fh = uniform(hash(s, 10), 2.8f, 3.6f);
@@ -211,13 +211,13 @@ Vector3f shade(const World& world, const Hit& hit, float fp, const std::vector<B
   Vector3f c;
   switch (b.material) {
     case Material::building:
-      c = hit.axis == 1 ? Vector3f(0.35f, 0.33f, 0.32f) * vary(fbm(u, v, b.seed, 4, 6, fp), 0.3f) : facade(b, hit.axis, p, fp);
+      c = hit.axis == 1 ? Vector3f(0.35f, 0.33f, 0.32f) * vary(fbm(u, v, b.seed, 4, 4, fp), 0.3f) : facade(b, hit.axis, p, fp);
       break;
     case Material::pole:
-      c = Vector3f(0.42f, 0.44f, 0.47f) * vary(fbm(u, v, b.seed, 1, 4, fp), 0.25f) * (v < 0.8f && hit.axis != 1 ? 0.6f : 1.0f);
+      c = Vector3f(0.42f, 0.44f, 0.47f) * vary(fbm(u, v, b.seed, 1, 3, fp), 0.25f) * (v < 0.8f && hit.axis != 1 ? 0.6f : 1.0f);
       break;
     case Material::trunk:
-      c = Vector3f(0.33f, 0.24f, 0.15f) * vary(fbm(4 * u, v, b.seed, 1, 5, fp), 0.4f);
+      c = Vector3f(0.33f, 0.24f, 0.15f) * vary(fbm(4 * u, v, b.seed, 1, 4, fp), 0.4f);
       break;
     case Material::crown: {
       const Vector3f leaf = jitter(Vector3f(0.2f, 0.38f, 0.14f), b.seed, 0.05f);
@@ -229,7 +229,7 @@ Vector3f shade(const World& world, const Hit& hit, float fp, const std::vector<B
     default: {
       const Vector3f base = jitter(kCars[hash(b.seed, 5) % kCars.size()], hash(b.seed, 6), 0.1f) * 0.8f;
       const float slats = hit.axis == 1 ? 0 : filtered_periodic_pulse(-p.y() + 10, 0.2f, 0, 0.03f, fp);
-      c = mix(base * vary(fbm(u, v, b.seed, 0.8f, 4, fp), 0.2f), base * 0.5f, slats);
+      c = mix(base * vary(fbm(u, v, b.seed, 0.8f, 3, fp), 0.2f), base * 0.5f, slats);
       break;
     }
   }
