@@ -130,7 +130,7 @@ std::vector<Node> open_walk(uint32_t seed, size_t edges_needed) {
   int h = unit(hash(seed, 2)) < 0.5f ? ha : hb;
   Walk walk({0, 0}, h);
   for (int run = 0; walk.edges() < edges_needed; ++run, h = h == ha ? hb : ha) {
-    const int n = 1 + static_cast<int>(hash(seed, 3, run) % 4);
+    const int n = 2 + static_cast<int>(hash(seed, 3, run) % 4);
     for (int k = 0; k < n; ++k) walk.go(h);
   }
   return walk.nodes();
@@ -209,7 +209,7 @@ std::vector<Pose> make_route(const StreetGrid& streets, const RouteOptions& opt,
   std::vector<double> v(n);
   for (size_t k = 0; k < n; ++k) {
     const float noise = value_noise(static_cast<float>(k * ds / 180.0), 0.5f, seed + 7);
-    const double target = opt.min_speed + (opt.max_speed - opt.min_speed) * std::clamp((noise - 0.2) / 0.6, 0.0, 1.0);
+    const double target = opt.min_speed + (opt.max_speed - opt.min_speed) * std::clamp((noise - 0.1) / 0.6, 0.0, 1.0);
     v[k] = path[k].curvature > 0 ? std::min(target, turn) : target;
   }
   for (size_t k = n - 1; k-- > 0;) v[k] = std::min(v[k], std::sqrt(v[k + 1] * v[k + 1] + 2 * opt.acceleration * ds));

@@ -16,9 +16,9 @@ struct RouteOptions {
   double rate_hz = 10;
   double min_speed = 3, max_speed = 15;  // m/s
   double camera_height = 1.65;           // m above the road
-  double turn_radius = 6;                // m, of the lane's arc at a corner
-  double turn_speed = 4.5;               // m/s, the most a car takes a corner with
-  double acceleration = 1.5;             // m/s^2, the most it speeds up or brakes
+  double turn_radius = 8;                // m, of the lane's arc at a corner
+  double turn_speed = 5.5;               // m/s in corners (3.8 m/s^2 sideways)
+  double acceleration = 2.5;             // m/s^2, the most it speeds up or brakes
 };
 
 // T_map_cam of the left camera for each frame (map frame: x east, y down, z north; ground y = 0).
