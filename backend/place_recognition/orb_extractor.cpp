@@ -41,7 +41,6 @@ OrbExtractor::OrbExtractor(const OrbConfig& c) : config_(c) {
   };
   detector_ = make(candidates, c.fast_threshold);
   detector_low_ = make(candidates, c.min_fast_threshold);
-  describer_ = make(c.features, c.fast_threshold);
 }
 
 OrbFeatures OrbExtractor::extract(const cv::Mat& image) const {
@@ -49,32 +48,34 @@ OrbFeatures OrbExtractor::extract(const cv::Mat& image) const {
   cv::Mat grey = image;
   if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
 
+  // One pass: descriptors for every candidate (cheaper than building the pyramid again for the kept ones).
   std::vector<cv::KeyPoint> candidates;
-  detector_->detect(grey, candidates);
-  if (static_cast<int>(candidates.size()) < config_.features) detector_low_->detect(grey, candidates);
+  cv::Mat descriptors;
+  detector_->detectAndCompute(grey, cv::noArray(), candidates, descriptors);
+  if (static_cast<int>(candidates.size()) < config_.features)
+    detector_low_->detectAndCompute(grey, cv::noArray(), candidates, descriptors);
 
   // Round robin over grid cells, strongest first within each cell.
   const int cols = config_.grid_cols, rows = config_.grid_rows;
-  std::vector<std::vector<cv::KeyPoint>> cells(static_cast<size_t>(cols * rows));
-  for (const cv::KeyPoint& kp : candidates) {
-    const int cx = std::clamp(static_cast<int>(kp.pt.x * cols / grey.cols), 0, cols - 1);
-    const int cy = std::clamp(static_cast<int>(kp.pt.y * rows / grey.rows), 0, rows - 1);
-    cells[static_cast<size_t>(cy * cols + cx)].push_back(kp);
+  std::vector<std::vector<int>> cells(static_cast<size_t>(cols * rows));
+  for (int i = 0; i < static_cast<int>(candidates.size()); ++i) {
+    const cv::Point2f& p = candidates[static_cast<size_t>(i)].pt;
+    const int cx = std::clamp(static_cast<int>(p.x * cols / grey.cols), 0, cols - 1);
+    const int cy = std::clamp(static_cast<int>(p.y * rows / grey.rows), 0, rows - 1);
+    cells[static_cast<size_t>(cy * cols + cx)].push_back(i);
   }
   for (auto& cell : cells)
-    std::sort(cell.begin(), cell.end(), [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response > b.response; });
-  std::vector<cv::KeyPoint> kept;
+    std::sort(cell.begin(), cell.end(), [&](int a, int b) { return candidates[a].response > candidates[b].response; });
   const size_t target = std::min(candidates.size(), static_cast<size_t>(config_.features));
-  kept.reserve(target);
-  for (size_t rank = 0; kept.size() < target; ++rank)
-    for (const auto& cell : cells)
-      if (rank < cell.size() && kept.size() < target) kept.push_back(cell[rank]);
-
-  cv::Mat descriptors;
   OrbFeatures out;
-  describer_->compute(grey, kept, descriptors);  // may drop keypoints whose patch leaves the image
-  out.keypoints = std::move(kept);
-  out.descriptors = descriptors_from_mat(descriptors);
+  out.keypoints.reserve(target);
+  out.descriptors.reserve(target);
+  for (size_t rank = 0; out.keypoints.size() < target; ++rank)
+    for (const auto& cell : cells)
+      if (rank < cell.size() && out.keypoints.size() < target) {
+        out.keypoints.push_back(candidates[static_cast<size_t>(cell[rank])]);
+        out.descriptors.push_back(descriptor_from_row(descriptors, cell[rank]));
+      }
   return out;
 }
 

@@ -39,7 +39,7 @@ class OrbExtractor {
 
  private:
   OrbConfig config_;
-  cv::Ptr<cv::ORB> detector_, detector_low_, describer_;
+  cv::Ptr<cv::ORB> detector_, detector_low_;
 };
 
 }  // namespace nb::place
