@@ -26,6 +26,7 @@ struct SynthOptions {
   int moving_objects = 0;         // cars driving along the streets (they break the static-world warp; depth shows them)
   bool write_right = true;        // image_3
   bool write_depth = true;        // depth_2
+  bool write_grey = false;        // image_0 / image_1: grey versions of image_2 / image_3 (same cameras)
   int threads = 0;                // frames rendered in parallel; 0 = all hardware threads
 };
 

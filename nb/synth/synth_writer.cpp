@@ -10,6 +10,7 @@
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "nb/app/error.h"
 #include "nb/data/kitti_sequence.h"
@@ -30,6 +31,12 @@ void write_png(const std::string& path, const cv::Mat& image) {
   });
 }
 
+cv::Mat to_grey(const cv::Mat& bgr) {
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
 std::string frame_name(size_t frame) {
   char name[32];
   std::snprintf(name, sizeof(name), "%06zu.png", frame);
@@ -43,7 +50,7 @@ SequenceInfo generate_sequence(const SynthOptions& options, const std::string& r
   const auto start = std::chrono::steady_clock::now();
   const SynthScene scene(options);
   const fs::path dir = kitti_sequence_dir(root, seq);
-  for (const char* sub : {"image_2", "image_3", "depth_2"}) fs::create_directories(dir / sub);
+  fs::create_directories(dir / "image_2");
 
   write_kitti_calib((dir / "calib.txt").string(), scene.rig().calib());
   write_file_atomic((dir / "times.txt").string(), [&](std::ostream& os) {
@@ -67,10 +74,12 @@ SequenceInfo generate_sequence(const SynthOptions& options, const std::string& r
       for (size_t f = next++; f < scene.frames(); f = next++) {
         scene.render(f, 2, bgr, options.write_depth ? &depth : nullptr);
         write_png((dir / "image_2" / frame_name(f)).string(), bgr);
+        if (options.write_grey) write_png((dir / "image_0" / frame_name(f)).string(), to_grey(bgr));
         if (options.write_depth) write_png((dir / "depth_2" / frame_name(f)).string(), depth_to_png16(depth));
         if (options.write_right) {
           scene.render(f, 3, bgr);
           write_png((dir / "image_3" / frame_name(f)).string(), bgr);
+          if (options.write_grey) write_png((dir / "image_1" / frame_name(f)).string(), to_grey(bgr));
         }
       }
     } catch (...) {

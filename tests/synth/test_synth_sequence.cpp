@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <opencv2/imgproc.hpp>
+
 #include "nb/data/kitti_sequence.h"
 #include "nb/eval/odometry_metrics.h"
 #include "nb/io/pose_io.h"
@@ -42,6 +44,7 @@ TEST(SynthSequence, WritesKittiLayoutThatTheReaderLoads) {
   SynthOptions o = small(12, 4);
   o.width = 120;
   o.height = 40;
+  o.write_grey = true;
   const SequenceInfo info = generate_sequence(o, root, "07");
   EXPECT_EQ(info.frames, 12u);
   const KittiSequence seq(root, "07");
@@ -58,6 +61,11 @@ TEST(SynthSequence, WritesKittiLayoutThatTheReaderLoads) {
   const cv::Mat img = seq.image(3, 11);
   EXPECT_EQ(img.cols, 120);
   EXPECT_EQ(img.type(), CV_8UC3);
+  // Camera 0 is the grey left camera: the same image as camera 2 converted to grey.
+  cv::Mat grey2;
+  cv::cvtColor(seq.image(2, 11), grey2, cv::COLOR_BGR2GRAY);
+  EXPECT_EQ(cv::norm(seq.image(0, 11, false), grey2, cv::NORM_INF), 0);
+  EXPECT_EQ(seq.available_frames(1).size(), 12u);
   const cv::Mat depth = read_depth_png(seq.dir() + "/depth_2/000011.png");
   EXPECT_EQ(depth.size(), img.size());
   EXPECT_TRUE(fs::exists(root + "/loops/07.txt"));

@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
   nb::synth::SynthOptions o;
   nb::synth::LoopCriteria loops;
   std::string out, seq = "00", route = "loop";
-  bool no_aa = false, no_right = false, no_depth = false;
+  bool no_aa = false, no_right = false, no_depth = false, grey = false;
   cli.add_option("--out", out, "Dataset root (sequences/, poses/ and loops/ are written below it)")->required();
   cli.add_option("--seq", seq, "Sequence name, e.g. 00");
   cli.add_option("--frames", o.frames, "Frames at 10 Hz")->check(CLI::PositiveNumber);
@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   cli.add_option("--moving", o.moving_objects, "Cars driving through the town")->check(CLI::NonNegativeNumber);
   cli.add_flag("--no-right", no_right, "Do not write image_3");
   cli.add_flag("--no-depth", no_depth, "Do not write depth_2");
+  cli.add_flag("--grey", grey, "Also write image_0 / image_1, grey copies of image_2 / image_3");
   cli.add_option("--loop-distance", loops.max_distance, "Ground-truth loops: camera centres within this (m)");
   cli.add_option("--loop-angle", loops.max_angle_deg, "Ground-truth loops: optical axes within this (deg)");
   cli.add_option("--loop-gap", loops.min_gap, "Ground-truth loops: at least this many frames apart");
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
     o.antialias = !no_aa;
     o.write_right = !no_right;
     o.write_depth = !no_depth;
+    o.write_grey = grey;
     o.threads = nb::app_threads();
     const nb::synth::SequenceInfo info = nb::synth::generate_sequence(o, out, seq, loops);
     std::cout << "sequence " << seq << ": " << info.frames << " frames " << o.width << "x" << o.height << ", "
