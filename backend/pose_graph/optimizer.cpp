@@ -161,20 +161,40 @@ OptimizerReport optimize(PoseGraph& graph, const OptimizerOptions& o) {
     solve();
   }
 
+  // Switch off the worst loops (above reject_chi2 and within a factor 10 of the largest loop chi2:
+  // true loops strained by the outliers fall below once those are gone), re-solve, and switch back on
+  // the loops that fit again, until the set of active loops stops changing. The re-solves are plain
+  // least squares: a kernel would let the true loops stretch past the threshold.
+  if (o.reject_outlier_loops) P.loss.Reset(nullptr, ceres::TAKE_OWNERSHIP);
+  std::vector<double> off_chi2(graph.edges.size(), 0.0), chi2(graph.edges.size(), 0.0);
   for (int round = 0; o.reject_outlier_loops && round < o.reject_rounds; ++round) {
-    bool removed = false;
+    double worst = 0;
+    for (size_t k = 0; k < graph.edges.size(); ++k)
+      if (graph.edges[k].kind == EdgeKind::loop) {
+        chi2[k] = P.chi2(graph, k);
+        if (P.blocks[k]) worst = std::max(worst, chi2[k]);
+      }
+    bool changed = false;
     for (size_t k = 0; k < graph.edges.size(); ++k) {
-      if (!P.blocks[k] || graph.edges[k].kind != EdgeKind::loop) continue;
-      const double c = P.chi2(graph, k);
-      if (c <= o.reject_chi2) continue;
-      P.problem->RemoveResidualBlock(P.blocks[k]);
-      P.blocks[k] = nullptr;
-      report.rejected_loops.push_back({k, graph.edges[k].from, graph.edges[k].to, c});
-      removed = true;
+      if (graph.edges[k].kind != EdgeKind::loop) continue;
+      const double c = chi2[k];
+      if (P.blocks[k] && c > o.reject_chi2 && c >= 0.1 * worst) {
+        P.problem->RemoveResidualBlock(P.blocks[k]);
+        P.blocks[k] = nullptr;
+        off_chi2[k] = c;
+        changed = true;
+      } else if (!P.blocks[k] && c <= o.reject_chi2) {
+        const Edge& e = graph.edges[k];
+        P.blocks[k] = P.problem->AddResidualBlock(P.costs[k].get(), P.robust[k] ? &P.loss : nullptr,
+                                                  P.pose_of(e.from), P.pose_of(e.to));
+        changed = true;
+      }
     }
-    if (!removed) break;
+    if (!changed) break;
     solve();
   }
+  for (size_t k = 0; k < graph.edges.size(); ++k)
+    if (!P.blocks[k]) report.rejected_loops.push_back({k, graph.edges[k].from, graph.edges[k].to, off_chi2[k]});
 
   for (auto& [id, T] : graph.nodes) T = parameters_to_pose(P.pose_of(id));
   report.final_chi2 = P.total_chi2(graph);

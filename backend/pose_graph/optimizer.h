@@ -24,11 +24,12 @@ struct OptimizerOptions {
   bool anneal = true;          // graduated non-convexity on the robust scale (needs robust != none)
   double anneal_factor = 2.0;
   int anneal_stage_iterations = 5;  // Ceres iterations of each stage but the last
-  // After optimising, loop edges with e^T Omega e above reject_chi2 (99.9% of chi2 with 6 dof) are
-  // removed and the graph re-optimised, up to reject_rounds times.
+  // After optimising, the worst loop edges with e^T Omega e above reject_chi2 (99.9% of chi2 with
+  // 6 dof) are switched off and the graph re-optimised; switched-off loops that fit again are
+  // switched back on; up to reject_rounds re-solves, without the kernel.
   bool reject_outlier_loops = false;
   double reject_chi2 = 22.46;
-  int reject_rounds = 3;
+  int reject_rounds = 8;
   int max_iterations = 100;    // Ceres iterations per solve (each annealing stage is one solve)
   double function_tolerance = 1e-7;
   int threads = 1;
@@ -38,7 +39,7 @@ struct OptimizerOptions {
 struct RejectedLoop {
   size_t edge = 0;  // index into graph.edges
   int from = 0, to = 0;
-  double chi2 = 0;  // e^T Omega e when it was switched off
+  double chi2 = 0;  // e^T Omega e when it was (last) switched off
 };
 
 struct OptimizerReport {

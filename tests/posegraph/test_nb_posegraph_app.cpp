@@ -1,0 +1,58 @@
+// nb_posegraph end to end on tinyGrid3D: exit codes, the optimised g2o, the KITTI file and the JSON report.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "backend/pose_graph/g2o_io.h"
+#include "backend/pose_graph/relative_pose_error.h"
+#include "nb/io/pose_io.h"
+#include "support/test_data.h"
+
+namespace {
+
+std::string app() { return std::string(NB_BINARY_DIR) + "/backend/nb_posegraph"; }
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(NbPosegraphApp, WritesGraphTrajectoryAndReport) {
+  NB_REQUIRE_SHARED_DATA();
+  if (!std::filesystem::exists(app())) GTEST_SKIP() << "nb_posegraph not built: " << app();
+  const std::string dir = nb::test::temp_dir("app");
+  const std::string input = nb::test::shared_data("posegraph/tinyGrid3D.g2o");
+  const std::string cmd = app() + " --input " + input + " --output " + dir + "/out.g2o --kitti " + dir +
+                          "/out.txt --json " + dir + "/report.json --init chordal --threads 1 > " + dir + "/log.txt";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir + "/log.txt");
+
+  const nb::posegraph::PoseGraph out = nb::posegraph::read_g2o(dir + "/out.g2o").graph;
+  EXPECT_EQ(out.nodes.size(), 9u);
+  EXPECT_EQ(out.edges.size(), 11u);
+  EXPECT_EQ(nb::read_kitti_poses(dir + "/out.txt").size(), 9u);
+  const double chi2 = nb::posegraph::graph_chi2(out);
+
+  const std::string json = slurp(dir + "/report.json");
+  for (const char* key : {"\"nodes\": 9", "\"edges\": 11", "\"initial_chi2\"", "\"final_chi2\"", "\"iterations\"",
+                          "\"time_s\"", "\"termination\": \"convergence\"", "\"rejected_loops\": []"})
+    EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
+  const size_t at = json.find("\"final_chi2\": ");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_NEAR(std::stod(json.substr(at + 14)), chi2, 1e-6 * chi2);  // the written graph has that chi2
+}
+
+TEST(NbPosegraphApp, BadInputFailsWithTheLine) {
+  if (!std::filesystem::exists(app())) GTEST_SKIP() << "nb_posegraph not built: " << app();
+  const std::string dir = nb::test::temp_dir("app_bad");
+  std::ofstream(dir + "/bad.g2o") << "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 1 0 0\n";
+  const std::string cmd = app() + " --input " + dir + "/bad.g2o 2> " + dir + "/err.txt";
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+  EXPECT_NE(slurp(dir + "/err.txt").find("bad.g2o:2:"), std::string::npos) << slurp(dir + "/err.txt");
+}
+
+}  // namespace
