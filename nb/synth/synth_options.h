@@ -18,7 +18,7 @@ struct SynthOptions {
   uint64_t seed = 1;              // town, route and noise all follow from it
   RouteKind route = RouteKind::loop;
   double min_speed = 3, max_speed = 15;  // m/s; the speed varies smoothly inside this range
-  bool antialias = true;          // 5-sample quincunx per pixel instead of 1 sample
+  bool antialias = true;          // 4 extra rays on pixels at geometric edges (textures are prefiltered anyway)
   // Realism knobs (0 = off). All are deterministic functions of seed and frame.
   double exposure = 0;            // amplitude of a slow gain drift shared by both cameras (0.2 = +-20 %)
   double noise = 0;               // std of Gaussian sensor noise, in 8-bit grey levels
