@@ -1,7 +1,7 @@
 # Loop detector (backend/place_recognition/loop_detector.h): DBoW2-style bag of ORB words, islands,
 # temporal consistency and a geometric check. Used by nb_loops --config and nb_vocab --config (orb:).
 orb:
-  features: 1000           # kept per image, spread over a grid_cols x grid_rows grid
+  features: 500            # kept per image, spread over a grid_cols x grid_rows grid (1000-2000 at 1241x376)
   scale_factor: 1.2
   levels: 8
   fast_threshold: 20

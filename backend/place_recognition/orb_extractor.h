@@ -13,7 +13,7 @@
 namespace nb::place {
 
 struct OrbConfig {
-  int features = 1000;
+  int features = 500;  // suits 416x128; 1000-2000 at KITTI's 1241x376
   double scale_factor = 1.2;
   int levels = 8;
   int fast_threshold = 20;

@@ -55,7 +55,7 @@ const KittiPlaceData& data() {
 TEST(KittiPlace, ConsecutiveFramesScoreFarAboveTheOtherSequence) {
   NB_REQUIRE_SHARED_DATA();
   const KittiPlaceData& d = data();
-  for (const auto& [name, f] : d.features) EXPECT_GT(f.descriptors.size(), 800u) << name;
+  for (const auto& [name, f] : d.features) EXPECT_EQ(static_cast<int>(f.descriptors.size()), OrbConfig().features) << name;
   const std::vector<std::pair<std::string, std::string>> same = {
       {"00/image_0/000001.png", "00/image_0/000002.png"}, {"00/image_0/000002.png", "00/image_0/000003.png"},
       {"00/image_0/000003.png", "00/image_0/000004.png"}, {"06/image_2/000013.png", "06/image_2/000014.png"},

@@ -42,6 +42,7 @@ TEST(OrbExtractor, LowContrastFallsBackToTheLowerThreshold) {
   ASSERT_FALSE(image.empty());
   image.convertTo(image, CV_8U, 0.15, 100);  // flat, hazy copy
   OrbConfig cfg;
+  cfg.features = 1000;
   std::vector<cv::KeyPoint> plain;
   cv::ORB::create(cfg.features * 3, 1.2f, cfg.levels, cfg.edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, 31,
                   cfg.fast_threshold)->detect(image, plain);
