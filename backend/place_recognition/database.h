@@ -1,6 +1,5 @@
-// Image database for place recognition: bag-of-words vectors of the added images, an inverted index
-// (word -> images containing it, with weights) for fast top-k queries, optional direct indices for guided
-// matching, and save/load (tied to the vocabulary by its fingerprint).
+// Image database for place recognition: an inverted index (word -> images, weights) for top-k queries,
+// the direct indices of the images for guided matching, and save/load tied to the vocabulary's fingerprint.
 #pragma once
 #include <cstdint>
 #include <string>

@@ -1,6 +1,5 @@
-// Geometric verification of a loop candidate: descriptor matching restricted to features that share a
-// vocabulary node (direct index), then RANSAC on the essential matrix (monocular) or PnP (when the
-// earlier frame has depth), with a minimum inlier count. Gives the relative pose T_a_b.
+// Geometric verification of a loop candidate: matching guided by the direct index, then RANSAC on the
+// essential matrix (monocular) or PnP (earlier frame with depth), a minimum inlier count and the pose T_a_b.
 #pragma once
 #include <vector>
 

@@ -1,7 +1,5 @@
-// Loop detection over an image stream (Galvez-Lopez & Tardos 2012): per frame ORB -> bag of words, query of
-// the database excluding the recent past, scores normalised by the score against the previous frame,
-// grouping of neighbouring candidates into islands, temporal consistency over consecutive frames, and a
-// geometric check of the best candidate. Frames are added to the database as they come.
+// Loop detection over an image stream (Galvez-Lopez & Tardos 2012): ORB bag of words, query excluding the
+// recent past, normalised scores, islands, temporal consistency, geometric check; with its YAML config.
 #pragma once
 #include <optional>
 #include <string>

@@ -1,6 +1,5 @@
-// Precision and recall of detected loops against ground truth: a detection is true when the two camera
-// poses are close (same direction, or reversed for opposite-direction revisits); recall counts the revisit
-// frames of ground-truth pair files ("i j" a line, as nb_synth writes loops/XX.txt) that got a true loop.
+// Precision and recall of detected loops: true when the ground-truth cameras are close (same or opposite
+// direction); recall over the revisit frames of ground-truth pair files ("i j" a line, nb_synth's loops/).
 #pragma once
 #include <string>
 #include <utility>

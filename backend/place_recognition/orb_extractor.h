@@ -1,6 +1,5 @@
-// ORB features spread over the image: OpenCV's ORB detector over-samples candidates, a grid keeps the
-// strongest of each cell in turn (so textured corners do not take every feature), and a lower FAST
-// threshold is tried when the image yields too few.
+// ORB features spread over the image: OpenCV's ORB over-samples candidates, a grid keeps the strongest of
+// each cell in turn, and a lower FAST threshold is tried when an image yields too few.
 #pragma once
 #include <vector>
 

@@ -1,6 +1,5 @@
-// Hierarchical vocabulary of binary words (DBoW2-style, Galvez-Lopez & Tardos 2012): a k-ary tree built by
-// k-majority clustering with k-means++ seeding, TF-IDF word weights, and the transform of an image's
-// descriptors into a bag-of-words vector plus a direct index (node at a level above the words -> features).
+// Hierarchical vocabulary of binary words (DBoW2-style, Galvez-Lopez & Tardos 2012): k-majority tree with
+// k-means++ seeding, TF-IDF weights, transform of descriptors into a bag-of-words vector and direct index.
 #pragma once
 #include <cstdint>
 #include <functional>

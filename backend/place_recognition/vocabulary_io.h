@@ -1,6 +1,5 @@
 // Vocabulary files: our compact binary format (bulk arrays, fast to load) and the DBoW2 / ORB-SLAM2 text
-// format (ORBvoc.txt): a header line "k L scoring weighting", then one line per node in file order:
-// "parent is_leaf d0 .. d31 weight" (descriptor bytes as decimal integers; node ids count lines from 1).
+// format (ORBvoc.txt): "k L scoring weighting", then per node "parent is_leaf d0 .. d31 weight".
 #pragma once
 #include <string>
 
@@ -8,7 +7,9 @@
 
 namespace nb::place {
 
-Vocabulary load_dbow2_text(const std::string& path);  // nb::Error naming path:line on malformed input
+// Node ids are line numbers counted from 1 below the header (0 = root), descriptor bytes decimal integers.
+// Malformed input: nb::Error naming path:line.
+Vocabulary load_dbow2_text(const std::string& path);
 void save_dbow2_text(const std::string& path, const Vocabulary& vocabulary);
 Vocabulary load_vocabulary_binary(const std::string& path);
 void save_vocabulary_binary(const std::string& path, const Vocabulary& vocabulary);
