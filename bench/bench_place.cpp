@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <unistd.h>
 
@@ -24,6 +25,12 @@ namespace {
 using clock_type = std::chrono::steady_clock;
 double ms_since(clock_type::time_point t0) {
   return std::chrono::duration<double, std::milli>(clock_type::now() - t0).count();
+}
+// CPU time of the whole process (all threads) in ms: what a frame costs when the machine is not shared.
+double cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
 }
 
 struct Frame {
@@ -54,11 +61,12 @@ void time_queries(const char* label, const std::vector<cv::Mat>& images, const s
   for (size_t i = 0; i < db_size; ++i) db.add(bows[i % bows.size()], directs[i % bows.size()]);
   const nb::place::OrbExtractor orb(cfg.orb);
   // Medians over the frames: the machine may be shared, and a median is robust to stalls.
-  std::vector<double> t_orb, t_bow, t_query, t_total;
+  std::vector<double> t_orb, t_bow, t_query, t_total, t_cpu;
   size_t features = 0;
   const int reps = std::max<int>(1, static_cast<int>(100 / images.size()));
   for (int r = 0; r < reps; ++r)
     for (const cv::Mat& im : images) {
+      const double c0 = cpu_ms();
       auto t0 = clock_type::now();
       const nb::place::OrbFeatures f = orb.extract(im);
       t_orb.push_back(ms_since(t0));
@@ -71,15 +79,16 @@ void time_queries(const char* label, const std::vector<cv::Mat>& images, const s
       (void)db.query(bow, cfg.max_results);
       t_query.push_back(ms_since(t0));
       t_total.push_back(t_orb.back() + t_bow.back() + t_query.back());
+      t_cpu.push_back(cpu_ms() - c0);
       features += f.descriptors.size();
     }
   const auto median = [](std::vector<double> v) {
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
     return v[v.size() / 2];
   };
-  std::printf("%-10s %5dx%-4d %8zu %9.0f %8.2f %10.2f %8.2f %9.2f %9.2f\n", label, images[0].cols, images[0].rows,
+  std::printf("%-10s %5dx%-4d %8zu %9.0f %8.2f %10.2f %8.2f %9.2f %9.2f %9.2f\n", label, images[0].cols, images[0].rows,
               db.size(), static_cast<double>(features) / t_total.size(), median(t_orb), median(t_bow), median(t_query),
-              median(t_total), *std::min_element(t_total.begin(), t_total.end()));
+              median(t_total), *std::min_element(t_total.begin(), t_total.end()), median(t_cpu));
 }
 
 }  // namespace
@@ -170,12 +179,13 @@ int main(int argc, char** argv) {
     }
 
     // --- per-frame cost ---
-    std::printf("per-frame cost, medians and the fastest frame's total (load average %.1f):\n", [] {
+    std::printf("per-frame cost: wall-clock medians, the fastest frame, and the median CPU time of the process\n"
+                "(all threads; the cost on a machine that is not shared). Load average %.1f:\n", [] {
       double l[1] = {0};
       return getloadavg(l, 1) == 1 ? l[0] : 0.0;
     }());
-    std::printf("%-10s %10s %8s %9s %8s %10s %8s %9s %9s\n", "images", "size", "db", "features", "ORB ms",
-                "BoW ms", "query ms", "total ms", "min ms");
+    std::printf("%-10s %10s %8s %9s %8s %10s %8s %9s %9s %9s\n", "images", "size", "db", "features", "ORB ms",
+                "BoW ms", "query ms", "total ms", "min ms", "CPU ms");
     time_queries("synthetic", small_images, frames, db_size, vocabulary, cfg);
     std::vector<cv::Mat> large;
     for (const char* p : {"/sequences/00/image_0/", "/sequences/06/image_0/"})
