@@ -37,3 +37,6 @@ if(TARGET nb_eval)
                    --nb-eval $<TARGET_FILE:nb_eval> --gt-dir ${NB_SHARED_DATA_DEFAULT}/kitti/poses
                    --work ${CMAKE_CURRENT_BINARY_DIR}/eval_reference)
 endif()
+if(TARGET nb_infer_lib)
+  nb_test_group(infer nb_infer_lib)
+endif()
