@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The main job on the embedded synthetic world: set-up + build, a synthetic KITTI-layout dataset,
+# an ORB vocabulary, training from scratch (configs/synth.yaml), then odometry + loop closing + global
+# pose graph on a held-out sequence with loops, evaluated with the KITTI metrics.
+# Usage: scripts/demo.sh [out-dir]   (default out/demo). NB_DEMO_MINUTES: training budget (default 30).
+# Re-running resumes: the dataset and vocabulary are kept, training continues from its checkpoint.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+out="${1:-$root/out/demo}"
+minutes="${NB_DEMO_MINUTES:-30}"
+build="$root/build"
+"$root/scripts/setup.sh" "$build"
+mkdir -p "$out"
+
+data="$out/data"
+if [[ ! -f "$data/splits/test.txt" ]]; then
+  echo "== synthetic dataset -> $data"
+  "$root/scripts/make_synth_dataset.sh" "$data" --train 3 --train-frames 600 --test-frames 800 --bin "$build/nb/nb_synth"
+fi
+
+vocab="$out/vocab.bin"
+if [[ ! -f "$vocab" ]]; then
+  echo "== ORB vocabulary -> $vocab"
+  "$build/backend/nb_vocab" --sequences "$data/sequences/00" "$data/sequences/01" "$data/sequences/02" \
+    --k 10 --L 5 --stride 2 --out "$vocab"
+fi
+
+train="$out/train"
+echo "== training (configs/synth.yaml, $minutes min budget) -> $train"
+resume=()
+[[ -f "$train/checkpoint.pt" ]] && resume=(--resume)
+"$build/train/nb_train" "$root/configs/synth.yaml" --set "data.root=$data" --set "out_dir=$train" \
+  --set "max_minutes=$minutes" "${resume[@]}"
+
+echo "== odometry + loop closing + pose graph on held-out sequence 09 -> $out/infer_09"
+"$build/infer/nb_infer" --checkpoint "$train" --data "$data" --seq 09 --vocab "$vocab" \
+  --loops-config "$root/configs/loops.yaml" --out "$out/infer_09"
+
+echo "== KITTI metrics (7-DoF alignment) and plots -> $out/plots"
+for traj in odometry optimised; do
+  mkdir -p "$out/eval_$traj"
+  cp "$out/infer_09/$traj.txt" "$out/eval_$traj/09.txt"
+  "$build/nb/nb_eval" --gt-dir "$data/poses" --est-dir "$out/eval_$traj" --seqs 09 --align 7dof \
+    --json "$out/metrics_$traj.json" --plot "$out/plots_$traj"
+done
+echo "demo done: $out (metrics_*.json, plots_*/, infer_09/)"
