@@ -1,14 +1,24 @@
 // links: nb_posegraph
 // Pose-graph benchmark: the g2o datasets in ../shared/data/posegraph against their published optima,
-// and KITTI-00-sized windowed graphs (N = 3) with true and false loops: time, iterations, chi2, ATE.
+// and KITTI-00-sized windowed graphs (N = 3) with true and false loops: time, iterations, chi2, ATE;
+// --baseline adds the obvious autodiff-quaternion Ceres set-up for a same-machine comparison.
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/ceres.h>
+#include <Eigen/Cholesky>
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
+#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <map>
 
 #include "backend/pose_graph/g2o_io.h"
 #include "backend/pose_graph/optimizer.h"
+#include "backend/pose_graph/relative_pose_error.h"
 #include "backend/pose_graph/windowed_graph.h"
 #include "nb/app/app.h"
 #include "nb/eval/odometry_metrics.h"
@@ -23,10 +33,75 @@ struct Row {
   std::function<PoseGraph()> load;
   OptimizerOptions options;
   std::vector<nb::Pose> gt;  // for ATE, empty for the g2o datasets
+  bool baseline = false;     // run the autodiff quaternion baseline instead of optimize()
 };
 
 double ate(const std::vector<nb::Pose>& gt, const std::vector<nb::Pose>& est) {
   return nb::evaluate_odometry(gt, est, nb::MetricOptions{}).ate_m;
+}
+
+// Baseline: the obvious Ceres set-up (as Ceres' pose_graph_3d example does it, written here from its
+// description): position and quaternion blocks, autodiff residual [R_a^T (p_b - p_a) - p_ab;
+// 2 vec(q_ab^-1 q_a^-1 q_b)] whitened by the information's Cholesky factor, quaternion manifold.
+struct BaselineCost {
+  Eigen::Vector3d p_ab;
+  Eigen::Quaterniond q_ab;
+  Eigen::Matrix<double, 6, 6> sqrt_info;
+  template <typename T>
+  bool operator()(const T* pa, const T* qa, const T* pb, const T* qb, T* out) const {
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> p_a(pa), p_b(pb);
+    const Eigen::Map<const Eigen::Quaternion<T>> q_a(qa), q_b(qb);
+    const Eigen::Quaternion<T> q_ab_est = q_a.conjugate() * q_b;
+    const Eigen::Matrix<T, 3, 1> p_ab_est = q_a.conjugate() * (p_b - p_a);
+    const Eigen::Quaternion<T> dq = q_ab.template cast<T>() * q_ab_est.conjugate();
+    Eigen::Matrix<T, 6, 1> r;
+    r.template head<3>() = p_ab_est - p_ab.template cast<T>();
+    r.template tail<3>() = T(2.0) * dq.vec();
+    Eigen::Map<Eigen::Matrix<T, 6, 1>> whitened(out);
+    whitened = sqrt_info.template cast<T>() * r;
+    return true;
+  }
+};
+
+OptimizerReport baseline(PoseGraph& g, int threads) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::map<int, std::array<double, 3>> p;
+  std::map<int, std::array<double, 4>> q;
+  for (const auto& [id, T] : g.nodes) {
+    const Eigen::Quaterniond r(T.linear());
+    p[id] = {T.translation().x(), T.translation().y(), T.translation().z()};
+    q[id] = {r.x(), r.y(), r.z(), r.w()};
+  }
+  ceres::Problem problem;
+  ceres::Manifold* quaternion = new ceres::EigenQuaternionManifold;
+  for (const Edge& e : g.edges) {
+    const nb::Mat6 info = 0.5 * (e.information + e.information.transpose());
+    auto* cost = new ceres::AutoDiffCostFunction<BaselineCost, 6, 3, 4, 3, 4>(
+        new BaselineCost{e.T_i_j.translation(), Eigen::Quaterniond(e.T_i_j.linear()), info.llt().matrixU()});
+    problem.AddResidualBlock(cost, nullptr, p[e.from].data(), q[e.from].data(), p[e.to].data(), q[e.to].data());
+    problem.SetManifold(q[e.from].data(), quaternion);
+    problem.SetManifold(q[e.to].data(), quaternion);
+  }
+  const int first = *g.gauge().begin();
+  problem.SetParameterBlockConstant(p[first].data());
+  problem.SetParameterBlockConstant(q[first].data());
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  options.max_num_iterations = 200;
+  options.num_threads = threads;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  for (auto& [id, T] : g.nodes) {
+    T.translation() = Eigen::Vector3d(p[id][0], p[id][1], p[id][2]);
+    T.linear() = Eigen::Quaterniond(q[id][3], q[id][0], q[id][1], q[id][2]).normalized().toRotationMatrix();
+  }
+  OptimizerReport r;
+  r.nodes = g.nodes.size();
+  r.edges = g.edges.size();
+  r.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
+  r.final_chi2 = graph_chi2(g);  // this project's error at the baseline's solution
+  r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
 }
 
 }  // namespace
@@ -40,6 +115,8 @@ int main(int argc, char** argv) {
   cli.add_option("--repeats", repeats, "Runs per row (median time)")->check(CLI::PositiveNumber);
   cli.add_option("--only", only, "Run only rows whose name contains this");
   std::string dump;
+  bool with_baseline = false;
+  cli.add_flag("--baseline", with_baseline, "Also time the autodiff quaternion set-up on parking-garage and sphere2500");
   nb::posegraph::WindowedGraphOptions sim;
   cli.add_option("--drift-yaw", sim.drift_yaw, "Simulated odometry yaw bias (rad per frame)");
   cli.add_option("--drift-scale", sim.drift_scale, "Simulated odometry scale bias per frame");
@@ -48,17 +125,22 @@ int main(int argc, char** argv) {
   return nb::run_app(cli, argc, argv, [&] {
     const std::string pg = data + "/posegraph/";
     std::vector<Row> rows;
-    auto g2o = [&](const std::string& name, Initialisation init, double published) {
+    auto g2o = [&](const std::string& name, Initialisation init, double published, bool base = false) {
       Row r;
       r.name = name;
       r.init = init == Initialisation::chordal ? "chordal" : "odometry";
-      r.robust = "none";
+      r.robust = base ? "baseline" : "none";
+      r.baseline = base;
       r.published = published;
       r.load = [path = pg + name + ".g2o"] { return read_g2o(path).graph; };
       r.options.init = init;
       rows.push_back(r);
     };
     g2o("smallGrid3D", Initialisation::odometry, 0);
+    if (with_baseline) {
+      g2o("parking-garage", Initialisation::odometry, 1.2684, true);
+      g2o("sphere2500", Initialisation::odometry, 1.3515e3, true);
+    }
     g2o("parking-garage", Initialisation::odometry, 1.2684);
     g2o("sphere2500", Initialisation::odometry, 1.3515e3);
     g2o("sphere2500", Initialisation::chordal, 1.3515e3);
@@ -93,32 +175,36 @@ int main(int argc, char** argv) {
     kitti("+5false", 5, RobustKernel::cauchy, false);
     kitti("+5false", 5, RobustKernel::cauchy, true);
 
-    std::printf("threads %d, median of %d runs\n\n", nb::app_threads(), repeats);
-    std::printf("| graph | init | robust | nodes | edges | iters | time (s) | final chi2 | published | diff | ATE start -> end (m) |\n");
-    std::printf("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n");
+    std::printf("threads %d, median of %d runs; CPU = process CPU time of the optimisation (all threads)\n\n",
+                nb::app_threads(), repeats);
+    std::printf("| graph | init | robust | nodes | edges | iters | wall (s) | CPU (s) | final chi2 | published | diff | ATE start -> end (m) |\n");
+    std::printf("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
     for (Row& r : rows) {
       if (!only.empty() && r.name.find(only) == std::string::npos) continue;
       r.options.threads = nb::app_threads();
-      std::vector<double> times;
+      std::vector<double> times, cpu;
       OptimizerReport rep;
       double ate0 = 0, ate1 = 0;
       for (int k = 0; k < repeats; ++k) {
         PoseGraph g = r.load();
         if (!r.gt.empty()) ate0 = ate(r.gt, poses_in_id_order(g));
-        rep = optimize(g, r.options);
+        const std::clock_t c0 = std::clock();
+        rep = r.baseline ? baseline(g, r.options.threads) : optimize(g, r.options);
+        cpu.push_back(double(std::clock() - c0) / CLOCKS_PER_SEC);
         times.push_back(rep.time_s);
         if (!r.gt.empty()) ate1 = ate(r.gt, poses_in_id_order(g));
       }
       std::sort(times.begin(), times.end());
+      std::sort(cpu.begin(), cpu.end());
       char pub[32] = "-", diff[32] = "-", ate_s[48] = "-";
       if (r.published > 0) {
         std::snprintf(pub, sizeof pub, "%.5g", r.published);
         std::snprintf(diff, sizeof diff, "%+.2f%%", 100.0 * (rep.final_chi2 / r.published - 1.0));
       }
       if (!r.gt.empty()) std::snprintf(ate_s, sizeof ate_s, "%.2f -> %.2f", ate0, ate1);
-      std::printf("| %s | %s | %s | %zu | %zu | %d | %.3f | %.6g | %s | %s | %s |\n", r.name.c_str(), r.init.c_str(),
-                  r.robust.c_str(), rep.nodes, rep.edges, rep.iterations, times[times.size() / 2], rep.final_chi2, pub,
-                  diff, ate_s);
+      std::printf("| %s | %s | %s | %zu | %zu | %d | %.3f | %.3f | %.6g | %s | %s | %s |\n", r.name.c_str(),
+                  r.init.c_str(), r.robust.c_str(), rep.nodes, rep.edges, rep.iterations, times[times.size() / 2],
+                  cpu[cpu.size() / 2], rep.final_chi2, pub, diff, ate_s);
       std::fflush(stdout);
     }
     return 0;

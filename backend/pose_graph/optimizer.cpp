@@ -37,7 +37,7 @@ std::string lower(std::string s) {
 }
 
 // Everything the solves share: parameter blocks, one cost per edge, the shared robust loss.
-struct Problem {
+struct SolverState {
   std::vector<std::array<double, kPoseAmbientSize>> params;
   std::unordered_map<int, size_t> index;        // node id -> params index
   std::vector<std::unique_ptr<RelativePoseCost>> costs;  // owned here, one per edge
@@ -75,7 +75,7 @@ OptimizerReport optimize(PoseGraph& graph, const OptimizerOptions& o) {
   report.nodes = graph.nodes.size();
   report.edges = graph.edges.size();
 
-  Problem P;
+  SolverState P;
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -104,7 +104,6 @@ OptimizerReport optimize(PoseGraph& graph, const OptimizerOptions& o) {
     }
   };
   load_params();
-  // Before any residual block is added, blocks[] are null: count all edges for the start chi2.
   auto all_chi2 = [&] {
     double sum = 0;
     for (size_t k = 0; k < graph.edges.size(); ++k) sum += P.chi2(graph, k);
