@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "nb/data/kitti_sequence.h"
@@ -28,6 +29,13 @@ cv::Mat grey(const cv::Mat& bgr) {
   bgr.convertTo(f, CV_32FC3);
   cv::transform(f, g, cv::Matx13f(1 / 3.f, 1 / 3.f, 1 / 3.f));
   return g;
+}
+
+// depth_2 of the left camera at `frame`, in metres.
+cv::Mat depth_of(const KittiSequence& seq, size_t frame) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "/depth_2/%06zu.png", frame);
+  return read_depth_png(seq.dir() + name);
 }
 
 struct WarpError {
@@ -88,7 +96,7 @@ TEST_F(SynthConsistency, RightImageWarpsOntoLeftWithGroundTruthDepthAndCalib) {
   const SynthScene scene(options_);
   for (size_t f : {0, 5}) {
     const cv::Mat left = seq.image(2, f), right = seq.image(3, f);
-    const cv::Mat depth = read_depth_png(seq.dir() + "/depth_2/" + std::string(6 - std::to_string(f).size(), '0') + std::to_string(f) + ".png");
+    const cv::Mat depth = depth_of(seq, f);
     cv::Mat right_render, right_depth;
     scene.render(f, 3, right_render, &right_depth);
     const double diff = cv::norm(right_render, right, cv::NORM_INF);
@@ -109,7 +117,7 @@ TEST_F(SynthConsistency, RightImageWarpsOntoLeftWithGroundTruthDepthAndCalib) {
 TEST_F(SynthConsistency, NextFrameWarpsOntoCurrentWithGroundTruthMotion) {
   const KittiSequence seq(root_, "00");
   const PinholeCamera cam = seq.camera(2);
-  auto depth = [&](size_t f) { return read_depth_png(seq.dir() + "/depth_2/00000" + std::to_string(f) + ".png"); };
+  auto depth = [&](size_t f) { return depth_of(seq, f); };
   for (size_t f = 0; f + 1 < seq.size(); f += 2) {
     const Pose T_next_cur = seq.poses()[f + 1].inverse() * seq.poses()[f];
     ASSERT_GT(T_next_cur.translation().norm(), 0.7);
