@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "backend/place_recognition/loop_detector.h"
+#include "backend/place_recognition/loop_evaluation.h"
 #include "backend/place_recognition/progress_bar.h"
 #include "backend/place_recognition/vocabulary_io.h"
 #include "nb/app/app.h"
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
   std::string sequence, vocab_path, config, out, decisions_path;
   std::vector<std::string> overrides;
   int camera = 2, width = 0, height = 0;
-  bool use_depth = false, quiet = false;
+  bool use_depth = false, quiet = false, evaluate = false;
   cli.add_option("--sequence", sequence, "Sequence folder .../sequences/XX (times.txt, calib.txt, image_<camera>/)")
       ->required()->check(CLI::ExistingDirectory);
   cli.add_option("--vocab", vocab_path, "Vocabulary (nb_vocab binary or DBoW2/ORB-SLAM2 text)")->required()
@@ -53,6 +54,8 @@ int main(int argc, char** argv) {
   cli.add_option("--width", width, "Resize images to this width (with --height; intrinsics follow)")->check(CLI::NonNegativeNumber);
   cli.add_option("--height", height, "Resize images to this height")->check(CLI::NonNegativeNumber);
   cli.add_flag("--depth", use_depth, "Use depth_2/ (nb_synth) for a metric PnP check instead of the essential matrix");
+  cli.add_flag("--evaluate", evaluate,
+               "Print precision / recall against poses/XX.txt and loops/XX.txt (+ XX_opposite.txt) of the dataset");
   cli.add_flag("--quiet", quiet, "No progress bar");
   return nb::run_app(cli, argc, argv, [&]() {
     namespace fs = std::filesystem;
@@ -89,6 +92,19 @@ int main(int argc, char** argv) {
     if (!decisions_path.empty()) nb::write_file_atomic(decisions_path, [&](std::ostream& os) { os << decisions.str(); });
     std::cout << frames.size() << " frames, " << loops.size() << " loops accepted, "
               << 1000 * seconds / frames.size() << " ms/frame (including image reading) -> " << out << "\n";
+    if (evaluate) {
+      if (!seq.has_poses()) nb::fail(nb::kitti_pose_path(dir.parent_path().parent_path().string(), seq.name()),
+                                     ": --evaluate needs ground-truth poses");
+      const std::string loops_dir = dir.parent_path().parent_path().string() + "/loops/" + seq.name();
+      const nb::place::LoopTruthCriteria truth;
+      const nb::place::LoopScores sc = nb::place::evaluate_loops(
+          loops, seq.poses(), nb::place::read_loop_pair_file(loops_dir + ".txt"),
+          nb::place::read_loop_pair_file(loops_dir + "_opposite.txt", true), truth);
+      std::cout << "precision " << sc.precision() << " (" << sc.true_positives << " of " << sc.accepted
+                << " loops join cameras within " << truth.max_distance << " m), recall " << sc.recall() << " ("
+                << sc.revisits_found << " of " << sc.revisits << " revisit frames), opposite-direction recall "
+                << sc.opposite_recall() << " (" << sc.opposite_revisits_found << " of " << sc.opposite_revisits << ")\n";
+    }
     return 0;
   });
 }
