@@ -173,6 +173,7 @@ int main(int argc, char** argv) {
     kitti("+5false", 5, RobustKernel::none, false);
     kitti("+5false", 5, RobustKernel::huber, false);
     kitti("+5false", 5, RobustKernel::cauchy, false);
+    kitti("+5false", 5, RobustKernel::huber, true);
     kitti("+5false", 5, RobustKernel::cauchy, true);
 
     std::printf("threads %d, median of %d runs; CPU = process CPU time of the optimisation (all threads)\n\n",

@@ -1,6 +1,7 @@
 #include "backend/pose_graph/chordal_init.h"
 
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <unordered_map>
 #include <vector>
 

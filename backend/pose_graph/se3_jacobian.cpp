@@ -1,5 +1,7 @@
 #include "backend/pose_graph/se3_jacobian.h"
 
+#include <cmath>
+
 #include "nb/geometry/so3.h"
 
 namespace nb::posegraph {

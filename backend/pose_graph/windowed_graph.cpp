@@ -1,5 +1,6 @@
 #include "backend/pose_graph/windowed_graph.h"
 
+#include <cmath>
 #include <random>
 
 #include "nb/app/error.h"
