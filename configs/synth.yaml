@@ -19,9 +19,9 @@ model:
   min_depth: 0.5
   max_depth: 80.0
   pose_widths: [16, 32, 64, 128, 256, 256, 256]
-  pose_rotation_scale: 0.01
+  pose_rotation_scale: 0.1     # turns of ~4 deg/frame: with 0.01 the raw output must reach ~7 and did not in 400 steps
   initial_depth: 10.0
-  pose_translation_scale: 0.1   # metric motions of ~0.6 m/frame need raw outputs of ~6, not ~60
+  pose_translation_scale: 0.3   # metric motions of ~0.7 m/frame need raw outputs of ~2, not ~70 (0.01)
 loss:
   ssim_weight: 0.25
   temporal: 1.0
@@ -43,14 +43,14 @@ optim:
   lr: 2.0e-4
   beta1: 0.9
   beta2: 0.999
-  lr_halve_every: 0.5
+  lr_halve_every: 0.34     # 2e-4, 1e-4, 5e-5: a calmer pose net at the end
   epochs: 100
-  max_steps: 600          # about what 30 minutes allow on 2 busy cores; max_minutes stops it in any case
+  max_steps: 480          # about what 30 minutes allow on 2 busy cores (0.23-0.33 it/s); max_minutes stops it in any case
 device: auto
 threads: 0
 seed: 1
 out_dir: runs/synth_train
 checkpoint_every: 200
 log_every: 10
-validate_every: 250
+validate_every: 100
 max_minutes: 30

@@ -13,6 +13,9 @@ model:
   scales: 1
   min_depth: 0.5
   max_depth: 80.0
+  initial_depth: 10.0
+  pose_rotation_scale: 0.1
+  pose_translation_scale: 1.0
 loss:
   ssim_weight: 0.25
   cycle: 0.1
@@ -22,7 +25,7 @@ loader:
   workers: 1
   augment: false
 optim:
-  lr: 5.0e-4
+  lr: 1.0e-3
   lr_halve_every: 1.0
   epochs: 1
   max_steps: 60

@@ -14,6 +14,7 @@
 
 #include "nb/app/error.h"
 #include "nb/io/json_writer.h"
+#include "nb/io/pose_io.h"
 #include "nb/torch/runtime.h"
 #include "train/checkpoint.h"
 #include "train/progress_bar.h"
@@ -110,6 +111,7 @@ std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& c) {
   for (const auto& name : c.val_sequences) {
     out.push_back(validate_sequence(depth, pose, KittiSequence(c.data.root, name), validation_input(c, device)));
     print_validation(out.back());
+    write_kitti_poses((std::filesystem::path(c.out_dir) / ("val_" + name + ".txt")).string(), out.back().trajectory);
   }
   return out;
 }
@@ -171,6 +173,7 @@ TrainResult train(const TrainConfig& c, bool resume) {
     for (const auto& seq : val_seqs) {
       const auto v = validate_sequence(depth, pose, *seq, validation_input(c, device));
       print_validation(v);
+      write_kitti_poses((fs::path(c.out_dir) / ("val_" + v.sequence + ".txt")).string(), v.trajectory);
       log_line([&](JsonWriter& j) { log_validation(j, state.step, epoch, v); });
       result.validation.push_back(v);
     }

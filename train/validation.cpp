@@ -44,16 +44,17 @@ std::vector<Pose> pose_net_trajectory(PoseNet& pose, const KittiSequence& seq, c
   const size_t n = frames_scored(seq, in);
   const size_t N = static_cast<size_t>(in.window);
   if (n < N) fail("sequence ", seq.name(), " has ", n, " frames, fewer than one window of ", N);
-  // Load each frame once; windows overlap by N-1 frames.
-  std::vector<torch::Tensor> frames(n);
-  for (size_t t = 0; t < n; ++t) frames[t] = image_to_tensor(seq.image(in.left_camera, t, true, in.width, in.height));
   std::vector<Pose> traj{Pose::Identity()};
   const int64_t edge_10 = static_cast<int64_t>(N) - 1;  // (1, 0) in pose_edges order
-  constexpr size_t kBatch = 16;
+  constexpr size_t kBatch = 16;  // windows per forward pass; only their frames are held in memory
   for (size_t t0 = 0; t0 + N <= n; t0 += kBatch) {
+    const size_t t1 = std::min(t0 + kBatch, n - N + 1);  // windows t0..t1-1 use frames t0..t1+N-2
+    std::vector<torch::Tensor> frames;
+    for (size_t t = t0; t < t1 + N - 1; ++t)
+      frames.push_back(image_to_tensor(seq.image(in.left_camera, t, true, in.width, in.height)));
     std::vector<torch::Tensor> windows;
-    for (size_t t = t0; t < std::min(t0 + kBatch, n - N + 1); ++t)
-      windows.push_back(torch::cat(std::vector<torch::Tensor>(frames.begin() + t, frames.begin() + t + N), 0));
+    for (size_t t = t0; t < t1; ++t)
+      windows.push_back(torch::cat(std::vector<torch::Tensor>(frames.begin() + (t - t0), frames.begin() + (t - t0 + N)), 0));
     const auto out = pose->forward(torch::stack(windows).to(in.device));  // [b, E, 6]
     const auto T10 = torch_geo::pose_vec_to_matrix(out.select(1, edge_10));
     for (int64_t b = 0; b < T10.size(0); ++b) traj.push_back(traj.back() * tensor_to_pose(T10[b]));
@@ -140,6 +141,7 @@ SequenceValidation validate_sequence(DepthNet& depth, PoseNet& pose, const Kitti
   v.zero_motion = evaluate_odometry(gt, zero_motion_trajectory(gt.size()));
   v.constant_velocity = evaluate_odometry(gt, constant_velocity_trajectory(gt));
   v.depth = depth_errors(depth, seq, in);
+  v.trajectory = est;
   return v;
 }
 

@@ -32,6 +32,7 @@ struct SequenceValidation {
   OdometryMetrics raw, sim3;                 // no alignment (metric), and 7-DoF aligned
   OdometryMetrics zero_motion, constant_velocity;  // baselines, no alignment
   DepthErrors depth;
+  std::vector<Pose> trajectory;              // the pose net's T_world_cam, first frame = identity
 };
 
 // Trajectory T_world_cam (first frame = identity) from the pose net over frames 0..n-1, n = frames scored.

@@ -12,6 +12,8 @@
 #include "support/test_data.h"
 #include "train/checkpoint.h"
 #include "train/train_config.h"
+#include "nb/losses/window_loss.h"
+#include "nb/torch/window_loader.h"
 #include "train/trainer.h"
 
 namespace {
@@ -170,6 +172,21 @@ TEST(Training, TinyRunReducesLossAndPoseError) {
   in.depth_frames = 0;
   const nb::KittiSequence seq(c.data.root, "00");
   const auto before = nb::validate_sequence(depth0, pose0, seq, in);
+  // The objective on fixed windows (no jitter), batch-norm in batch-statistics mode for both nets.
+  nb::WindowDatasetOptions data = c.data;
+  data.sequences = {"00"};
+  const nb::WindowDataset windows(data);
+  const nb::WindowBatch fixed = nb::collate({windows.get(0), windows.get(10), windows.get(20), windows.get(30)});
+  const auto fixed_loss = [&](nb::DepthNet& d, nb::PoseNet& p) {
+    torch::NoGradGuard no_grad;
+    d->train();
+    p->train();
+    const auto& f = fixed.frames;
+    const int64_t B = f.size(0), N = f.size(1), H = f.size(3), W = f.size(4);
+    return nb::window_loss(fixed, d->forward(f.view({B * N, 3, H, W})), p->forward(f.view({B, N * 3, H, W})), c.loss)
+        .total.item<double>();
+  };
+  const double loss_before = fixed_loss(depth0, pose0);
 
   const nb::TrainResult r = nb::train(c, false);
   ASSERT_EQ(r.steps, c.max_steps);
@@ -178,9 +195,22 @@ TEST(Training, TinyRunReducesLossAndPoseError) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/run/checkpoint.pt"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/run/config.yaml"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/run/log.jsonl"));
-  EXPECT_LT(r.losses.back(), 0.9 * r.losses.front());
+  nb::DepthNet depth1(c.depth);
+  nb::PoseNet pose1(c.pose);
+  nb::load_checkpoint(c.out_dir, depth1, pose1, nullptr);
+  const double loss_after = fixed_loss(depth1, pose1);
+  std::cerr << "objective on fixed windows before " << loss_before << ", after " << loss_after << "\n";
+  EXPECT_LT(loss_after, 0.8 * loss_before);
   const auto& after = r.validation[0];
   std::cerr << "rpe_trans before " << before.raw.rpe_trans_m << " m, after " << after.raw.rpe_trans_m
             << " m (zero motion " << after.zero_motion.rpe_trans_m << " m)\n";
   EXPECT_LT(after.raw.rpe_trans_m, 0.7 * before.raw.rpe_trans_m);
+
+  // --resume continues at the saved step: 6 more steps give one log interval, not 66 steps' worth.
+  nb::TrainConfig more = c;
+  more.max_steps = c.max_steps + 6;
+  more.val_sequences.clear();
+  const nb::TrainResult r2 = nb::train(more, true);
+  EXPECT_EQ(r2.steps, more.max_steps);
+  EXPECT_EQ(r2.losses.size(), 1u);
 }
