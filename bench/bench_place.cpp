@@ -40,16 +40,6 @@ struct Frame {
   std::vector<float> depth;
 };
 
-cv::Mat read_depth(const std::string& dir, size_t frame) {
-  char name[40];
-  std::snprintf(name, sizeof name, "/depth_2/%06d.png", static_cast<int>(frame));
-  const cv::Mat raw = cv::imread(dir + name, cv::IMREAD_UNCHANGED);
-  if (raw.empty()) return {};
-  cv::Mat depth;
-  raw.convertTo(depth, CV_32F, 1.0 / 256);
-  return depth;
-}
-
 // Per-frame cost at one image size against a database of `db_size` entries made by cycling `db_frames`.
 void time_queries(const char* label, const std::vector<cv::Mat>& images, const std::vector<Frame>& db_frames,
                   size_t db_size, const nb::place::Vocabulary& vocabulary, const nb::place::LoopDetectorConfig& cfg) {
@@ -155,7 +145,7 @@ int main(int argc, char** argv) {
       if (small_images.size() < 100) small_images.push_back(image);
       Frame fr{static_cast<int>(f), seq.times().at(f), orb.extract(image), {}};
       if (use_depth) {
-        const cv::Mat depth = read_depth(seq.dir(), f);
+        const cv::Mat depth = seq.has_depth(2, f) ? seq.depth(2, f) : cv::Mat();
         for (const cv::KeyPoint& kp : fr.features.keypoints)
           fr.depth.push_back(depth.empty() ? 0.f : depth.at<float>(cvRound(kp.pt.y), cvRound(kp.pt.x)));
       }

@@ -18,23 +18,6 @@
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
 
-namespace {
-
-// depth_2/NNNNNN.png of nb_synth: uint16 depth x 256, 0 = unknown; empty if absent.
-cv::Mat read_depth(const std::string& sequence_dir, size_t frame, const cv::Size& size) {
-  char name[32];
-  std::snprintf(name, sizeof name, "%06zu.png", frame);
-  const std::string path = sequence_dir + "/depth_2/" + name;
-  if (!std::filesystem::exists(path)) return {};
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (raw.type() != CV_16U) nb::fail(path, ": expected a 16-bit depth PNG");
-  cv::Mat depth;
-  raw.convertTo(depth, CV_32F, 1.0 / 256);
-  if (depth.size() != size) cv::resize(depth, depth, size, 0, 0, cv::INTER_NEAREST);
-  return depth;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App cli("Loop detection on one sequence with an ORB vocabulary (DBoW2-style)");
@@ -77,7 +60,7 @@ int main(int argc, char** argv) {
     for (size_t n = 0; n < frames.size(); ++n) {
       const size_t f = frames[n];
       const cv::Mat image = seq.image(camera, f, false, width, height);
-      const cv::Mat depth = use_depth ? read_depth(seq.dir(), f, image.size()) : cv::Mat();
+      const cv::Mat depth = use_depth && seq.has_depth(camera, f) ? seq.depth(camera, f, image.cols, image.rows) : cv::Mat();
       const nb::place::FrameDecision d = detector.process(static_cast<int>(f), seq.times().at(f), image, depth);
       if (d.loop) loops.push_back(*d.loop);
       decisions << f << ' ' << nb::place::status_name(d.status) << ' ' << d.candidate << ' ' << d.score << ' '

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "nb/app/error.h"
+#include "nb/data/depth_png.h"
 #include "nb/io/line_reader.h"
 #include "nb/io/pose_io.h"
 
@@ -71,6 +72,22 @@ std::string KittiSequence::image_path(int camera, size_t frame) const {
   char name[32];
   std::snprintf(name, sizeof(name), "%06zu.png", frame);
   return (fs::path(dir_) / ("image_" + std::to_string(camera)) / name).string();
+}
+
+std::string KittiSequence::depth_path(int camera, size_t frame) const {
+  const fs::path image(image_path(camera, frame));
+  return (image.parent_path().parent_path() / ("depth_" + std::to_string(camera)) / image.filename()).string();
+}
+
+bool KittiSequence::has_depth(int camera, size_t frame) const { return fs::exists(depth_path(camera, frame)); }
+
+cv::Mat KittiSequence::depth(int camera, size_t frame, int width, int height) const {
+  const std::string path = depth_path(camera, frame);
+  if (!fs::exists(path)) fail("depth image not found: ", path);
+  cv::Mat d = read_depth_png(path);
+  if (width > 0 && height > 0 && (d.cols != width || d.rows != height))
+    cv::resize(d, d, cv::Size(width, height), 0, 0, cv::INTER_NEAREST);
+  return d;
 }
 
 std::vector<size_t> KittiSequence::available_frames(int camera) const {

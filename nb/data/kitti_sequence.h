@@ -37,6 +37,12 @@ class KittiSequence {
   // Image of `camera` (0-3) at `frame`, resized to (width, height) if given (0 = native), as 8-bit
   // BGR (colour = true; grey images are expanded) or grey. Missing or unreadable: nb::Error with the path.
   cv::Mat image(int camera, size_t frame, bool colour = true, int width = 0, int height = 0) const;
+  // Ground-truth depth of `camera` (depth_<camera>/NNNNNN.png, KITTI's 16-bit depth x 256, as nb_synth
+  // writes it): CV_32F metres, 0 = unknown, resized (nearest) to (width, height) if given. Missing
+  // file: nb::Error with the path (check has_depth first).
+  std::string depth_path(int camera, size_t frame) const;
+  bool has_depth(int camera, size_t frame) const;
+  cv::Mat depth(int camera, size_t frame, int width = 0, int height = 0) const;
   // Intrinsics of `camera` for images resized to (width, height) (0 = native).
   PinholeCamera camera(int camera, int width = 0, int height = 0) const;
 

@@ -16,7 +16,7 @@
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/pose_io.h"
-#include "nb/synth/depth_png.h"
+#include "nb/data/depth_png.h"
 #include "nb/synth/synth_scene.h"
 
 namespace nb::synth {

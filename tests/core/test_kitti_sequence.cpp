@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 
 #include "nb/app/error.h"
 #include "nb/data/kitti_sequence.h"
@@ -89,6 +90,37 @@ TEST(KittiSequence, UnreadableImageAndBadCalib) {
   fs::remove(dir / "image_2" / "000000.png");
   message = nb::test::error_message([&] { nb::KittiSequence(root, "00"); });
   EXPECT_NE(message.find("calib.txt:2: P1: expected 12 numbers, got 3"), std::string::npos) << message;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(KittiSequence, GroundTruthDepthInKittiConvention) {
+  const std::string root = nb::test::temp_dir("kitti_depth");
+  const fs::path dir = fs::path(root) / "sequences" / "00";
+  fs::create_directories(dir / "image_2");
+  fs::create_directories(dir / "depth_2");
+  std::ofstream(dir / "times.txt") << "0.0\n0.1\n";
+  std::ofstream(dir / "calib.txt") << "P0: 100 0 32 0 0 100 16 0 0 0 1 0\nP1: 100 0 32 -54 0 100 16 0 0 0 1 0\n"
+                                       "P2: 100 0 32 0 0 100 16 0 0 0 1 0\nP3: 100 0 32 -54 0 100 16 0 0 0 1 0\n";
+  cv::imwrite((dir / "image_2" / "000000.png").string(), cv::Mat(32, 64, CV_8UC3, cv::Scalar(1, 2, 3)));
+  cv::Mat raw(32, 64, CV_16U, cv::Scalar(0));
+  raw.at<uint16_t>(5, 7) = 2560;   // 10 m
+  raw.at<uint16_t>(6, 7) = 65535;  // 255.996 m
+  cv::imwrite((dir / "depth_2" / "000000.png").string(), raw);
+  cv::imwrite((dir / "depth_2" / "000001.png").string(), cv::Mat(32, 64, CV_8UC3, cv::Scalar(0)));
+  const nb::KittiSequence seq(root, "00");
+  ASSERT_TRUE(seq.has_depth(2, 0));
+  const cv::Mat d = seq.depth(2, 0);
+  ASSERT_EQ(d.type(), CV_32F);
+  EXPECT_FLOAT_EQ(d.at<float>(5, 7), 10.0f);
+  EXPECT_FLOAT_EQ(d.at<float>(6, 7), 65535.0f / 256);
+  EXPECT_FLOAT_EQ(d.at<float>(0, 0), 0.0f);
+  EXPECT_EQ(seq.depth(2, 0, 32, 16).size(), cv::Size(32, 16));
+  EXPECT_NE(nb::test::error_message([&] { seq.depth(2, 1); }).find("must be 16-bit"), std::string::npos);
+  EXPECT_FALSE(seq.has_depth(3, 0));
+  EXPECT_NE(nb::test::error_message([&] { seq.depth(3, 0); }).find("depth image not found"), std::string::npos);
 }
 
 }  // namespace

@@ -8,7 +8,7 @@
 #include <filesystem>
 
 #include "nb/data/kitti_sequence.h"
-#include "nb/synth/depth_png.h"
+#include "nb/data/depth_png.h"
 #include "nb/synth/synth_scene.h"
 #include "nb/synth/synth_writer.h"
 #include "support/test_data.h"

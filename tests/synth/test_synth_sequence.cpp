@@ -13,7 +13,7 @@
 #include "nb/data/kitti_sequence.h"
 #include "nb/eval/odometry_metrics.h"
 #include "nb/io/pose_io.h"
-#include "nb/synth/depth_png.h"
+#include "nb/data/depth_png.h"
 #include "nb/synth/loop_pairs.h"
 #include "nb/synth/synth_scene.h"
 #include "nb/synth/synth_writer.h"

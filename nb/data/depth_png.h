@@ -4,7 +4,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace nb::synth {
+namespace nb {
 
 // CV_32F metres (0 = none) to CV_16U; depths beyond 65535 / 256 = 255.996 m become 0.
 cv::Mat depth_to_png16(const cv::Mat& depth);
@@ -13,4 +13,4 @@ cv::Mat png16_to_depth(const cv::Mat& png16);
 // Reads a depth PNG (must be 16-bit single channel); nb::Error naming the file otherwise.
 cv::Mat read_depth_png(const std::string& path);
 
-}  // namespace nb::synth
+}  // namespace nb

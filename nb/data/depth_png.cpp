@@ -1,11 +1,11 @@
-#include "nb/synth/depth_png.h"
+#include "nb/data/depth_png.h"
 
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
 #include "nb/app/error.h"
 
-namespace nb::synth {
+namespace nb {
 
 cv::Mat depth_to_png16(const cv::Mat& depth) {
   CV_Assert(depth.type() == CV_32F);
@@ -35,4 +35,4 @@ cv::Mat read_depth_png(const std::string& path) {
   return png16_to_depth(m);
 }
 
-}  // namespace nb::synth
+}  // namespace nb
