@@ -17,6 +17,7 @@ struct Options {
   std::string input, output, kitti, json;
   std::string init = "odometry", robust = "none", robust_on = "loops", trust_region = "lm";
   double robust_scale = 3.5;
+  double anneal_factor = 4.0;
   bool no_anneal = false, reject_loops = false, verbose = false;
   double reject_chi2 = 22.46;
   int max_iters = 100;
@@ -37,6 +38,7 @@ int run(const Options& o) {
   opt.robust_scale = o.robust_scale;
   opt.robust_on = parse_robust_on(o.robust_on);
   opt.anneal = !o.no_anneal;
+  opt.anneal_factor = o.anneal_factor;
   opt.reject_outlier_loops = o.reject_loops;
   opt.reject_chi2 = o.reject_chi2;
   opt.max_iterations = o.max_iters;
@@ -87,6 +89,8 @@ int main(int argc, char** argv) {
   cli.add_option("--robust-on", o.robust_on, "Edges with the kernel: loops | all")
       ->check(CLI::IsMember({"loops", "all"}));
   cli.add_flag("--no-anneal", o.no_anneal, "Use the kernel at its final scale from the start (no annealing)");
+  cli.add_option("--anneal-factor", o.anneal_factor, "Kernel scale divided by this per annealing stage")
+      ->check(CLI::Range(1.01, 1e6));
   cli.add_flag("--reject-loops", o.reject_loops, "Switch off loops whose chi2 stays above --reject-chi2, re-optimise");
   cli.add_option("--reject-chi2", o.reject_chi2, "Chi2 above which a loop is an outlier (default: 99.9% of chi2(6))")
       ->check(CLI::PositiveNumber);

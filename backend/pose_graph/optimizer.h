@@ -22,7 +22,7 @@ struct OptimizerOptions {
   double robust_scale = 3.5;   // in units of |L^T e|; 3.5^2 ~ the 95% quantile of chi2 with 6 dof
   RobustOn robust_on = RobustOn::loops;
   bool anneal = true;          // graduated non-convexity on the robust scale (needs robust != none)
-  double anneal_factor = 2.0;
+  double anneal_factor = 4.0;
   int anneal_stage_iterations = 5;  // Ceres iterations of each stage but the last
   // After optimising, the worst loop edges with e^T Omega e above reject_chi2 (99.9% of chi2 with
   // 6 dof) are switched off and the graph re-optimised; switched-off loops that fit again are

@@ -23,6 +23,6 @@ std::unique_ptr<ceres::LossFunction> make_loss(RobustKernel kernel, double scale
 // kernel at its final scale would discard them with the outliers. Start with a scale at which every
 // residual is in the quadratic zone (`start`, e.g. the largest initial residual) and divide by
 // `factor` per stage down to `target`; the last entry is `target`. A single {target} when start <= target.
-std::vector<double> annealing_scales(double start, double target, double factor = 2.0);
+std::vector<double> annealing_scales(double start, double target, double factor = 4.0);
 
 }  // namespace nb::posegraph
