@@ -28,7 +28,7 @@ namespace {
 
 struct Options {
   std::string checkpoint, data, seq, vocab, loops_config, out = "out/infer", device = "auto";
-  std::string robust = "cauchy", init = "odometry";
+  std::string robust = "huber", init = "odometry";
   size_t frames = 0;
   nb::EdgeNoise local{0.05, 0.005}, loop{0.2, 0.01};
 };
