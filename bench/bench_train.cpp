@@ -2,16 +2,17 @@
 // Training-step throughput of nb_train's step (depth net + pose net + window objective + Adam) on random
 // windows, against the same step in the PyTorch Python reference (bench/bench_train_reference.py) run by
 // Debian's /usr/bin/python3 in the same run. Prints a table: s/step, it/s, images/s, ratio, peak memory.
+#include <torch/cuda.h>
 #include <torch/optim/adam.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
-#include <algorithm>
 
 #include "nb/app/app.h"
 #include "nb/app/error.h"
@@ -91,7 +92,7 @@ int main(int argc, char** argv) {
       adam.zero_grad();
       loss.total.backward();
       adam.step();
-      if (device.is_cuda()) loss.total.item<double>();  // window_loss already syncs via item(); kept explicit
+      if (device.is_cuda()) torch::cuda::synchronize();  // time the whole step, not its launch
       if (it >= warmup) times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
     std::sort(times.begin(), times.end());

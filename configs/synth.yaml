@@ -2,6 +2,9 @@
 # depth net, 256x64 input, 2 disparity scales, window N = 3, batch 4. Make the data first (see below).
 #   nb_synth --out runs/synth --seq 00 --frames 600 --seed 1 --width 256 --height 64   (and 01, 02 with seeds 2, 3)
 #   nb_synth --out runs/synth --seq 10 --frames 300 --seed 11 --route open --width 256 --height 64   (held out)
+#   nb_synth --out runs/synth --seq 11 --frames 400 --seed 12 --route loop --width 256 --height 64   (held out, turns)
+# Train (from the repository root): nb_train configs/synth.yaml --threads 2
+# Score on both held-out sequences: nb_train configs/synth.yaml --validate --set 'data.val_sequences=["10","11"]'
 data:
   root: runs/synth
   train_sequences: ["00", "01", "02"]
