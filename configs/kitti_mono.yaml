@@ -27,6 +27,7 @@ loss:
   smoothness: 0.001
   min_reprojection: false
   automask: false
+  full_resolution: true    # photometric terms at the input size (Monodepth2); false: per-scale image pyramid
 loader:
   batch_size: 4
   workers: 2

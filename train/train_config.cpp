@@ -36,6 +36,7 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("loss.smoothness", c.loss.smoothness);
   v("loss.min_reprojection", c.loss.min_reprojection);
   v("loss.automask", c.loss.automask);
+  v("loss.full_resolution", c.loss.full_resolution);
   v("loader.batch_size", c.loader.batch_size);
   v("loader.workers", c.loader.workers);
   v("loader.prefetch", c.loader.prefetch);

@@ -19,36 +19,52 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
   const auto edges = pose_edges(static_cast<int>(N));
   const int64_t E = static_cast<int64_t>(edges.size());
   const auto T = torch_geo::pose_vec_to_matrix(poses.reshape({B * E, 6})).view({B, E, 4, 4});
-  const auto frame = [&](int64_t i) { return batch.frames.select(1, i); };
   const auto zero = torch::zeros({}, batch.frames.options());
-
-  // Identity reprojection errors for auto-masking do not depend on the scale.
-  std::vector<torch::Tensor> identity_pe(static_cast<size_t>(E));
-  if (o.temporal > 0 && o.automask)
-    for (int64_t e = 0; e < E; ++e)
-      identity_pe[e] = photometric_error(frame(edges[e].second), frame(edges[e].first), o.ssim_weight);
 
   torch::Tensor temporal = zero, stereo = zero, smooth = zero;
   const double scales = static_cast<double>(disps.size());
   for (size_t s = 0; s < disps.size(); ++s) {
     const auto disp_s = disps[s];
-    const auto disp = (disp_s.size(2) == H && disp_s.size(3) == W)
+    // Full resolution (Monodepth2): disparity upsampled to the input. Pyramid (SfMLearner): images and
+    // intrinsics downsampled to the disparity, which widens the basin of large image motions.
+    const bool pyramid = !o.full_resolution && (disp_s.size(2) != H || disp_s.size(3) != W);
+    const int64_t Hs = pyramid ? disp_s.size(2) : H, Ws = pyramid ? disp_s.size(3) : W;
+    const auto down = [&](const torch::Tensor& x) {
+      if (!pyramid) return x;
+      const int64_t f = H / Hs;
+      const auto flat = x.reshape({-1, 3, H, W});
+      auto shape = x.sizes().vec();
+      shape[shape.size() - 2] = Hs;
+      shape[shape.size() - 1] = Ws;
+      return F::avg_pool2d(flat, F::AvgPool2dFuncOptions(f).stride(f)).view(shape);
+    };
+    const auto frames_s = down(batch.frames), right_s = down(batch.right);
+    torch::Tensor K_s = batch.K, K_inv_s = batch.K_inv;
+    if (pyramid) {
+      K_s = batch.K.clone();
+      K_s.narrow(1, 0, 2).div_(static_cast<double>(H / Hs));  // fx, cx, fy, cy scale with the image (as PinholeCamera::resized)
+      K_inv_s = torch::linalg_inv(K_s);
+    }
+    const auto frame = [&](int64_t i) { return frames_s.select(1, i); };
+    const auto disp = (pyramid || (disp_s.size(2) == H && disp_s.size(3) == W))
                           ? disp_s
                           : F::interpolate(disp_s, F::InterpolateFuncOptions()
                                                        .size(std::vector<int64_t>{H, W})
                                                        .mode(torch::kBilinear)
                                                        .align_corners(false));
-    const auto depth = disp_to_depth(disp, o.min_depth, o.max_depth).view({B, N, 1, H, W});
+    const auto depth = disp_to_depth(disp, o.min_depth, o.max_depth).view({B, N, 1, Hs, Ws});
     if (o.temporal > 0) {
       // Edge (i, j): rebuild view i from view j with D_i and T_ij.
       std::vector<std::vector<torch::Tensor>> per_target(static_cast<size_t>(N));
       torch::Tensor sum = zero;
       for (int64_t e = 0; e < E; ++e) {
         const auto [i, j] = edges[e];
-        const auto syn = torch_geo::synthesise_view(frame(j), depth.select(1, i), T.select(1, e), batch.K, batch.K_inv);
+        const auto syn = torch_geo::synthesise_view(frame(j), depth.select(1, i), T.select(1, e), K_s, K_inv_s);
         auto pe = photometric_error(syn.image, frame(i), o.ssim_weight);
         if (o.min_reprojection || o.automask) {
-          if (o.automask) pe = torch::where(identity_pe[e] < pe, torch::full_like(pe, 1e3), pe);
+          // Auto-masking: pixels where the unwarped source already matches better are static or textureless.
+          if (o.automask)
+            pe = torch::where(photometric_error(frame(j), frame(i), o.ssim_weight) < pe, torch::full_like(pe, 1e3), pe);
           per_target[i].push_back(pe);
         } else {
           sum = sum + masked_mean(pe, syn.valid);
@@ -65,7 +81,7 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
       temporal = temporal + sum;
     }
     if (o.stereo > 0) {
-      const auto syn = torch_geo::synthesise_view(batch.right, depth.select(1, 0), batch.T_right_left, batch.K, batch.K_inv);
+      const auto syn = torch_geo::synthesise_view(right_s, depth.select(1, 0), batch.T_right_left, K_s, K_inv_s);
       stereo = stereo + masked_mean(photometric_error(syn.image, frame(0), o.ssim_weight), syn.valid);
     }
     if (o.smoothness > 0) {

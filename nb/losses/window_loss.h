@@ -16,6 +16,7 @@ struct WindowLossOptions {
   double min_depth = 0.1, max_depth = 100.0;  // the depth net's range (disp_to_depth)
   bool min_reprojection = false;  // per-pixel minimum over the sources of each target instead of the sum
   bool automask = false;          // drop pixels where the unwarped source matches better (static scenes)
+  bool full_resolution = true;    // photometric terms at the input size (Monodepth2); false: at each disparity's size
 };
 
 struct WindowBatch {
