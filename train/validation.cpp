@@ -3,9 +3,7 @@
 #include <torch/nn/functional/upsampling.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <filesystem>
-#include <opencv2/imgcodecs.hpp>
+#include <cmath>
 
 #include "nb/app/error.h"
 #include "nb/torch/geometry.h"
@@ -87,14 +85,8 @@ DepthErrors depth_errors(DepthNet& depth, const KittiSequence& seq, const Valida
   double abs_rel = 0, sq = 0, a1 = 0, pixels = 0;
   for (size_t k = 0; k < count; ++k) {
     const size_t t = count > 1 ? k * (n - 1) / (count - 1) : 0;
-    char name[32];
-    std::snprintf(name, sizeof name, "%06zu.png", t);
-    const auto path = std::filesystem::path(seq.dir()) / ("depth_" + std::to_string(in.left_camera)) / name;
-    if (!std::filesystem::exists(path)) continue;
-    const cv::Mat raw = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-    if (raw.empty() || raw.depth() != CV_16U) fail("depth image ", path.string(), " is not a 16-bit PNG");
-    cv::Mat gt_m;
-    raw.convertTo(gt_m, CV_32F, 1.0 / 256.0);
+    if (!seq.has_depth(in.left_camera, t)) continue;
+    const cv::Mat gt_m = seq.depth(in.left_camera, t);  // CV_32F metres, 0 = none
     const auto gt = torch::from_blob(gt_m.data, {gt_m.rows, gt_m.cols}, torch::kFloat32).clone();
     const auto img = image_to_tensor(seq.image(in.left_camera, t, true, in.width, in.height)).unsqueeze(0).to(in.device);
     const auto disp = depth->forward(img)[0];
