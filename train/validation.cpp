@@ -6,20 +6,12 @@
 #include <cmath>
 
 #include "nb/app/error.h"
+#include "nb/models/pose_windows.h"
 #include "nb/torch/geometry.h"
 #include "nb/torch/window_dataset.h"
 
 namespace nb {
 namespace {
-
-Pose tensor_to_pose(const torch::Tensor& T) {
-  const auto c = T.to(torch::kCPU, torch::kFloat64).contiguous();
-  const double* p = c.data_ptr<double>();
-  Eigen::Matrix4d M;
-  for (int r = 0; r < 4; ++r)
-    for (int k = 0; k < 4; ++k) M(r, k) = p[r * 4 + k];
-  return se3::from_matrix(M);
-}
 
 // Switches modules to eval mode for a scope and back to their previous mode.
 struct EvalScope {
@@ -37,27 +29,12 @@ size_t frames_scored(const KittiSequence& seq, const ValidationInput& in) {
 }  // namespace
 
 std::vector<Pose> pose_net_trajectory(PoseNet& pose, const KittiSequence& seq, const ValidationInput& in) {
-  EvalScope eval(*pose);
-  torch::NoGradGuard no_grad;
   const size_t n = frames_scored(seq, in);
-  const size_t N = static_cast<size_t>(in.window);
-  if (n < N) fail("sequence ", seq.name(), " has ", n, " frames, fewer than one window of ", N);
-  std::vector<Pose> traj{Pose::Identity()};
-  const int64_t edge_10 = static_cast<int64_t>(N) - 1;  // (1, 0) in pose_edges order
-  constexpr size_t kBatch = 16;  // windows per forward pass; only their frames are held in memory
-  for (size_t t0 = 0; t0 + N <= n; t0 += kBatch) {
-    const size_t t1 = std::min(t0 + kBatch, n - N + 1);  // windows t0..t1-1 use frames t0..t1+N-2
-    std::vector<torch::Tensor> frames;
-    for (size_t t = t0; t < t1 + N - 1; ++t)
-      frames.push_back(image_to_tensor(seq.image(in.left_camera, t, true, in.width, in.height)));
-    std::vector<torch::Tensor> windows;
-    for (size_t t = t0; t < t1; ++t)
-      windows.push_back(torch::cat(std::vector<torch::Tensor>(frames.begin() + (t - t0), frames.begin() + (t - t0 + N)), 0));
-    const auto out = pose->forward(torch::stack(windows).to(in.device));  // [b, E, 6]
-    const auto T10 = torch_geo::pose_vec_to_matrix(out.select(1, edge_10));
-    for (int64_t b = 0; b < T10.size(0); ++b) traj.push_back(traj.back() * tensor_to_pose(T10[b]));
-  }
-  return traj;
+  if (n < static_cast<size_t>(in.window))
+    fail("sequence ", seq.name(), " has ", n, " frames, fewer than one window of ", in.window);
+  std::vector<torch::Tensor> frames(n);  // each frame loaded once; windows overlap by N-1 frames
+  for (size_t t = 0; t < n; ++t) frames[t] = image_to_tensor(seq.image(in.left_camera, t, true, in.width, in.height));
+  return chain_window_odometry(predict_window_edges(pose, frames, in.device), in.window);
 }
 
 std::vector<Pose> zero_motion_trajectory(size_t frames) { return std::vector<Pose>(frames, Pose::Identity()); }
