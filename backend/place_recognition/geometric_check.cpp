@@ -11,20 +11,13 @@ namespace nb::place {
 
 GeometricCheckConfig read_geometric_check_config(ConfigReader r) {
   GeometricCheckConfig c;
-  r.get("max_hamming", c.max_hamming);
-  r.get("ratio", c.ratio);
-  r.get("min_inliers", c.min_inliers);
-  r.get("essential_threshold_px", c.essential_threshold_px);
-  r.get("pnp_threshold_px", c.pnp_threshold_px);
-  r.get("pnp_iterations", c.pnp_iterations);
-  r.get("confidence", c.confidence);
-  check_range(r, "max_hamming", c.max_hamming, 0, 256);
-  check_range(r, "ratio", c.ratio, 0.1, 1.0);
-  check_range(r, "min_inliers", c.min_inliers, 5, 100000);
-  check_range(r, "essential_threshold_px", c.essential_threshold_px, 0.01, 100.0);
-  check_range(r, "pnp_threshold_px", c.pnp_threshold_px, 0.01, 100.0);
-  check_range(r, "pnp_iterations", c.pnp_iterations, 10, 100000);
-  check_range(r, "confidence", c.confidence, 0.5, 0.999999);
+  r.get("max_hamming", c.max_hamming, 0, 256);
+  r.get("ratio", c.ratio, 0.1, 1.0);
+  r.get("min_inliers", c.min_inliers, 5, 100000);
+  r.get("essential_threshold_px", c.essential_threshold_px, 0.01, 100.0);
+  r.get("pnp_threshold_px", c.pnp_threshold_px, 0.01, 100.0);
+  r.get("pnp_iterations", c.pnp_iterations, 10, 100000);
+  r.get("confidence", c.confidence, 0.5, 0.999999);
   r.finish();
   return c;
 }

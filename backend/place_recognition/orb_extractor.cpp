@@ -11,24 +11,15 @@ namespace nb::place {
 
 OrbConfig read_orb_config(ConfigReader r) {
   OrbConfig c;
-  r.get("features", c.features);
-  r.get("scale_factor", c.scale_factor);
-  r.get("levels", c.levels);
-  r.get("fast_threshold", c.fast_threshold);
-  r.get("min_fast_threshold", c.min_fast_threshold);
-  r.get("edge_threshold", c.edge_threshold);
-  r.get("grid_cols", c.grid_cols);
-  r.get("grid_rows", c.grid_rows);
-  r.get("oversample", c.oversample);
-  check_range(r, "features", c.features, 10, 100000);
-  check_range(r, "scale_factor", c.scale_factor, 1.01, 2.0);
-  check_range(r, "levels", c.levels, 1, 16);
-  check_range(r, "fast_threshold", c.fast_threshold, 1, 255);
-  check_range(r, "min_fast_threshold", c.min_fast_threshold, 1, c.fast_threshold);
-  check_range(r, "edge_threshold", c.edge_threshold, 3, 100);
-  check_range(r, "grid_cols", c.grid_cols, 1, 100);
-  check_range(r, "grid_rows", c.grid_rows, 1, 100);
-  check_range(r, "oversample", c.oversample, 1.0, 20.0);
+  r.get("features", c.features, 10, 100000);
+  r.get("scale_factor", c.scale_factor, 1.01, 2.0);
+  r.get("levels", c.levels, 1, 16);
+  r.get("fast_threshold", c.fast_threshold, 1, 255);
+  r.get("min_fast_threshold", c.min_fast_threshold, 1, c.fast_threshold);
+  r.get("edge_threshold", c.edge_threshold, 3, 100);
+  r.get("grid_cols", c.grid_cols, 1, 100);
+  r.get("grid_rows", c.grid_rows, 1, 100);
+  r.get("oversample", c.oversample, 1.0, 20.0);
   r.finish();
   return c;
 }

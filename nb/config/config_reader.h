@@ -33,6 +33,9 @@ class ConfigReader {
       error_at(n, key, "has the wrong type or value '" + YAML::Dump(n) + "'");
     }
   }
+  // As get(), then the value (read or default) must lie in [lo, hi], else an error naming the key.
+  template <typename T>
+  void get(const std::string& key, T& value, T lo, T hi);
   // As get(), but the key must be present.
   template <typename T>
   void require(const std::string& key, T& value) {
@@ -62,6 +65,12 @@ void check_range(const ConfigReader& reader, const std::string& key, T value, T 
   if (value < lo || value > hi)
     reader.error("'" + reader.path_of(key) + "' = " + std::to_string(value) + " is outside [" + std::to_string(lo) +
                  ", " + std::to_string(hi) + "]");
+}
+
+template <typename T>
+void ConfigReader::get(const std::string& key, T& value, T lo, T hi) {
+  get(key, value);
+  check_range(*this, key, value, lo, hi);
 }
 
 }  // namespace nb

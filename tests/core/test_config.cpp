@@ -68,6 +68,21 @@ TEST(ConfigReader, SetOverridesExistingKeysOnly) {
             std::string::npos);
 }
 
+TEST(ConfigReader, RangeChecksNameTheKeyAndApplyToDefaults) {
+  const std::string path = write_yaml("g.yaml", "optim:\n  epochs: 500\n");
+  const YAML::Node root = nb::load_yaml_file(path);
+  nb::ConfigReader top(root, path);
+  nb::ConfigReader r = top.child("optim");
+  int epochs = 30;
+  EXPECT_NE(nb::test::error_message([&] { r.get("epochs", epochs, 1, 100); }).find("'optim.epochs' = 500 is outside [1, 100]"),
+            std::string::npos);
+  double lr = -1;  // a bad default is caught too
+  EXPECT_NE(nb::test::error_message([&] { r.get("lr", lr, 0.0, 1.0); }).find("'optim.lr' = -1"), std::string::npos);
+  int ok = 0;
+  EXPECT_EQ(nb::test::error_message([&] { r.get("epochs", ok, 1, 1000); }), "");
+  EXPECT_EQ(ok, 500);
+}
+
 TEST(JsonWriter, NestedObjectsArraysAndEscapes) {
   std::ostringstream os;
   nb::JsonWriter json(os, false);
