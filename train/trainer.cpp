@@ -17,7 +17,7 @@
 #include "nb/io/pose_io.h"
 #include "nb/torch/runtime.h"
 #include "train/checkpoint.h"
-#include "train/progress_bar.h"
+#include "nb/app/progress_bar.h"
 #include "train/validation.h"
 
 namespace nb {
@@ -185,7 +185,7 @@ TrainResult train(const TrainConfig& c, bool resume) {
   const auto minutes = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count() / 60.0;
   };
-  ProgressBar bar(total, state.step);
+  ProgressBar bar("train", total, state.step);
   std::map<std::string, double> sums;
   int in_interval = 0;
   bool budget_spent = false, validated_last = false;
@@ -236,7 +236,7 @@ TrainResult train(const TrainConfig& c, bool resume) {
         log_line([&](JsonWriter& j) {
           j.begin_object().field("type", "train").field("step", state.step).field("epoch", epoch).field("lr", lr);
           for (const auto& [k, v] : means) j.field(k, v);
-          j.field("it_per_s", bar.its_per_second()).field("minutes", minutes()).end_object();
+          j.field("it_per_s", bar.rate_per_second()).field("minutes", minutes()).end_object();
         });
         sums.clear();
         in_interval = 0;

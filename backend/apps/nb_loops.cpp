@@ -12,7 +12,7 @@
 
 #include "backend/place_recognition/loop_detector.h"
 #include "backend/place_recognition/loop_evaluation.h"
-#include "backend/place_recognition/progress_bar.h"
+#include "nb/app/progress_bar.h"
 #include "backend/place_recognition/vocabulary_io.h"
 #include "nb/app/app.h"
 #include "nb/data/kitti_sequence.h"
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
     if (frames.empty()) nb::fail(seq.dir(), ": no images for camera ", camera);
     std::vector<nb::place::Loop> loops;
     std::ostringstream decisions;
-    nb::place::ProgressBar bar("loops", !quiet);
+    nb::ProgressBar bar("loops", static_cast<long long>(frames.size()), 0, !quiet);
     const auto t0 = std::chrono::steady_clock::now();
     for (size_t n = 0; n < frames.size(); ++n) {
       const size_t f = frames[n];
@@ -65,13 +65,11 @@ int main(int argc, char** argv) {
       if (d.loop) loops.push_back(*d.loop);
       decisions << f << ' ' << nb::place::status_name(d.status) << ' ' << d.candidate << ' ' << d.score << ' '
                 << d.consecutive << ' ' << d.inliers << '\n';
-      bar.update(double(n + 1) / frames.size());
+      bar.update(static_cast<long long>(n + 1));
     }
-    bar.done();
+    bar.finish();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    nb::write_file_atomic(out, [&](std::ostream& os) {
-      for (const auto& l : loops) os << l.earlier << ' ' << l.later << ' ' << l.score << ' ' << l.inliers << '\n';
-    });
+    nb::place::write_loops(out, loops);
     if (!decisions_path.empty()) nb::write_file_atomic(decisions_path, [&](std::ostream& os) { os << decisions.str(); });
     std::cout << frames.size() << " frames, " << loops.size() << " loops accepted, "
               << 1000 * seconds / frames.size() << " ms/frame (including image reading) -> " << out << "\n";

@@ -8,7 +8,7 @@
 #include "backend/place_recognition/batch_extraction.h"
 #include "backend/place_recognition/image_list.h"
 #include "backend/place_recognition/loop_detector.h"
-#include "backend/place_recognition/progress_bar.h"
+#include "nb/app/progress_bar.h"
 #include "backend/place_recognition/vocabulary_io.h"
 #include "nb/app/app.h"
 
@@ -57,17 +57,17 @@ int main(int argc, char** argv) {
       paths.swap(even);
     }
     const auto t0 = clock::now();
-    nb::place::ProgressBar extract_bar("ORB      ", !quiet);
+    nb::ProgressBar extract_bar("ORB       ", static_cast<long long>(paths.size()), 0, !quiet);
     const auto images = nb::place::extract_descriptors(paths, cfg.orb, nb::app_threads(), width, height,
-                                                       [&](size_t d, size_t n) { extract_bar.update(double(d) / n); });
-    extract_bar.done();
+                                                       [&](size_t d, size_t) { extract_bar.update(static_cast<long long>(d)); });
+    extract_bar.finish();
     size_t descriptors = 0;
     for (const auto& im : images) descriptors += im.size();
     const auto t1 = clock::now();
-    nb::place::ProgressBar train_bar("k-majority", !quiet);
+    nb::ProgressBar train_bar("k-majority %", 100, 0, !quiet);
     const nb::place::Vocabulary vocabulary =
-        nb::place::Vocabulary::train(images, params, [&](double f) { train_bar.update(f); });
-    train_bar.done();
+        nb::place::Vocabulary::train(images, params, [&](double f) { train_bar.update(static_cast<long long>(f * 100)); });
+    train_bar.finish();
     const auto t2 = clock::now();
     nb::place::save_vocabulary(out, vocabulary);
     const auto t3 = clock::now();
