@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "nb/app/error.h"
+#include "nb/io/atomic_file.h"
 
 namespace nb::place {
 
@@ -149,6 +150,12 @@ FrameDecision LoopDetector::process(int frame, double time, const OrbFeatures& f
   previous_ = std::move(bow);
   has_previous_ = true;
   return d;
+}
+
+void write_loops(const std::string& path, const std::vector<Loop>& loops) {
+  write_file_atomic(path, [&](std::ostream& os) {
+    for (const auto& l : loops) os << l.earlier << ' ' << l.later << ' ' << l.score << ' ' << l.inliers << '\n';
+  });
 }
 
 }  // namespace nb::place

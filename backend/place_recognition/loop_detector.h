@@ -53,6 +53,9 @@ struct FrameDecision {
 };
 const char* status_name(FrameDecision::Status s);
 
+// Writes accepted loops atomically, "earlier later score inliers" a line (nb_loops, nb_infer).
+void write_loops(const std::string& path, const std::vector<Loop>& loops);
+
 class LoopDetector {
  public:
   // `camera`: intrinsics of the images given to process(). The vocabulary must outlive the detector.

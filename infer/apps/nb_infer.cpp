@@ -15,7 +15,6 @@
 #include "nb/app/error.h"
 #include "nb/config/config_reader.h"
 #include "nb/eval/metrics_report.h"
-#include "nb/io/atomic_file.h"
 #include "nb/io/pose_io.h"
 #include "nb/torch/runtime.h"
 #include "nb/torch/window_dataset.h"
@@ -96,9 +95,7 @@ int run(const Options& o) {
 
   nb::write_kitti_poses((fs::path(o.out) / "odometry.txt").string(), odometry);
   nb::write_kitti_poses((fs::path(o.out) / "optimised.txt").string(), optimised);
-  nb::write_file_atomic((fs::path(o.out) / "loops.txt").string(), [&](std::ostream& os) {
-    for (const auto& l : loops) os << l.earlier << ' ' << l.later << ' ' << l.score << ' ' << l.inliers << '\n';
-  });
+  nb::place::write_loops((fs::path(o.out) / "loops.txt").string(), loops);
   if (seq.has_poses()) {
     const std::vector<nb::Pose> gt(seq.poses().begin(), seq.poses().begin() + static_cast<long>(n));
     std::vector<std::pair<std::string, nb::OdometryMetrics>> rows;
