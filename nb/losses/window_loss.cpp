@@ -22,6 +22,7 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
   const auto zero = torch::zeros({}, batch.frames.options());
 
   torch::Tensor temporal = zero, stereo = zero, smooth = zero;
+  std::vector<torch::Tensor> unwarped;  // auto-masking's per-edge error of the unwarped source, per image size
   const double scales = static_cast<double>(disps.size());
   for (size_t s = 0; s < disps.size(); ++s) {
     const auto disp_s = disps[s];
@@ -56,6 +57,11 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
     if (o.temporal > 0) {
       // Edge (i, j): rebuild view i from view j with D_i and T_ij.
       std::vector<std::vector<torch::Tensor>> per_target(static_cast<size_t>(N));
+      if (o.automask && (unwarped.empty() || pyramid)) {
+        torch::NoGradGuard no_grad;
+        unwarped.clear();
+        for (const auto& [i, j] : edges) unwarped.push_back(photometric_error(frame(j), frame(i), o.ssim_weight));
+      }
       torch::Tensor sum = zero;
       for (int64_t e = 0; e < E; ++e) {
         const auto [i, j] = edges[e];
@@ -63,8 +69,7 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
         auto pe = photometric_error(syn.image, frame(i), o.ssim_weight);
         if (o.min_reprojection || o.automask) {
           // Auto-masking: pixels where the unwarped source already matches better are static or textureless.
-          if (o.automask)
-            pe = torch::where(photometric_error(frame(j), frame(i), o.ssim_weight) < pe, torch::full_like(pe, 1e3), pe);
+          if (o.automask) pe = torch::where(unwarped[static_cast<size_t>(e)] < pe, torch::full_like(pe, 1e3), pe);
           per_target[i].push_back(pe);
         } else {
           sum = sum + masked_mean(pe, syn.valid);
