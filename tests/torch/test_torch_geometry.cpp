@@ -1,11 +1,13 @@
 // Torch camera geometry: Euler angles against the Eigen version, autograd against central differences,
-// closed-form view synthesis (identity and a known stereo shift), and the dataset's rescaled intrinsics on
-// real KITTI frames.
+// closed-form view synthesis (identity and a known stereo shift), a rendered synthetic turn whose true
+// motion is the photometric minimum, and the dataset's rescaled intrinsics on real KITTI frames.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
 #include "nb/app/error.h"
 #include "nb/geometry/euler.h"
+#include "nb/losses/photometric.h"
+#include "nb/synth/synth_scene.h"
 #include "nb/torch/geometry.h"
 #include "nb/torch/runtime.h"
 #include "nb/torch/window_dataset.h"
@@ -93,6 +95,60 @@ TEST(TorchGeometry, StereoShiftIsFxBaselineOverDepth) {
   EXPECT_LT((s.image - left).narrow(3, shift, W - shift).abs().max().item<double>(), 1e-9);
   EXPECT_EQ(s.valid.narrow(3, 0, shift).max().item<double>(), 0.0);
   EXPECT_EQ(s.valid.narrow(3, shift, W - shift).min().item<double>(), 1.0);
+}
+
+// Two rendered frames at a street corner (4.3 deg of yaw, 0.45 m forward) with the renderer's depth: the
+// true motion must be the photometric minimum along the yaw direction (a sign or Euler-order error in the
+// rotation path moves it), and descent from a quarter off must return to it.
+TEST(TorchGeometry, RenderedTurnIsThePhotometricMinimum) {
+  nb::synth::SynthOptions o;
+  o.width = 256;
+  o.height = 64;
+  o.frames = 120;
+  o.seed = 1;
+  const nb::synth::SynthScene scene(o);
+  const auto& T_map_cam = scene.T_map_left();
+  size_t i = 0;
+  Eigen::Vector3d e;
+  for (; i + 1 < T_map_cam.size(); ++i) {
+    e = nb::rotation_to_euler((T_map_cam[i + 1].inverse() * T_map_cam[i]).linear());  // T_{i+1, i}
+    if (std::abs(e.y()) > 0.06) break;
+  }
+  ASSERT_LT(i + 1, T_map_cam.size()) << "no turn in the first " << o.frames << " frames";
+  const Eigen::Vector3d t = (T_map_cam[i + 1].inverse() * T_map_cam[i]).translation();
+  cv::Mat bgr_i, bgr_j, depth_i;
+  scene.render(i, 2, bgr_i, &depth_i, 2);
+  scene.render(i + 1, 2, bgr_j, nullptr, 2);
+  const auto target = nb::image_to_tensor(bgr_i).unsqueeze(0), source = nb::image_to_tensor(bgr_j).unsqueeze(0);
+  const auto depth = torch::from_blob(depth_i.data, {1, 1, o.height, o.width}, torch::kFloat32).clamp(0.5, 80).clone();
+  const Eigen::Matrix3d Km = scene.rig().camera.K();
+  auto K = torch::zeros({1, 3, 3});
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) K[0][r][c] = Km(r, c);
+  const auto K_inv = torch::linalg_inv(K);
+  const auto loss = [&](const torch::Tensor& v) {
+    const auto s = tg::synthesise_view(source, depth, tg::pose_vec_to_matrix(v), K, K_inv);
+    return nb::masked_mean(nb::photometric_error(s.image, target, 0.25), s.valid);
+  };
+  const auto with_yaw = [&](double yaw) {
+    return torch::tensor({t.x(), t.y(), t.z(), e.x(), yaw, e.z()}, torch::kFloat32).view({1, 6});
+  };
+  double best_f = 0, best = 1e9;
+  for (double f = -1.0; f <= 1.51; f += 0.25) {
+    const double l = loss(with_yaw(f * e.y())).item<double>();
+    if (l < best) best = l, best_f = f;
+  }
+  EXPECT_EQ(best_f, 1.0);
+  EXPECT_LT(best, 0.3 * loss(torch::zeros({1, 6})).item<double>());
+
+  auto v = with_yaw(0.75 * e.y()).requires_grad_(true);
+  torch::optim::Adam adam({v}, torch::optim::AdamOptions(1e-3));
+  for (int it = 0; it < 100; ++it) {
+    adam.zero_grad();
+    loss(v).backward();
+    adam.step();
+  }
+  EXPECT_NEAR(v[0][4].item<double>(), e.y(), 0.05 * std::abs(e.y()));
 }
 
 TEST(TorchGeometry, PointsBehindTheCameraAreInvalid) {
