@@ -1,0 +1,158 @@
+// links: nb_torch nb_train_lib
+// Pose-net learning probe (issue 4, turns): trains the pose net alone with the temporal term of the window
+// objective against a fixed depth source (the renderer's depth or a checkpoint's depth net) on one
+// KITTI-layout sequence with ground truth, and prints how the predicted yaw and forward motion of edge 01
+// follow the truth (least-squares slope through 0 and correlation) every few steps. Slope 1 = learned.
+#include <torch/optim/adam.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "nb/app/app.h"
+#include "nb/app/error.h"
+#include "nb/config/config_reader.h"
+#include "nb/geometry/euler.h"
+#include "nb/losses/window_loss.h"
+#include "nb/models/depth_net.h"
+#include "nb/models/pose_net.h"
+#include "nb/torch/window_dataset.h"
+#include "nb/torch/window_loader.h"
+#include "train/checkpoint.h"
+#include "train/train_config.h"
+
+namespace {
+
+struct Fit {
+  double sxy = 0, sxx = 0, syy = 0;
+  void add(double truth, double predicted) { sxy += truth * predicted, sxx += truth * truth, syy += predicted * predicted; }
+  double slope() const { return sxx > 0 ? sxy / sxx : 0; }
+  double corr() const { return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0; }
+};
+
+// Sigmoid disparity whose disp_to_depth is `depth` (clamped to the range).
+torch::Tensor depth_to_disp(const torch::Tensor& depth, double min_depth, double max_depth) {
+  const double lo = 1 / max_depth, hi = 1 / min_depth;
+  return ((1 / depth.clamp(min_depth, max_depth)) - lo) / (hi - lo);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli("Pose-net learning probe: the pose net alone against a fixed depth source");
+  std::string root, seq = "00", depth_source = "gt";
+  int steps = 500, every = 50, batch = 4, width = 256, height = 64;
+  unsigned seed = 1;
+  double lr = 2e-4, rotation_scale = 0.1, translation_scale = 0.3, min_depth = 0.5, max_depth = 80;
+  bool automask = false, min_reprojection = false;
+  cli.add_option("--root", root, "Dataset root (sequences/, poses/), e.g. runs/synth")->required();
+  cli.add_option("--seq", seq, "Sequence with poses and (for --depth gt) depth_2/");
+  cli.add_option("--depth", depth_source,
+                 "gt (renderer depth; pixels without depth, the sky, at min-depth: they leave the loss), "
+                 "gt-sky-far (the sky at max-depth) or a checkpoint folder (its depth net, frozen)");
+  cli.add_option("--steps", steps)->check(CLI::PositiveNumber);
+  cli.add_option("--every", every, "Print a row every this many steps")->check(CLI::PositiveNumber);
+  cli.add_option("--batch", batch)->check(CLI::PositiveNumber);
+  cli.add_option("--width", width);
+  cli.add_option("--height", height);
+  cli.add_option("--seed", seed, "Seed of the net and of the window sampling");
+  cli.add_option("--lr", lr);
+  cli.add_option("--rotation-scale", rotation_scale);
+  cli.add_option("--translation-scale", translation_scale);
+  cli.add_option("--min-depth", min_depth);
+  cli.add_option("--max-depth", max_depth);
+  cli.add_flag("--automask", automask, "Auto-masking in the temporal term");
+  cli.add_flag("--min-reprojection", min_reprojection, "Per-pixel minimum reprojection");
+  return nb::run_app(cli, argc, argv, [&] {
+    nb::WindowDatasetOptions data;
+    data.root = root;
+    data.sequences = {seq};
+    data.width = width;
+    data.height = height;
+    const nb::WindowDataset windows(data);
+    const nb::KittiSequence& sequence = windows.sequence_of(0);
+    if (!sequence.has_poses()) nb::fail(root, ": sequence ", seq, " has no ground-truth poses");
+
+    // The fixed depth of every frame, [1, H, W].
+    std::vector<torch::Tensor> depth;
+    if (depth_source == "gt" || depth_source == "gt-sky-far") {
+      const double no_depth = depth_source == "gt" ? min_depth : max_depth;
+      for (size_t f = 0; f < sequence.size(); ++f) {
+        if (!sequence.has_depth(2, f)) nb::fail(sequence.depth_path(2, f), ": missing (--depth gt needs depth_2/)");
+        const cv::Mat d = sequence.depth(2, f, width, height);
+        const auto t = torch::from_blob(const_cast<float*>(d.ptr<float>()), {1, height, width}, torch::kFloat32).clone();
+        depth.push_back(t.masked_fill(t <= 0, no_depth).clamp(min_depth, max_depth));
+      }
+    } else {
+      const nb::TrainConfig c = nb::read_train_config(nb::load_yaml_file(depth_source + "/config.yaml"), depth_source + "/config.yaml");
+      nb::DepthNet depth_net(c.depth);
+      nb::PoseNet unused(c.pose);
+      nb::load_checkpoint(depth_source, depth_net, unused, nullptr);
+      depth_net->eval();
+      torch::NoGradGuard no_grad;
+      for (size_t f = 0; f < sequence.size(); ++f) {
+        const auto image = nb::image_to_tensor(sequence.image(2, f, true, width, height)).unsqueeze(0);
+        depth.push_back(nb::disp_to_depth(depth_net->forward(image)[0], c.loss.min_depth, c.loss.max_depth).view({1, height, width}));
+      }
+    }
+
+    nb::PoseNetOptions po;
+    po.rotation_scale = rotation_scale;
+    po.translation_scale = translation_scale;
+    torch::manual_seed(seed);
+    nb::PoseNet pose(po);
+    torch::optim::Adam adam(pose->parameters(), torch::optim::AdamOptions(lr));
+    nb::WindowLossOptions lo;
+    lo.stereo = lo.cycle = lo.smoothness = 0;
+    lo.min_depth = min_depth;
+    lo.max_depth = max_depth;
+    lo.automask = automask;
+    lo.min_reprojection = min_reprojection;
+    const int64_t N = data.window;
+
+    const auto evaluate = [&] {
+      torch::NoGradGuard no_grad;
+      Fit yaw, forward;
+      for (size_t w = 0; w < windows.size(); w += 3) {
+        const size_t f = windows.first_frame(w);
+        const nb::Pose T_1_0 = sequence.poses()[f + 1].inverse() * sequence.poses()[f];
+        const auto out = pose->forward(windows.get(w).frames.view({1, 3 * N, height, width}));
+        yaw.add(nb::rotation_to_euler(T_1_0.linear()).y(), out[0][0][4].item<double>());  // edge 01, ry
+        forward.add(T_1_0.translation().z(), out[0][0][2].item<double>());
+      }
+      return std::make_pair(yaw, forward);
+    };
+    std::printf("| step | temporal loss | yaw slope | yaw corr | tz slope | tz corr |\n|---|---|---|---|---|---|\n");
+    const auto row = [&](int step, double loss) {
+      const auto [yaw, forward] = evaluate();
+      std::printf("| %d | %.4f | %.3f | %.3f | %.3f | %.3f |\n", step, loss, yaw.slope(), yaw.corr(), forward.slope(), forward.corr());
+      std::fflush(stdout);
+    };
+    row(0, 0);
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<size_t> pick(0, windows.size() - 1);
+    double loss_sum = 0;
+    for (int step = 1; step <= steps; ++step) {
+      std::vector<nb::WindowSample> samples;
+      std::vector<torch::Tensor> disps;
+      for (int b = 0; b < batch; ++b) {
+        const size_t w = pick(rng), f = windows.first_frame(w);
+        samples.push_back(windows.get(w));
+        for (int64_t i = 0; i < N; ++i) disps.push_back(depth_to_disp(depth[f + static_cast<size_t>(i)], min_depth, max_depth));
+      }
+      const nb::WindowBatch b = nb::collate(samples);
+      const auto poses = pose->forward(b.frames.view({batch, 3 * N, height, width}));
+      const nb::WindowLoss loss = nb::window_loss(b, {torch::stack(disps)}, poses, lo);
+      adam.zero_grad();
+      loss.total.backward();
+      adam.step();
+      loss_sum += loss.total.item<double>();
+      if (step % every == 0) {
+        row(step, loss_sum / every);
+        loss_sum = 0;
+      }
+    }
+    return 0;
+  });
+}
