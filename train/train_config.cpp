@@ -41,6 +41,7 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("loader.workers", c.loader.workers);
   v("loader.prefetch", c.loader.prefetch);
   v("loader.augment", c.loader.augment);
+  v("loader.flip", c.loader.flip);
   v("loader.brightness", c.loader.jitter.brightness);
   v("loader.contrast", c.loader.jitter.contrast);
   v("loader.saturation", c.loader.jitter.saturation);

@@ -57,6 +57,17 @@ WindowSample WindowDataset::get(size_t index) const {
   return s;
 }
 
+WindowSample mirrored(const WindowSample& sample) {
+  WindowSample m;
+  m.frames = sample.frames.flip({-1});
+  m.right = sample.right.flip({-1});
+  m.K = sample.K.clone();
+  m.K[0][2] = static_cast<double>(sample.frames.size(-1) - 1) - sample.K[0][2].item<double>();
+  m.T_right_left = sample.T_right_left.clone();
+  m.T_right_left[0][3] = -sample.T_right_left[0][3].item<double>();
+  return m;
+}
+
 torch::Tensor colour_jitter(const torch::Tensor& images, const ColourJitter& j, uint64_t seed) {
   std::mt19937_64 rng(seed);
   const auto uniform = [&](double r) { return std::uniform_real_distribution<double>(-r, r)(rng); };

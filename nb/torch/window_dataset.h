@@ -49,6 +49,11 @@ class WindowDataset {
   std::vector<std::pair<size_t, size_t>> windows_;  // (sequence, first frame)
 };
 
+// The window seen in a mirror (x -> -x in every camera): images flipped left-right, cx -> W-1-cx, and the
+// right camera on the other side (T_right_left's x negated). Turns change direction, so random flips
+// balance left and right turns without ground truth (Monodepth's flip augmentation).
+WindowSample mirrored(const WindowSample& sample);
+
 // BGR 8-bit image -> [3, H, W] float RGB in [0, 1].
 torch::Tensor image_to_tensor(const cv::Mat& bgr);
 // Random brightness, contrast, saturation and hue change drawn from `seed`, the same for every image of

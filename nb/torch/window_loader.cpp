@@ -67,7 +67,11 @@ void WindowLoader::start_epoch(size_t epoch, size_t first) {
 TrainBatch WindowLoader::make_batch(size_t epoch, size_t batch) const {
   std::vector<WindowSample> samples;
   const size_t B = static_cast<size_t>(options_.batch_size);
-  for (size_t k = 0; k < B; ++k) samples.push_back(dataset_.get(order_[batch * B + k]));
+  for (size_t k = 0; k < B; ++k) {
+    samples.push_back(dataset_.get(order_[batch * B + k]));
+    if (options_.flip && std::mt19937_64((options_.seed * 104729u + epoch) * 1000003u + batch * B + k)() % 2)
+      samples.back() = mirrored(samples.back());
+  }
   TrainBatch out;
   out.data = collate(samples);
   if (options_.augment) {

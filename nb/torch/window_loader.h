@@ -20,6 +20,7 @@ struct LoaderOptions {
   int prefetch = 4;        // batches made ahead of the consumer
   bool shuffle = true;
   bool augment = true;     // colour jitter of the network inputs (the losses use the original images)
+  bool flip = false;       // mirror half of the windows (seeded), for both the nets and the losses
   ColourJitter jitter;
   uint64_t seed = 0;
 };

@@ -1,6 +1,7 @@
 // Torch camera geometry: Euler angles against the Eigen version, autograd against central differences,
 // closed-form view synthesis (identity and a known stereo shift), a rendered synthetic turn whose true
-// motion is the photometric minimum, and the dataset's rescaled intrinsics on real KITTI frames.
+// motion is the photometric minimum (and its mirror image that of the mirrored window), and the dataset's
+// rescaled intrinsics on real KITTI frames.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
@@ -149,6 +150,33 @@ TEST(TorchGeometry, RenderedTurnIsThePhotometricMinimum) {
     adam.step();
   }
   EXPECT_NEAR(v[0][4].item<double>(), e.y(), 0.05 * std::abs(e.y()));
+
+  // The mirrored window (flip augmentation) is a turn the other way: (tx, ry, rz) change sign.
+  nb::WindowSample pair;
+  pair.frames = torch::stack({target[0], source[0]});
+  cv::Mat bgr_right;
+  scene.render(i, 3, bgr_right, nullptr, 2);
+  pair.right = nb::image_to_tensor(bgr_right);
+  pair.K = K[0];
+  pair.T_right_left = torch::eye(4);
+  pair.T_right_left[0][3] = -scene.rig().baseline;  // the right camera sits at +baseline along x
+  const nb::WindowSample m = nb::mirrored(pair);
+  const auto K_m = m.K.unsqueeze(0), depth_m = depth.flip({-1});
+  const auto loss_m = [&](const torch::Tensor& v) {
+    const auto s = tg::synthesise_view(m.frames[1].unsqueeze(0), depth_m, tg::pose_vec_to_matrix(v), K_m, torch::linalg_inv(K_m));
+    return nb::masked_mean(nb::photometric_error(s.image, m.frames[0].unsqueeze(0), 0.25), s.valid).item<double>();
+  };
+  const auto mirrored_motion = torch::tensor({-t.x(), t.y(), t.z(), e.x(), -e.y(), -e.z()}, torch::kFloat32).view({1, 6});
+  EXPECT_NEAR(loss_m(mirrored_motion), best, 0.2 * best);
+  EXPECT_LT(loss_m(mirrored_motion), 0.3 * loss_m(with_yaw(e.y())));
+  const auto stereo_error = [&](const nb::WindowSample& w, const torch::Tensor& d, const torch::Tensor& T_right_left) {
+    const auto Kw = w.K.unsqueeze(0);
+    const auto s = tg::synthesise_view(w.right.unsqueeze(0), d, T_right_left.unsqueeze(0), Kw, torch::linalg_inv(Kw));
+    return nb::masked_mean(nb::photometric_error(s.image, w.frames[0].unsqueeze(0), 0.25), s.valid).item<double>();
+  };
+  const double stereo = stereo_error(pair, depth, pair.T_right_left);
+  EXPECT_NEAR(stereo_error(m, depth_m, m.T_right_left), stereo, 0.2 * stereo);
+  EXPECT_LT(stereo_error(m, depth_m, m.T_right_left), 0.5 * stereo_error(m, depth_m, pair.T_right_left));
 }
 
 TEST(TorchGeometry, PointsBehindTheCameraAreInvalid) {
