@@ -33,6 +33,7 @@ loader:
   workers: 2
   prefetch: 4
   augment: true
+  flip: false              # mirror half of the windows (balances left and right turns)
   brightness: 0.2
   contrast: 0.2
   saturation: 0.2

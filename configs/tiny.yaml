@@ -24,6 +24,7 @@ loader:
   batch_size: 2
   workers: 1
   augment: false
+  flip: false              # mirror half of the windows (balances left and right turns)
 optim:
   lr: 1.0e-3
   lr_halve_every: 1.0
