@@ -31,12 +31,6 @@ struct Fit {
   double corr() const { return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0; }
 };
 
-// Sigmoid disparity whose disp_to_depth is `depth` (clamped to the range).
-torch::Tensor depth_to_disp(const torch::Tensor& depth, double min_depth, double max_depth) {
-  const double lo = 1 / max_depth, hi = 1 / min_depth;
-  return ((1 / depth.clamp(min_depth, max_depth)) - lo) / (hi - lo);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -139,7 +133,7 @@ int main(int argc, char** argv) {
       for (int b = 0; b < batch; ++b) {
         const size_t w = pick(rng), f = windows.first_frame(w);
         samples.push_back(windows.get(w));
-        for (int64_t i = 0; i < N; ++i) disps.push_back(depth_to_disp(depth[f + static_cast<size_t>(i)], min_depth, max_depth));
+        for (int64_t i = 0; i < N; ++i) disps.push_back(nb::depth_to_disp(depth[f + static_cast<size_t>(i)], min_depth, max_depth));
       }
       const nb::WindowBatch b = nb::collate(samples);
       const auto poses = pose->forward(b.frames.view({batch, 3 * N, height, width}));

@@ -28,7 +28,8 @@ DepthNetImpl::DepthNetImpl(const DepthNetOptions& options) : options_(options) {
   const auto& enc = encoder->channels();
   if (!(options.initial_depth > options.min_depth && options.initial_depth < options.max_depth))
     fail("initial depth ", options.initial_depth, " must lie inside the depth range");
-  const double s0 = (1 / options.initial_depth - 1 / options.max_depth) / (1 / options.min_depth - 1 / options.max_depth);
+  const double s0 =
+      depth_to_disp(torch::full({}, options.initial_depth, torch::kFloat64), options.min_depth, options.max_depth).item<double>();
   for (int i = 4; i >= 0; --i) {
     const int64_t in0 = i == 4 ? enc[4] : kDecoderChannels[i + 1];
     upconv0->push_back(nn::Conv2d(nn::Conv2dOptions(in0, kDecoderChannels[i], 3)));
@@ -66,6 +67,11 @@ std::vector<torch::Tensor> DepthNetImpl::forward(const torch::Tensor& image) {
 torch::Tensor disp_to_depth(const torch::Tensor& disp, double min_depth, double max_depth) {
   const double lo = 1.0 / max_depth, hi = 1.0 / min_depth;
   return 1.0 / (lo + (hi - lo) * disp);
+}
+
+torch::Tensor depth_to_disp(const torch::Tensor& depth, double min_depth, double max_depth) {
+  const double lo = 1.0 / max_depth, hi = 1.0 / min_depth;
+  return (1.0 / depth.clamp(min_depth, max_depth) - lo) / (hi - lo);
 }
 
 }  // namespace nb

@@ -38,5 +38,7 @@ TORCH_MODULE(DepthNet);
 
 // Sigmoid disparity s -> depth = 1 / (1/max_depth + (1/min_depth - 1/max_depth) s).
 torch::Tensor disp_to_depth(const torch::Tensor& disp, double min_depth, double max_depth);
+// Its inverse on depths clamped to [min_depth, max_depth].
+torch::Tensor depth_to_disp(const torch::Tensor& depth, double min_depth, double max_depth);
 
 }  // namespace nb

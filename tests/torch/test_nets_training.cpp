@@ -48,6 +48,8 @@ TEST(Nets, DepthNetScalesAndRange) {
   }
   EXPECT_NEAR(nb::disp_to_depth(torch::zeros({1}), 0.1, 100)[0].item<float>(), 100.f, 1e-3);
   EXPECT_NEAR(nb::disp_to_depth(torch::ones({1}), 0.1, 100)[0].item<float>(), 0.1f, 1e-6);
+  const auto depths = torch::tensor({0.05, 0.1, 3.0, 100.0, 500.0}, torch::kFloat64);
+  EXPECT_TRUE(torch::allclose(nb::disp_to_depth(nb::depth_to_disp(depths, 0.1, 100), 0.1, 100), depths.clamp(0.1, 100)));
   EXPECT_THROW(net->forward(torch::rand({1, 3, 60, 96})), nb::Error);
 }
 
