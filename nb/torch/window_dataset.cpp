@@ -37,6 +37,13 @@ torch::Tensor image_to_tensor(const cv::Mat& bgr) {
   return t.permute({2, 0, 1}).to(torch::kFloat32).div(255.0).contiguous();
 }
 
+torch::Tensor intrinsics_tensor(const Eigen::Matrix3d& K) {
+  auto t = torch::empty({3, 3}, torch::kFloat32);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) t[r][c] = static_cast<float>(K(r, c));
+  return t;
+}
+
 WindowSample WindowDataset::get(size_t index) const {
   const auto& seq = *sequences_.at(windows_.at(index).first);
   const size_t t0 = windows_[index].second;
@@ -46,10 +53,7 @@ WindowSample WindowDataset::get(size_t index) const {
   WindowSample s;
   s.frames = torch::stack(frames, 0);
   s.right = image_to_tensor(seq.image(options_.right_camera, t0, true, w, h));
-  const Eigen::Matrix3d K = seq.camera(options_.left_camera, w, h).K();
-  s.K = torch::empty({3, 3}, torch::kFloat32);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) s.K[r][c] = static_cast<float>(K(r, c));
+  s.K = intrinsics_tensor(seq.camera(options_.left_camera, w, h).K());
   // X_i = X_0 + t_i (t_i: camera 0 origin in camera i), so X_right = X_left + t_right - t_left.
   const Eigen::Vector3d d = seq.calib().offset(options_.right_camera) - seq.calib().offset(options_.left_camera);
   s.T_right_left = torch::eye(4, torch::kFloat32);

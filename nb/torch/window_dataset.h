@@ -3,6 +3,8 @@
 #pragma once
 #include <torch/types.h>
 
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -53,6 +55,9 @@ class WindowDataset {
 // right camera on the other side (T_right_left's x negated). Turns change direction, so random flips
 // balance left and right turns without ground truth (Monodepth's flip augmentation).
 WindowSample mirrored(const WindowSample& sample);
+
+// Intrinsics as a [3, 3] float tensor.
+torch::Tensor intrinsics_tensor(const Eigen::Matrix3d& K);
 
 // BGR 8-bit image -> [3, H, W] float RGB in [0, 1].
 torch::Tensor image_to_tensor(const cv::Mat& bgr);

@@ -122,10 +122,7 @@ TEST(TorchGeometry, RenderedTurnIsThePhotometricMinimum) {
   scene.render(i + 1, 2, bgr_j, nullptr, 2);
   const auto target = nb::image_to_tensor(bgr_i).unsqueeze(0), source = nb::image_to_tensor(bgr_j).unsqueeze(0);
   const auto depth = torch::from_blob(depth_i.data, {1, 1, o.height, o.width}, torch::kFloat32).clamp(0.5, 80).clone();
-  const Eigen::Matrix3d Km = scene.rig().camera.K();
-  auto K = torch::zeros({1, 3, 3});
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) K[0][r][c] = Km(r, c);
+  const auto K = nb::intrinsics_tensor(scene.rig().camera.K()).unsqueeze(0);
   const auto K_inv = torch::linalg_inv(K);
   const auto loss = [&](const torch::Tensor& v) {
     const auto s = tg::synthesise_view(source, depth, tg::pose_vec_to_matrix(v), K, K_inv);
