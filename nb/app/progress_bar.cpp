@@ -22,9 +22,9 @@ void ProgressBar::update(long long done, const std::map<std::string, double>& te
   const auto now = std::chrono::steady_clock::now();
   const double dt = std::chrono::duration<double>(now - last_time_).count();
   const int percent = total_ > 0 ? static_cast<int>(100 * std::clamp(done, 0LL, total_) / total_) : 0;
-  if (terms.empty() && done == last_done_ && percent == shown_percent_) return;  // finish() after the last update
-  // Per-item callers (thousands of frames) redraw only when something visible changes.
-  if (terms.empty() && percent == shown_percent_ && done < total_ && dt < 0.5) return;
+  // Per-item callers (thousands of frames) redraw only when the percentage moves, at the end or every 0.5 s;
+  // finish() right after the last update draws nothing.
+  if (terms.empty() && percent == shown_percent_ && (done == last_done_ || (done < total_ && dt < 0.5))) return;
   if (done > last_done_ && dt > 0) {
     const double r = static_cast<double>(done - last_done_) / dt;
     rate_ = rate_ > 0 ? 0.7 * rate_ + 0.3 * r : r;  // smoothed over redraws
