@@ -39,7 +39,9 @@ int main(int argc, char** argv) {
   int steps = 500, every = 50, batch = 4, width = 256, height = 64;
   unsigned seed = 1;
   double lr = 2e-4, rotation_scale = 0.1, translation_scale = 0.3, min_depth = 0.5, max_depth = 80;
-  bool automask = false, min_reprojection = false;
+  bool automask = false, min_reprojection = false, mirror_symmetric = false;
+  std::vector<int> levels;
+  std::vector<int> level_ends;
   cli.add_option("--root", root, "Dataset root (sequences/, poses/), e.g. runs/synth")->required();
   cli.add_option("--seq", seq, "Sequence with poses and (for --depth gt) depth_2/");
   cli.add_option("--depth", depth_source,
@@ -58,7 +60,11 @@ int main(int argc, char** argv) {
   cli.add_option("--max-depth", max_depth);
   cli.add_flag("--automask", automask, "Auto-masking in the temporal term");
   cli.add_flag("--min-reprojection", min_reprojection, "Per-pixel minimum reprojection");
+  cli.add_flag("--mirror-symmetric", mirror_symmetric, "Mirror-symmetric pose net (model.pose_mirror_symmetric)");
+  cli.add_option("--levels", levels, "Coarse-to-fine: image pyramid levels of the temporal term ...");
+  cli.add_option("--level-ends", level_ends, "... each up to this step, then the input size");
   return nb::run_app(cli, argc, argv, [&] {
+    if (levels.size() != level_ends.size()) nb::fail("--levels and --level-ends must have the same length");
     nb::WindowDatasetOptions data;
     data.root = root;
     data.sequences = {seq};
@@ -94,6 +100,7 @@ int main(int argc, char** argv) {
     nb::PoseNetOptions po;
     po.rotation_scale = rotation_scale;
     po.translation_scale = translation_scale;
+    po.mirror_symmetric = mirror_symmetric;
     torch::manual_seed(seed);
     nb::PoseNet pose(po);
     torch::optim::Adam adam(pose->parameters(), torch::optim::AdamOptions(lr));
@@ -136,6 +143,9 @@ int main(int argc, char** argv) {
         for (int64_t i = 0; i < N; ++i) disps.push_back(nb::depth_to_disp(depth[f + static_cast<size_t>(i)], min_depth, max_depth));
       }
       const nb::WindowBatch b = nb::collate(samples);
+      lo.temporal_level = 0;
+      for (size_t k = levels.size(); k-- > 0;)
+        if (step <= level_ends[k]) lo.temporal_level = levels[k];
       const auto poses = pose->forward(b.frames.view({batch, 3 * N, height, width}));
       const nb::WindowLoss loss = nb::window_loss(b, {torch::stack(disps)}, poses, lo);
       adam.zero_grad();

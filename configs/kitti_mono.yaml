@@ -19,6 +19,7 @@ model:
   pose_widths: [16, 32, 64, 128, 256, 256, 256]
   pose_rotation_scale: 0.01
   pose_translation_scale: 0.01
+  pose_mirror_symmetric: false  # the paper's net; synth.yaml needs true to learn turns (README, nb_train)
 loss:
   ssim_weight: 0.25        # a in (1 - a) L1 + a (1 - SSIM) / 2
   temporal: 1.0
@@ -28,6 +29,8 @@ loss:
   min_reprojection: false
   automask: false
   full_resolution: true    # photometric terms at the input size (Monodepth2); false: per-scale image pyramid
+  coarse_to_fine: []       # the paper's: temporal term at the input size throughout (synth.yaml: [3, 2])
+  coarse_to_fine_ends: []
 loader:
   batch_size: 4
   workers: 2

@@ -25,6 +25,7 @@ model:
   pose_rotation_scale: 0.1     # turns of ~4 deg/frame: with 0.01 the raw output must reach ~7 and did not in 400 steps
   initial_depth: 10.0
   pose_translation_scale: 0.3   # metric motions of ~0.7 m/frame need raw outputs of ~2, not ~70 (0.01)
+  pose_mirror_symmetric: true   # without it no turn is learned (see README, nb_train)
 loss:
   ssim_weight: 0.25
   temporal: 1.0
@@ -34,6 +35,8 @@ loss:
   min_reprojection: false
   automask: false
   full_resolution: true    # photometric terms at the input size (Monodepth2); false: per-scale image pyramid
+  coarse_to_fine: [3, 2]          # temporal term at 1/8 (32x8), then 1/4: turns are learned at 1/8 and
+  coarse_to_fine_ends: [0.3, 1.0] # lost again at the input size (README, nb_train)
 loader:
   batch_size: 4
   workers: 1
@@ -50,7 +53,7 @@ optim:
   beta2: 0.999
   lr_halve_every: 0.34     # 2e-4, 1e-4, 5e-5: a calmer pose net at the end
   epochs: 100
-  max_steps: 480          # about what 30 minutes allow on 2 busy cores (0.23-0.33 it/s); max_minutes stops it in any case
+  max_steps: 1400         # about what 30 minutes allow on 2 idle cores (0.8 it/s); max_minutes stops it in any case
 device: auto
 threads: 0
 seed: 1

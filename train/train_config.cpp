@@ -29,6 +29,7 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("model.pose_widths", c.pose.widths);
   v("model.pose_rotation_scale", c.pose.rotation_scale);
   v("model.pose_translation_scale", c.pose.translation_scale);
+  v("model.pose_mirror_symmetric", c.pose.mirror_symmetric);
   v("loss.ssim_weight", c.loss.ssim_weight);
   v("loss.temporal", c.loss.temporal);
   v("loss.stereo", c.loss.stereo);
@@ -37,6 +38,8 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("loss.min_reprojection", c.loss.min_reprojection);
   v("loss.automask", c.loss.automask);
   v("loss.full_resolution", c.loss.full_resolution);
+  v("loss.coarse_to_fine", c.coarse_to_fine);
+  v("loss.coarse_to_fine_ends", c.coarse_to_fine_ends);
   v("loader.batch_size", c.loader.batch_size);
   v("loader.workers", c.loader.workers);
   v("loader.prefetch", c.loader.prefetch);
@@ -97,6 +100,14 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
     top.error("'model.min_depth' and 'model.max_depth' must satisfy 0 < min < max");
   if (c.pose.widths.size() != 7) top.error("'model.pose_widths' must list 7 widths");
   check_range(top, "loss.ssim_weight", c.loss.ssim_weight, 0.0, 1.0);
+  if (c.coarse_to_fine.size() != c.coarse_to_fine_ends.size())
+    top.error("'loss.coarse_to_fine' and 'loss.coarse_to_fine_ends' must have the same length");
+  for (size_t k = 0; k < c.coarse_to_fine.size(); ++k) {
+    check_range(top, "loss.coarse_to_fine", c.coarse_to_fine[k], 0, 5);  // 5: sizes are multiples of 32
+    check_range(top, "loss.coarse_to_fine_ends", c.coarse_to_fine_ends[k], 0.0, 1.0);
+    if (k > 0 && c.coarse_to_fine_ends[k] <= c.coarse_to_fine_ends[k - 1])
+      top.error("'loss.coarse_to_fine_ends' must increase");
+  }
   check_range(top, "loader.batch_size", c.loader.batch_size, 1, 1024);
   check_range(top, "loader.workers", c.loader.workers, 1, 64);
   check_range(top, "optim.epochs", c.epochs, 1, 100000);

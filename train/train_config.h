@@ -23,6 +23,10 @@ struct TrainConfig {
   WindowLossOptions loss;
   LoaderOptions loader;
   double lr = 1e-4, beta1 = 0.9, beta2 = 0.999;
+  // Coarse-to-fine temporal term: on images downsampled 2^coarse_to_fine[k] times until the fraction
+  // coarse_to_fine_ends[k] of all iterations, then at the input size (see WindowLossOptions::temporal_level).
+  std::vector<int> coarse_to_fine;
+  std::vector<double> coarse_to_fine_ends;
   double lr_halve_every = 0.2;  // fraction of all iterations after which lr is halved (the paper: 1/5)
   int epochs = 30;
   long long max_steps = 0;      // 0 = epochs x batches per epoch

@@ -121,6 +121,12 @@ double scheduled_lr(const TrainConfig& c, long long step, long long total) {
   return c.lr * std::pow(0.5, std::floor(static_cast<double>(step) / period));
 }
 
+int scheduled_temporal_level(const TrainConfig& c, long long step, long long total) {
+  for (size_t k = 0; k < c.coarse_to_fine.size(); ++k)
+    if (static_cast<double>(step) < c.coarse_to_fine_ends[k] * static_cast<double>(total)) return c.coarse_to_fine[k];
+  return 0;
+}
+
 TrainResult train(const TrainConfig& c, bool resume) {
   namespace fs = std::filesystem;
   if (c.threads > 0) set_torch_threads(c.threads);
@@ -209,7 +215,9 @@ TrainResult train(const TrainConfig& c, bool resume) {
 
       const auto disps = depth->forward(input.view({B * N, 3, H, W}));
       const auto poses = pose->forward(input.view({B, N * 3, H, W}));
-      WindowLoss loss = window_loss(data, disps, poses, c.loss);
+      WindowLossOptions loss_options = c.loss;
+      loss_options.temporal_level = scheduled_temporal_level(c, state.step, total);
+      WindowLoss loss = window_loss(data, disps, poses, loss_options);
       const double total_loss = loss.total.item<double>();
       if (!std::isfinite(total_loss)) {
         bar.break_line();

@@ -20,10 +20,12 @@ struct TrainResult {
 // Throws nb::Error on bad data, a missing checkpoint or a non-finite loss (the last checkpoint stays).
 TrainResult train(const TrainConfig& config, bool resume);
 
-// Learning rate at `step` of `total`: lr halved after every lr_halve_every * total steps.
 // Scores the checkpoint in <out_dir> on the val sequences (prints and returns the results).
 std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& config);
 
+// Learning rate at `step` of `total`: lr halved after every lr_halve_every * total steps.
 double scheduled_lr(const TrainConfig& config, long long step, long long total);
+// Image pyramid level of the temporal term at `step` of `total` (loss.coarse_to_fine; 0 = input size).
+int scheduled_temporal_level(const TrainConfig& config, long long step, long long total);
 
 }  // namespace nb

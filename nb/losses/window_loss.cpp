@@ -13,6 +13,28 @@
 namespace nb {
 namespace F = torch::nn::functional;
 
+namespace {
+
+// The batch seen at 1/factor of its size: images box-filtered, intrinsics scaled as PinholeCamera::resized.
+WindowBatch downsampled(const WindowBatch& batch, int64_t factor) {
+  const auto pool = [&](const torch::Tensor& x) {
+    auto shape = x.sizes().vec();
+    const int64_t H = shape[shape.size() - 2], W = shape[shape.size() - 1];
+    shape[shape.size() - 2] = H / factor;
+    shape[shape.size() - 1] = W / factor;
+    return F::avg_pool2d(x.reshape({-1, 3, H, W}), F::AvgPool2dFuncOptions(factor).stride(factor)).view(shape);
+  };
+  WindowBatch out = batch;
+  out.frames = pool(batch.frames);
+  out.right = pool(batch.right);
+  out.K = batch.K.clone();
+  out.K.narrow(1, 0, 2).div_(static_cast<double>(factor));
+  out.K_inv = torch::linalg_inv(out.K);
+  return out;
+}
+
+}  // namespace
+
 WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor>& disps, const torch::Tensor& poses,
                        const WindowLossOptions& o) {
   const int64_t B = batch.frames.size(0), N = batch.frames.size(1), H = batch.frames.size(3), W = batch.frames.size(4);
@@ -30,22 +52,8 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
     // intrinsics downsampled to the disparity, which widens the basin of large image motions.
     const bool pyramid = !o.full_resolution && (disp_s.size(2) != H || disp_s.size(3) != W);
     const int64_t Hs = pyramid ? disp_s.size(2) : H, Ws = pyramid ? disp_s.size(3) : W;
-    const auto down = [&](const torch::Tensor& x) {
-      if (!pyramid) return x;
-      const int64_t f = H / Hs;
-      const auto flat = x.reshape({-1, 3, H, W});
-      auto shape = x.sizes().vec();
-      shape[shape.size() - 2] = Hs;
-      shape[shape.size() - 1] = Ws;
-      return F::avg_pool2d(flat, F::AvgPool2dFuncOptions(f).stride(f)).view(shape);
-    };
-    const auto frames_s = down(batch.frames), right_s = down(batch.right);
-    torch::Tensor K_s = batch.K, K_inv_s = batch.K_inv;
-    if (pyramid) {
-      K_s = batch.K.clone();
-      K_s.narrow(1, 0, 2).div_(static_cast<double>(H / Hs));  // fx, cx, fy, cy scale with the image (as PinholeCamera::resized)
-      K_inv_s = torch::linalg_inv(K_s);
-    }
+    const WindowBatch level = pyramid ? downsampled(batch, H / Hs) : batch;
+    const auto &frames_s = level.frames, &right_s = level.right, &K_s = level.K, &K_inv_s = level.K_inv;
     const auto frame = [&](int64_t i) { return frames_s.select(1, i); };
     const auto disp = (pyramid || (disp_s.size(2) == H && disp_s.size(3) == W))
                           ? disp_s
@@ -54,7 +62,7 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
                                                        .mode(torch::kBilinear)
                                                        .align_corners(false));
     const auto depth = disp_to_depth(disp, o.min_depth, o.max_depth).view({B, N, 1, Hs, Ws});
-    if (o.temporal > 0) {
+    if (o.temporal > 0 && o.temporal_level == 0) {
       // Edge (i, j): rebuild view i from view j with D_i and T_ij.
       std::vector<std::vector<torch::Tensor>> per_target(static_cast<size_t>(N));
       if (o.automask && (unwarped.empty() || pyramid)) {
@@ -97,6 +105,14 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
     }
   }
   temporal = temporal / scales;
+  if (o.temporal > 0 && o.temporal_level > 0) {
+    // Only the temporal term, on the coarse level (stereo, smoothness and cycle stay at the input size).
+    WindowLossOptions coarse = o;
+    coarse.temporal_level = 0;
+    coarse.stereo = coarse.cycle = coarse.smoothness = 0;
+    coarse.full_resolution = true;  // the disparities are resized to the level
+    temporal = window_loss(downsampled(batch, int64_t{1} << o.temporal_level), disps, poses, coarse).total / o.temporal;
+  }
   stereo = stereo / scales;
   smooth = smooth / scales;
   const auto cycle = o.cycle > 0 ? cycle_consistency_loss(T, static_cast<int>(N)) : zero;

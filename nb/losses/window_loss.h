@@ -17,6 +17,11 @@ struct WindowLossOptions {
   bool min_reprojection = false;  // per-pixel minimum over the sources of each target instead of the sum
   bool automask = false;          // drop pixels where the unwarped source matches better (static scenes)
   bool full_resolution = true;    // photometric terms at the input size (Monodepth2); false: at each disparity's size
+  // The temporal term on images downsampled 2^temporal_level times (box filter, intrinsics scaled, depth
+  // resized). A turn shifts every pixel alike, far beyond the basin of the input-size error, whose pull
+  // back to zero rotation on the straights then outweighs it; at 1/8 the turn wins (a coarse-to-fine
+  // schedule starts there).
+  int temporal_level = 0;
 };
 
 struct WindowBatch {

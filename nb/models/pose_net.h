@@ -22,6 +22,10 @@ struct PoseNetOptions {
   int window = 3;                                                  // N
   std::vector<int64_t> widths = {16, 32, 64, 128, 256, 256, 256};  // the 7 stride-2 convolutions
   double rotation_scale = 0.01, translation_scale = 0.01;          // output scaling (small initial motions)
+  // Mirror symmetry by construction: the motion is the mean of the window's prediction and the mirrored
+  // prediction of the mirrored window (tx, ry, rz negated). A turn's direction must then come from the
+  // images: a constant rotation (what auto-masking or one-sided data settle into) is ruled out.
+  bool mirror_symmetric = false;
 };
 
 class PoseNetImpl : public torch::nn::Module {

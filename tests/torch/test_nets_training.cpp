@@ -64,6 +64,24 @@ TEST(Nets, PoseNetGraphOutput) {
   EXPECT_THROW(net->forward(torch::rand({1, 6, 64, 64})), nb::Error);
 }
 
+// Mirror symmetry by construction: the prediction for the mirrored window is the mirrored prediction
+// (tx, ry, rz negated), exactly, for any weights; without the option it is not.
+TEST(Nets, MirrorSymmetricPoseNet) {
+  const auto frames = torch::rand({2, 9, 64, 128});
+  const auto sign = torch::tensor({-1.0f, 1.0f, 1.0f, 1.0f, -1.0f, -1.0f});
+  for (const bool symmetric : {true, false}) {
+    nb::PoseNetOptions o;
+    o.mirror_symmetric = symmetric;
+    o.rotation_scale = o.translation_scale = 1.0;
+    torch::manual_seed(3);
+    nb::PoseNet net(o);
+    const auto out = net->forward(frames), mirrored = net->forward(frames.flip({3}));
+    const double gap = (mirrored - out * sign).abs().max().item<double>();
+    if (symmetric) EXPECT_LT(gap, 1e-6 * out.abs().max().item<double>() + 1e-7);
+    else EXPECT_GT(gap, 1e-3 * out.abs().max().item<double>());
+  }
+}
+
 const char* kTinyYaml = R"(
 data: {root: /nonexistent, train_sequences: ["00"], width: 128, height: 64}
 model: {encoder_depth: 18, scales: 2}
@@ -91,6 +109,22 @@ TEST(TrainConfig, UnknownKeysAndOverrides) {
   YAML::Node bad = YAML::Load(kTinyYaml);
   bad["data"]["width"] = 100;
   EXPECT_THROW(nb::read_train_config(bad, "tiny.yaml"), nb::Error);
+
+  const auto coarse_error = [](const char* levels, const char* ends) {
+    YAML::Node n = YAML::Load(kTinyYaml);
+    n["loss"]["coarse_to_fine"] = YAML::Load(levels);
+    n["loss"]["coarse_to_fine_ends"] = YAML::Load(ends);
+    try {
+      nb::read_train_config(n, "tiny.yaml");
+    } catch (const nb::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(coarse_error("[3, 2]", "[0.3, 1.0]"), "");
+  EXPECT_NE(coarse_error("[3, 2]", "[0.3]").find("loss.coarse_to_fine_ends"), std::string::npos);
+  EXPECT_NE(coarse_error("[3, 2]", "[0.5, 0.4]").find("must increase"), std::string::npos);
+  EXPECT_NE(coarse_error("[6]", "[0.5]").find("loss.coarse_to_fine"), std::string::npos);
 }
 
 TEST(TrainConfig, ResolvedConfigReadsBackTheSame) {
@@ -110,6 +144,18 @@ TEST(TrainConfig, LearningRateHalvedEveryFifth) {
   EXPECT_DOUBLE_EQ(nb::scheduled_lr(c, 199, 1000), 1e-4);
   EXPECT_DOUBLE_EQ(nb::scheduled_lr(c, 200, 1000), 5e-5);
   EXPECT_DOUBLE_EQ(nb::scheduled_lr(c, 999, 1000), 1e-4 / 16);
+}
+
+TEST(TrainConfig, CoarseToFineLevels) {
+  nb::TrainConfig c;
+  EXPECT_EQ(nb::scheduled_temporal_level(c, 0, 1000), 0);
+  c.coarse_to_fine = {3, 2};
+  c.coarse_to_fine_ends = {0.3, 0.8};
+  EXPECT_EQ(nb::scheduled_temporal_level(c, 0, 1000), 3);
+  EXPECT_EQ(nb::scheduled_temporal_level(c, 299, 1000), 3);
+  EXPECT_EQ(nb::scheduled_temporal_level(c, 300, 1000), 2);
+  EXPECT_EQ(nb::scheduled_temporal_level(c, 799, 1000), 2);
+  EXPECT_EQ(nb::scheduled_temporal_level(c, 800, 1000), 0);
 }
 
 TEST(Checkpoint, RoundTripRestoresNetsOptimizerAndStep) {

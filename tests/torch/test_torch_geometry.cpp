@@ -1,13 +1,15 @@
 // Torch camera geometry: Euler angles against the Eigen version, autograd against central differences,
 // closed-form view synthesis (identity and a known stereo shift), a rendered synthetic turn whose true
-// motion is the photometric minimum (and its mirror image that of the mirrored window), and the dataset's
-// rescaled intrinsics on real KITTI frames.
+// motion is the photometric minimum (and its mirror image that of the mirrored window), why the temporal
+// term starts at a coarse image level, and the dataset's rescaled intrinsics on real KITTI frames.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
 #include "nb/app/error.h"
 #include "nb/geometry/euler.h"
 #include "nb/losses/photometric.h"
+#include "nb/losses/window_loss.h"
+#include "nb/models/depth_net.h"
 #include "nb/synth/synth_scene.h"
 #include "nb/torch/geometry.h"
 #include "nb/torch/runtime.h"
@@ -174,6 +176,83 @@ TEST(TorchGeometry, RenderedTurnIsThePhotometricMinimum) {
   const double stereo = stereo_error(pair, depth, pair.T_right_left);
   EXPECT_NEAR(stereo_error(m, depth_m, m.T_right_left), stereo, 0.2 * stereo);
   EXPECT_LT(stereo_error(m, depth_m, m.T_right_left), 0.5 * stereo_error(m, depth_m, pair.T_right_left));
+}
+
+// Why the temporal term starts coarse (WindowLossOptions::temporal_level), on rendered pairs with the
+// renderer's depth (sky far): with zero predicted yaw at a turn of ~4 deg, the window objective pulls toward
+// the turn less than it pulls a straight back from 0.57 deg of false yaw at the input size (so a pose net
+// learns never to turn), and more at 1/8 of it. Measured over 127 turns of a 600-frame sequence: 0.11x at
+// the input size, 1.45x at 1/8.
+TEST(TorchGeometry, CoarseLevelLetsTurnsOutweighStraights) {
+  nb::synth::SynthOptions o;
+  o.width = 256;
+  o.height = 64;
+  o.frames = 200;
+  o.seed = 1;
+  const nb::synth::SynthScene scene(o);
+  const auto& T_map_cam = scene.T_map_left();
+  const auto K = nb::intrinsics_tensor(scene.rig().camera.K()).unsqueeze(0);
+  // The objective of the pair (i, i + 1) with edge 01's yaw replaced by `yaw` (edge 10 and the rest true).
+  const auto objective = [&](size_t i, int level) {
+    nb::WindowBatch b;
+    std::vector<torch::Tensor> images, disps;
+    for (size_t f = i; f <= i + 1; ++f) {
+      cv::Mat bgr, depth;
+      scene.render(f, 2, bgr, &depth, 2);
+      images.push_back(nb::image_to_tensor(bgr));
+      const auto d = torch::from_blob(depth.data, {1, o.height, o.width}, torch::kFloat32).clone();
+      disps.push_back(nb::depth_to_disp(d.masked_fill(d <= 0, 80.0), 0.5, 80.0));
+    }
+    b.frames = torch::stack(images).unsqueeze(0);
+    b.right = b.frames.select(1, 0);
+    b.K = K;
+    b.K_inv = torch::linalg_inv(K);
+    b.T_right_left = torch::eye(4).unsqueeze(0);
+    const auto vec = [](const nb::Pose& T) {
+      const Eigen::Vector3d t = T.translation(), e = nb::rotation_to_euler(T.linear());
+      return std::vector<float>{float(t.x()), float(t.y()), float(t.z()), float(e.x()), float(e.y()), float(e.z())};
+    };
+    const nb::Pose T_1_0 = T_map_cam[i + 1].inverse() * T_map_cam[i];
+    const auto v01 = vec(T_1_0), v10 = vec(T_1_0.inverse());
+    nb::WindowLossOptions lo;
+    lo.stereo = lo.cycle = lo.smoothness = 0;
+    lo.min_depth = 0.5;
+    lo.max_depth = 80;
+    lo.temporal_level = level;
+    const auto disp = torch::stack(disps);
+    return [=](const torch::Tensor& yaw) {
+      auto first = torch::tensor(v01).index_put_({4}, 0.0f);
+      const auto poses = torch::stack({first + yaw * torch::tensor({0.f, 0.f, 0.f, 0.f, 1.f, 0.f}), torch::tensor(v10)}).unsqueeze(0);
+      return nb::window_loss(b, {disp}, poses, lo).total;
+    };
+  };
+  std::vector<size_t> turns, straights;
+  std::vector<double> true_yaw;
+  for (size_t i = 0; i + 1 < T_map_cam.size(); ++i) {
+    const double yaw = nb::rotation_to_euler((T_map_cam[i + 1].inverse() * T_map_cam[i]).linear()).y();
+    if (std::abs(yaw) > 0.05 && turns.size() < 3 && (turns.empty() || i > turns.back() + 3)) turns.push_back(i), true_yaw.push_back(yaw);
+    if (std::abs(yaw) < 0.002 && straights.size() < 3 && (straights.empty() || i > straights.back() + 20)) straights.push_back(i);
+  }
+  ASSERT_EQ(turns.size(), 3u);
+  ASSERT_EQ(straights.size(), 3u);
+  double ratio[2];
+  for (const int level : {0, 3}) {
+    double toward_turn = 0, back_to_straight = 0;
+    for (size_t k = 0; k < 3; ++k) {
+      const auto turn = objective(turns[k], level);
+      auto yaw = torch::zeros({}, torch::requires_grad());
+      turn(yaw).backward();
+      toward_turn += -yaw.grad().item<double>() * (true_yaw[k] > 0 ? 1 : -1) / 3;
+      const auto straight = objective(straights[k], level);
+      const double yaw_true = nb::rotation_to_euler((T_map_cam[straights[k] + 1].inverse() * T_map_cam[straights[k]]).linear()).y();
+      back_to_straight += (straight(torch::tensor(yaw_true + 0.01)).item<double>() - straight(torch::tensor(yaw_true)).item<double>()) / 0.01 / 3;
+    }
+    EXPECT_GT(toward_turn, 0) << "level " << level;
+    ratio[level ? 1 : 0] = toward_turn / back_to_straight;
+  }
+  EXPECT_LT(ratio[0], 0.5);
+  EXPECT_GT(ratio[1], 1.0);
+  EXPECT_GT(ratio[1], 4 * ratio[0]);
 }
 
 TEST(TorchGeometry, PointsBehindTheCameraAreInvalid) {
