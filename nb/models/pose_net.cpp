@@ -37,14 +37,15 @@ PoseNetImpl::PoseNetImpl(const PoseNetOptions& options) : options_(options) {
 torch::Tensor PoseNetImpl::forward(const torch::Tensor& frames) {
   if (frames.size(1) != 3 * options_.window)
     fail("pose net expects ", 3 * options_.window, " input channels, got ", frames.size(1));
-  const auto predict = [&](const torch::Tensor& x) {
-    return body->forward((x - 0.45) / 0.225).mean({2, 3}).view({frames.size(0), -1, 6});
+  const auto x = (frames - 0.45) / 0.225;
+  const auto predict = [&](const torch::Tensor& input) {
+    return body->forward(input).mean({2, 3}).view({frames.size(0), -1, 6});
   };
-  auto out = predict(frames);
+  auto out = predict(x);
   if (options_.mirror_symmetric) {
     // x -> -x in every camera: T_ij's tx, ry, rz change sign (see mirrored() in nb/torch/window_dataset.h).
     const auto sign = torch::tensor({-1.0f, 1.0f, 1.0f, 1.0f, -1.0f, -1.0f}, out.options());
-    out = (out + predict(frames.flip({3})) * sign) / 2;
+    out = (out + predict(x.flip({3})) * sign) / 2;
   }
   const auto t = out.slice(2, 0, 3) * options_.translation_scale;
   const auto r = out.slice(2, 3, 6) * options_.rotation_scale;

@@ -100,15 +100,21 @@ TEST(TorchGeometry, StereoShiftIsFxBaselineOverDepth) {
   EXPECT_EQ(s.valid.narrow(3, shift, W - shift).min().item<double>(), 1.0);
 }
 
+// The synthetic town of the rendered-turn tests: seed 1 at 256x64 (synth.yaml's size), `frames` long.
+nb::synth::SynthOptions street_options(int frames) {
+  nb::synth::SynthOptions o;
+  o.width = 256;
+  o.height = 64;
+  o.frames = frames;
+  o.seed = 1;
+  return o;
+}
+
 // Two rendered frames at a street corner (4.3 deg of yaw, 0.45 m forward) with the renderer's depth: the
 // true motion must be the photometric minimum along the yaw direction (a sign or Euler-order error in the
 // rotation path moves it), and descent from a quarter off must return to it.
 TEST(TorchGeometry, RenderedTurnIsThePhotometricMinimum) {
-  nb::synth::SynthOptions o;
-  o.width = 256;
-  o.height = 64;
-  o.frames = 120;
-  o.seed = 1;
+  const nb::synth::SynthOptions o = street_options(120);
   const nb::synth::SynthScene scene(o);
   const auto& T_map_cam = scene.T_map_left();
   size_t i = 0;
@@ -184,11 +190,7 @@ TEST(TorchGeometry, RenderedTurnIsThePhotometricMinimum) {
 // learns never to turn), and more at 1/8 of it. Measured over 127 turns of a 600-frame sequence: 0.11x at
 // the input size, 1.45x at 1/8.
 TEST(TorchGeometry, CoarseLevelLetsTurnsOutweighStraights) {
-  nb::synth::SynthOptions o;
-  o.width = 256;
-  o.height = 64;
-  o.frames = 200;
-  o.seed = 1;
+  const nb::synth::SynthOptions o = street_options(200);
   const nb::synth::SynthScene scene(o);
   const auto& T_map_cam = scene.T_map_left();
   const auto K = nb::intrinsics_tensor(scene.rig().camera.K()).unsqueeze(0);
