@@ -1,4 +1,3 @@
-// links: nb_place
 // bench_place: place recognition costs (vocabulary load and training, per-frame ORB + transform + query
 // against a large database at two image sizes) and loop detection quality (precision / recall at several
 // thresholds, same- and opposite-direction revisits) on a synthetic loop sequence with ground truth.
@@ -90,7 +89,7 @@ int main(int argc, char** argv) {
   int train_k = 10, train_L = 4, train_images = 200;
   bool use_depth = false, skip_quality = false;
   std::vector<std::string> overrides;
-  nb::place::LoopTruthCriteria truth;
+  nb::LoopCriteria truth = nb::LoopCriteria::same_place();
   cli.add_option("--vocab", vocab_path, "Vocabulary (nb_vocab binary or DBoW2 text)")->required()->check(CLI::ExistingFile);
   cli.add_option("--sequence", sequence, "Synthetic loop sequence .../sequences/XX (nb_synth: poses/, loops/)")
       ->required()->check(CLI::ExistingDirectory);
@@ -190,8 +189,8 @@ int main(int argc, char** argv) {
     // --- loop detection quality ---
     if (skip_quality) return 0;
     const std::vector<nb::Pose> poses = nb::read_kitti_poses(nb::kitti_pose_path(root, name));
-    const auto same = nb::place::read_loop_pair_file(root + "/loops/" + name + ".txt");
-    const auto opposite = nb::place::read_loop_pair_file(root + "/loops/" + name + "_opposite.txt", true);
+    const auto same = nb::read_loop_pairs(root + "/loops/" + name + ".txt");
+    const auto opposite = nb::read_loop_pairs(root + "/loops/" + name + "_opposite.txt", true);
     std::printf("sequence %s: %zu frames, %zu same-direction pairs, %zu opposite-direction pairs; check %s\n"
                 "true loop: cameras within %.1f m and %.0f deg (or %.1f m and >= %.0f deg, opposite)\n",
                 dir.string().c_str(), frames.size(), same.size(), opposite.size(), use_depth ? "PnP (depth)" : "essential",

@@ -1,4 +1,3 @@
-// links: nb_torch nb_train_lib
 // Pose-net learning probe (issue 4, turns): trains the pose net alone with the temporal term of the window
 // objective against a fixed depth source (the renderer's depth or a checkpoint's depth net) on one
 // KITTI-layout sequence with ground truth, and prints how the predicted yaw and forward motion of edge 01
@@ -11,7 +10,7 @@
 #include <random>
 
 #include "nb/app/app.h"
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/config/config_reader.h"
 #include "nb/geometry/euler.h"
 #include "nb/losses/window_loss.h"

@@ -1,4 +1,3 @@
-// links: nb_posegraph
 // Pose-graph benchmark: the g2o datasets in ../shared/data/posegraph against their published optima,
 // and KITTI-00-sized windowed graphs (N = 3) with true and false loops: time, iterations, chi2, ATE;
 // --baseline adds the obvious autodiff-quaternion Ceres set-up for a same-machine comparison.
@@ -17,23 +16,25 @@
 #include <map>
 
 #include "backend/pose_graph/g2o_io.h"
-#include "backend/pose_graph/optimizer.h"
+#include "backend/pose_graph/optimiser.h"
 #include "backend/pose_graph/relative_pose_error.h"
-#include "backend/pose_graph/windowed_graph.h"
 #include "nb/app/app.h"
 #include "nb/eval/odometry_metrics.h"
 #include "nb/io/pose_io.h"
+#include "support/windowed_graph_sim.h"
 
 namespace {
 using namespace nb::posegraph;
+using nb::test::make_windowed_graph;
+using nb::test::WindowedGraphOptions;
 
 struct Row {
   std::string name, init, robust;
   double published;  // <= 0: none
   std::function<PoseGraph()> load;
-  OptimizerOptions options;
+  OptimiserOptions options;
   std::vector<nb::Pose> gt;  // for ATE, empty for the g2o datasets
-  bool baseline = false;     // run the autodiff quaternion baseline instead of optimize()
+  bool baseline = false;     // run the autodiff quaternion baseline instead of optimise()
 };
 
 double ate(const std::vector<nb::Pose>& gt, const std::vector<nb::Pose>& est) {
@@ -63,7 +64,7 @@ struct BaselineCost {
   }
 };
 
-OptimizerReport baseline(PoseGraph& g, int threads) {
+OptimiserReport baseline(PoseGraph& g, int threads) {
   const auto t0 = std::chrono::steady_clock::now();
   std::map<int, std::array<double, 3>> p;
   std::map<int, std::array<double, 4>> q;
@@ -77,7 +78,7 @@ OptimizerReport baseline(PoseGraph& g, int threads) {
   for (const Edge& e : g.edges) {
     const nb::Mat6 info = 0.5 * (e.information + e.information.transpose());
     auto* cost = new ceres::AutoDiffCostFunction<BaselineCost, 6, 3, 4, 3, 4>(
-        new BaselineCost{e.T_i_j.translation(), Eigen::Quaterniond(e.T_i_j.linear()), info.llt().matrixU()});
+        new BaselineCost{e.T_from_to.translation(), Eigen::Quaterniond(e.T_from_to.linear()), info.llt().matrixU()});
     problem.AddResidualBlock(cost, nullptr, p[e.from].data(), q[e.from].data(), p[e.to].data(), q[e.to].data());
     problem.SetManifold(q[e.from].data(), quaternion);
     problem.SetManifold(q[e.to].data(), quaternion);
@@ -95,7 +96,7 @@ OptimizerReport baseline(PoseGraph& g, int threads) {
     T.translation() = Eigen::Vector3d(p[id][0], p[id][1], p[id][2]);
     T.linear() = Eigen::Quaterniond(q[id][3], q[id][0], q[id][1], q[id][2]).normalized().toRotationMatrix();
   }
-  OptimizerReport r;
+  OptimiserReport r;
   r.nodes = g.nodes.size();
   r.edges = g.edges.size();
   r.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
@@ -117,7 +118,7 @@ int main(int argc, char** argv) {
   std::string dump;
   bool with_baseline = false;
   cli.add_flag("--baseline", with_baseline, "Also time the autodiff quaternion set-up on parking-garage and sphere2500");
-  nb::posegraph::WindowedGraphOptions sim;
+  WindowedGraphOptions sim;
   cli.add_option("--drift-yaw", sim.drift_yaw, "Simulated odometry yaw bias (rad per frame)");
   cli.add_option("--drift-scale", sim.drift_scale, "Simulated odometry scale bias per frame");
   cli.add_option("--odom-rot-noise", sim.odom_rot_noise, "Simulated odometry rotation noise per frame (rad)");
@@ -128,7 +129,7 @@ int main(int argc, char** argv) {
     auto g2o = [&](const std::string& name, Initialisation init, double published, bool base = false) {
       Row r;
       r.name = name;
-      r.init = init == Initialisation::chordal ? "chordal" : "odometry";
+      r.init = initialisation_name(init);
       r.robust = base ? "baseline" : "none";
       r.baseline = base;
       r.published = published;
@@ -184,13 +185,13 @@ int main(int argc, char** argv) {
       if (!only.empty() && r.name.find(only) == std::string::npos) continue;
       r.options.threads = nb::app_threads();
       std::vector<double> times, cpu;
-      OptimizerReport rep;
+      OptimiserReport rep;
       double ate0 = 0, ate1 = 0;
       for (int k = 0; k < repeats; ++k) {
         PoseGraph g = r.load();
         if (!r.gt.empty()) ate0 = ate(r.gt, poses_in_id_order(g));
         const std::clock_t c0 = std::clock();
-        rep = r.baseline ? baseline(g, r.options.threads) : optimize(g, r.options);
+        rep = r.baseline ? baseline(g, r.options.threads) : optimise(g, r.options);
         cpu.push_back(double(std::clock() - c0) / CLOCKS_PER_SEC);
         times.push_back(rep.time_s);
         if (!r.gt.empty()) ate1 = ate(r.gt, poses_in_id_order(g));

@@ -1,4 +1,3 @@
-// links: nb_synth_lib
 // Benchmark of nb_synth: a stereo sequence rendered and written (PNG images + depth) at the training
 // size and at KITTI's size, and rendering alone, in frames/s (a frame = left + right + depth). CPU time
 // per frame is printed too: on a shared machine wall time depends on the other load, CPU time much less.

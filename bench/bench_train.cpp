@@ -1,4 +1,3 @@
-// links: nb_torch
 // Training-step throughput of nb_train's step (depth net + pose net + window objective + Adam) on random
 // windows, against the same step in the PyTorch Python reference (bench/bench_train_reference.py) run by
 // Debian's /usr/bin/python3 in the same run. Prints a table: s/step, it/s, images/s, ratio, peak memory.
@@ -15,7 +14,7 @@
 #include <sstream>
 
 #include "nb/app/app.h"
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/losses/window_loss.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"

@@ -1,58 +1,6 @@
 # SfMLearner-style monocular baseline: kitti.yaml without the stereo and the cycle losses (scale-free).
-data:
-  root: data/kitti
-  train_sequences: ["00", "01", "02", "03", "04", "05", "06", "07", "08"]
-  val_sequences: ["09", "10"]
-  width: 416
-  height: 128
-  window: 3
-  left_camera: 2
-  right_camera: 3
-  val_max_frames: 0        # 0 = whole sequences
-  depth_eval_frames: 20    # frames scored against depth_2/ where it exists
-model:
-  encoder_depth: 50
-  scales: 4
-  min_depth: 0.1
-  max_depth: 100.0
-  initial_depth: 10.0     # depth of the untrained net (disparity bias)
-  pose_widths: [16, 32, 64, 128, 256, 256, 256]
-  pose_rotation_scale: 0.01
-  pose_translation_scale: 0.01
-  pose_mirror_symmetric: false  # the paper's net; synth.yaml needs true to learn turns (README, nb_train)
+base: kitti.yaml
 loss:
-  ssim_weight: 0.25        # a in (1 - a) L1 + a (1 - SSIM) / 2
-  temporal: 1.0
   stereo: 0.0
   cycle: 0.0
-  smoothness: 0.001
-  min_reprojection: false
-  automask: false
-  full_resolution: true    # photometric terms at the input size (Monodepth2); false: per-scale image pyramid
-  coarse_to_fine: []       # the paper's: temporal term at the input size throughout (synth.yaml: [3, 2])
-  coarse_to_fine_ends: []
-loader:
-  batch_size: 4
-  workers: 2
-  prefetch: 4
-  augment: true
-  flip: false              # mirror half of the windows (balances left and right turns)
-  brightness: 0.2
-  contrast: 0.2
-  saturation: 0.2
-  hue: 0.05
-optim:
-  lr: 1.0e-4
-  beta1: 0.9
-  beta2: 0.999
-  lr_halve_every: 0.2
-  epochs: 30
-  max_steps: 0             # 0 = epochs x batches per epoch
-device: auto               # cpu | cuda | auto
-threads: 0                 # torch threads; 0 = nb_train --threads
-seed: 1
 out_dir: runs/kitti_mono
-checkpoint_every: 1000
-log_every: 20
-validate_every: 0          # 0 = after every epoch
-max_minutes: 0             # 0 = no wall-clock budget

@@ -20,7 +20,9 @@ island_gap: 3              # candidates at most this many frames apart form one 
 min_island_size: 1
 max_island_distance: 3     # islands of consecutive queries this close (frames) agree
 max_query_gap: 2           # queries this close (frames) count as consecutive
-min_consecutive: 6         # agreeing consecutive queries before the geometric check
+min_consecutive: 6         # agreeing consecutive queries that must precede a query before its geometric check
+                           # (the paper: 6)
+restart_after_loop: true   # the count starts over after an accepted loop (one revisit: a loop every 7 frames)
 geometric_check: true
 geometry:
   max_hamming: 50

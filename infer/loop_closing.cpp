@@ -1,42 +1,67 @@
 #include "infer/loop_closing.h"
 
-#include "infer/depth_map.h"
+#include <map>
+
+#include "nb/app/progress_bar.h"
+#include "nb/base/error.h"
 
 namespace nb {
 
-std::vector<place::Loop> detect_loops(const KittiSequence& seq, DepthNet& depth, const place::Vocabulary& vocabulary,
-                                      const place::LoopDetectorConfig& config, const LoopClosingInput& in,
-                                      int* non_metric) {
-  place::LoopDetector detector(vocabulary, config, seq.camera(in.camera));
-  const size_t n = in.frames > 0 ? std::min(in.frames, seq.size()) : seq.size();
-  std::vector<place::Loop> loops;
-  int skipped = 0;
-  for (size_t t = 0; t < n; ++t) {
-    const cv::Mat image = seq.image(in.camera, t, true);
-    const cv::Mat depth_map = predict_depth_map(depth, image, in.net_width, in.net_height, in.device);
-    const place::FrameDecision d = detector.process(static_cast<int>(t), seq.times()[t], image, depth_map);
-    if (!d.loop) continue;
-    if (d.loop->metric) {
-      loops.push_back(*d.loop);
-    } else {
-      ++skipped;
-    }
-  }
-  if (non_metric) *non_metric = skipped;
-  return loops;
+LoopEdgeSource parse_loop_edge_source(const std::string& name) {
+  if (name == "crossed") return LoopEdgeSource::crossed;
+  if (name == "pnp") return LoopEdgeSource::pnp;
+  if (name == "both") return LoopEdgeSource::both;
+  fail("unknown loop edge source '", name, "' (crossed | pnp | both)");
 }
 
-void add_loop_edges(posegraph::PoseGraph& graph, const std::vector<place::Loop>& loops, const EdgeNoise& noise) {
-  const Mat6 info = noise.information();
+LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth, const place::Vocabulary& vocabulary,
+                           const place::LoopDetectorConfig& config, const LoopClosingInput& in) {
+  place::LoopDetector detector(vocabulary, config, seq.camera(in.camera));
+  LoopDetection out;
+  std::map<int, cv::Mat> depth_maps;  // a candidate is usually checked on several consecutive queries
+  if (depth) {
+    detector.set_depth_source([&](int frame, const std::vector<cv::Point2f>& points) {
+      auto it = depth_maps.find(frame);
+      if (it == depth_maps.end()) {
+        const cv::Mat image = seq.image(in.camera, static_cast<size_t>(frame), true);
+        it = depth_maps.emplace(frame, predict_depth_map(*depth, image, in.net_width, in.net_height, in.device)).first;
+        ++out.depth_frames;
+      }
+      std::vector<float> d;
+      for (const cv::Point2f& p : points)
+        d.push_back(it->second.at<float>(cvRound(std::min<float>(p.y, it->second.rows - 1)),
+                                         cvRound(std::min<float>(p.x, it->second.cols - 1))));
+      return d;
+    });
+  }
+  const size_t n = in.frames > 0 ? std::min(in.frames, seq.size()) : seq.size();
+  ProgressBar bar("loop detection", static_cast<long long>(n), 0, in.progress);
+  for (size_t t = 0; t < n; ++t) {
+    bar.update(static_cast<long long>(t + 1), {{"loops", static_cast<double>(out.loops.size())}});
+    const place::FrameDecision d = detector.process(static_cast<int>(t), seq.times()[t], seq.image(in.camera, t, true));
+    if (!d.loop) continue;
+    if (depth && !d.loop->metric) {
+      ++out.non_metric;
+      continue;
+    }
+    out.loops.push_back(*d.loop);
+  }
+  bar.finish();
+  return out;
+}
+
+std::vector<posegraph::Edge> pnp_loop_edges(const std::vector<place::Loop>& loops, const Mat6& information) {
+  std::vector<posegraph::Edge> edges;
   for (const place::Loop& loop : loops) {
     posegraph::Edge e;
     e.from = loop.earlier;
     e.to = loop.later;
-    e.T_i_j = loop.T_earlier_later;
-    e.information = info;
+    e.T_from_to = loop.T_earlier_later;
+    e.information = information;
     e.kind = posegraph::EdgeKind::loop;
-    graph.edges.push_back(e);
+    edges.push_back(e);
   }
+  return edges;
 }
 
 }  // namespace nb

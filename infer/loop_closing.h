@@ -1,31 +1,43 @@
-// Loop closing for the front-end: the bag-of-words loop detector over the left images, with the depth
-// net's metric depth so the geometric check (PnP) gives metric loop constraints for the pose graph.
+// Loop closing for the front-end: the bag-of-words loop detector over the left images (temporal and
+// geometric checks), and the loop edges it gives the pose graph: from the crossed windows (the paper),
+// from PnP on the depth net's metric depth, or both.
 #pragma once
 #include <c10/core/Device.h>
 
+#include <string>
 #include <vector>
 
 #include "backend/place_recognition/loop_detector.h"
 #include "backend/pose_graph/pose_graph.h"
-#include "infer/window_graph.h"
+#include "infer/depth_map.h"
 #include "nb/data/kitti_sequence.h"
-#include "nb/models/depth_net.h"
 
 namespace nb {
 
+enum class LoopEdgeSource { crossed, pnp, both };
+LoopEdgeSource parse_loop_edge_source(const std::string& name);  // crossed | pnp | both
+
 struct LoopClosingInput {
-  int camera = 2;                 // left camera of the sequence
+  int camera = 2;                         // left camera of the sequence
   int net_width = 416, net_height = 128;  // the depth net's input size
-  size_t frames = 0;              // frames to process (0 = all)
+  size_t frames = 0;                      // frames to process (0 = all)
   c10::Device device = c10::Device(c10::kCPU);
+  bool progress = false;                  // a progress bar with frames/s on stderr
 };
 
-// Accepted loops in frame order. Only metric (PnP) loops are returned; `non_metric` counts the others.
-std::vector<place::Loop> detect_loops(const KittiSequence& seq, DepthNet& depth, const place::Vocabulary& vocabulary,
-                                      const place::LoopDetectorConfig& config, const LoopClosingInput& in,
-                                      int* non_metric = nullptr);
+struct LoopDetection {
+  std::vector<place::Loop> loops;  // accepted, in frame order
+  int non_metric = 0;              // accepted by the check but without metric pose (left out when PnP is needed)
+  int depth_frames = 0;            // frames the depth net ran on
+};
 
-// Loop edges (kind loop) from `earlier` to `later` measuring T_earlier_later.
-void add_loop_edges(posegraph::PoseGraph& graph, const std::vector<place::Loop>& loops, const EdgeNoise& noise);
+// With `depth` (not null) the geometric check is PnP on the depth net's depth of the earlier frame,
+// computed only for the frames that reach the check, and only metric loops are kept; without it the check
+// is the essential matrix (the crossed windows need no depth).
+LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth, const place::Vocabulary& vocabulary,
+                           const place::LoopDetectorConfig& config, const LoopClosingInput& in);
+
+// PnP loop edges (kind loop) from `earlier` to `later` measuring T_earlier_later.
+std::vector<posegraph::Edge> pnp_loop_edges(const std::vector<place::Loop>& loops, const Mat6& information);
 
 }  // namespace nb

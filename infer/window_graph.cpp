@@ -1,6 +1,7 @@
 #include "infer/window_graph.h"
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
+#include "nb/geometry/window_edges.h"
 
 namespace nb {
 
@@ -11,7 +12,7 @@ Mat6 EdgeNoise::information() const {
   return d.asDiagonal();
 }
 
-posegraph::PoseGraph build_window_graph(const std::vector<WindowEdge>& edges, int window, const EdgeNoise& noise) {
+posegraph::PoseGraph build_window_graph(const std::vector<WindowEdge>& edges, int window, const Mat6& information) {
   const size_t per_window = static_cast<size_t>(window) * (window - 1);
   if (edges.empty() || edges.size() % per_window != 0) fail("window edges do not form whole windows of ", window);
   posegraph::PoseGraph graph;
@@ -21,14 +22,14 @@ posegraph::PoseGraph build_window_graph(const std::vector<WindowEdge>& edges, in
   const size_t last = edges.size() - per_window;
   const int t0 = edges[last].window;
   for (size_t e = last; e < edges.size(); ++e)
-    if (edges[e].j == t0 && !graph.nodes.count(edges[e].i)) graph.nodes[edges[e].i] = graph.nodes.at(t0) * edges[e].T_j_i;
-  const Mat6 info = noise.information();
+    if (edges[e].to == t0 && !graph.nodes.count(edges[e].from))
+      graph.nodes[edges[e].from] = graph.nodes.at(t0) * edges[e].T_to_from;
   for (const WindowEdge& w : edges) {
     posegraph::Edge e;
-    e.from = w.i;
-    e.to = w.j;
-    e.T_i_j = w.T_j_i.inverse();
-    e.information = info;
+    e.from = w.from;
+    e.to = w.to;
+    e.T_from_to = w.T_to_from.inverse();
+    e.information = information;
     e.kind = posegraph::EdgeKind::local;
     graph.edges.push_back(e);
   }

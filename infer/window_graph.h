@@ -4,18 +4,20 @@
 #include <vector>
 
 #include "backend/pose_graph/pose_graph.h"
-#include "nb/models/pose_windows.h"
+#include "nb/geometry/window_edges.h"
 
 namespace nb {
 
+// Edge information from standard deviations.
 struct EdgeNoise {
   double trans_sigma_m = 0.05, rot_sigma_rad = 0.005;
   Mat6 information() const;  // diag(1/sigma_t^2 x3, 1/sigma_r^2 x3), [t; w] order
 };
 
-// Nodes 0..n-1 for n = windows + N - 1 frames: chained T_{t}_{t+1} of each window, the last window's
-// edges (p, 0) for its frames past the chain. Edge (a, b) measures T_a_b, the inverse direction of the
-// net's T_ab, so e = log(T_a_b^-1 T_w_a^-1 T_w_b) as in nb::posegraph.
-posegraph::PoseGraph build_window_graph(const std::vector<WindowEdge>& edges, int window, const EdgeNoise& noise);
+// Nodes 0..n-1 for n = windows + N - 1 frames: chained T_t_{t+1} of each window, the last window's
+// edges (p, 0) for its frames past the chain. Window edge (a, b) gives graph edge from a to b measuring
+// T_a_b = T_to_from^-1, so e = log(T_a_b^-1 T_world_a^-1 T_world_b) as in nb::posegraph.
+// Every edge gets `information` ([t; w] order).
+posegraph::PoseGraph build_window_graph(const std::vector<WindowEdge>& edges, int window, const Mat6& information);
 
 }  // namespace nb

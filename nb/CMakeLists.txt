@@ -1,42 +1,34 @@
-# nb_core: the torch-free core (geometry, io, data, eval, config, app).
+# nb_core: the torch-free core (base, geometry, io, data, eval, config, app).
 # nb_torch: the learning parts (models, losses, torch geometry), only with NB_WITH_TORCH.
-# Sources are globbed per folder so a new concept is a new file, not a CMake edit.
-set(NB_CORE_DIRS app config data eval geometry io)
-set(NB_TORCH_DIRS models losses torch)
-
-set(core_sources)
-foreach(dir ${NB_CORE_DIRS})
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
-  list(APPEND core_sources ${srcs})
-endforeach()
-add_library(nb_core STATIC ${core_sources})
+# nb_synth_lib: the synthetic stereo world (synth/) and its app nb_synth.
+add_library(nb_core STATIC
+  app/app.cpp app/progress_bar.cpp
+  config/config_reader.cpp
+  data/depth_png.cpp data/kitti_calib.cpp data/kitti_sequence.cpp data/pinhole_camera.cpp
+  eval/edge_sigmas.cpp eval/eval_plots.cpp eval/loop_truth.cpp eval/metrics_report.cpp eval/odometry_metrics.cpp
+  geometry/euler.cpp geometry/quaternion.cpp geometry/se3.cpp geometry/so3.cpp geometry/window_edges.cpp
+  io/atomic_file.cpp io/json_writer.cpp io/line_reader.cpp io/pose_io.cpp)
 target_include_directories(nb_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(nb_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} yaml-cpp CLI11::CLI11 Threads::Threads)
+target_link_libraries(nb_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(nb_core PUBLIC NB_SHARED_DATA_DEFAULT="${NB_SHARED_DATA_DEFAULT}")
 nb_warnings(nb_core)
 
 if(NB_WITH_TORCH)
-  set(torch_sources)
-  foreach(dir ${NB_TORCH_DIRS})
-    file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
-    list(APPEND torch_sources ${srcs})
-  endforeach()
-  if(torch_sources)
-    add_library(nb_torch STATIC ${torch_sources})
-    target_link_libraries(nb_torch PUBLIC nb_core ${TORCH_LIBRARIES})
-    target_compile_options(nb_torch PUBLIC ${NB_TORCH_CXX_FLAGS})
-    nb_warnings(nb_torch)
-  endif()
+  add_library(nb_torch STATIC
+    models/depth_net.cpp models/pose_net.cpp models/pose_windows.cpp models/resnet_encoder.cpp
+    losses/cycle_consistency.cpp losses/photometric.cpp losses/smoothness.cpp losses/ssim.cpp losses/window_loss.cpp
+    torch/geometry.cpp torch/runtime.cpp torch/window_dataset.cpp torch/window_loader.cpp)
+  target_link_libraries(nb_torch PUBLIC nb_core ${TORCH_LIBRARIES})
+  target_compile_options(nb_torch PUBLIC ${NB_TORCH_CXX_FLAGS})
+  nb_warnings(nb_torch)
 endif()
 
-# Executables of the core: one file each in apps/.
-nb_add_executables(${CMAKE_CURRENT_SOURCE_DIR}/apps nb_core)
+nb_add_app(nb_eval apps/nb_eval.cpp nb_core)
 
-# The synthetic stereo world (nb_synth), a library of its own: synth/*.cpp; its app is synth/apps/.
-file(GLOB synth_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/synth/*.cpp)
-if(synth_sources)
-  add_library(nb_synth_lib STATIC ${synth_sources})
-  target_link_libraries(nb_synth_lib PUBLIC nb_core)
-  nb_warnings(nb_synth_lib)
-  nb_add_executables(${CMAKE_CURRENT_SOURCE_DIR}/synth/apps nb_synth_lib)
-endif()
+add_library(nb_synth_lib STATIC
+  synth/camera_effects.cpp synth/noise.cpp synth/renderer.cpp synth/route.cpp
+  synth/stereo_rig.cpp synth/street_grid.cpp synth/synth_options.cpp synth/synth_scene.cpp
+  synth/synth_writer.cpp synth/texture.cpp synth/world.cpp)
+target_link_libraries(nb_synth_lib PUBLIC nb_core)
+nb_warnings(nb_synth_lib)
+nb_add_app(nb_synth synth/apps/nb_synth.cpp nb_synth_lib)

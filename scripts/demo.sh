@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # The main job on the embedded synthetic world: set-up + build, a synthetic KITTI-layout dataset,
-# an ORB vocabulary, training from scratch (configs/synth.yaml), then odometry + loop closing + global
-# pose graph on a held-out sequence with loops, evaluated with the KITTI metrics.
-# Usage: scripts/demo.sh [out-dir]   (default out/demo). NB_DEMO_MINUTES: training budget (default 30).
+# an ORB vocabulary, training from scratch (configs/synth.yaml), export of the nets as TorchScript
+# (OUT/model), then odometry + loop closing + global pose graph with the exported models on a held-out
+# sequence with loops (OUT/infer), evaluated with the KITTI metrics.
+# Usage: scripts/demo.sh [out-dir]   (default out/demo). NB_DEMO_MINUTES: training budget (default 14,
+# so that the demo takes about 20 minutes on 2 idle cores after the build).
 # Re-running resumes: the dataset and vocabulary are kept, training continues from its checkpoint.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out="${1:-$root/out/demo}"
-minutes="${NB_DEMO_MINUTES:-30}"
+minutes="${NB_DEMO_MINUTES:-14}"
 build="$root/build"
 "$root/scripts/setup.sh" "$build"
 mkdir -p "$out"
@@ -32,15 +34,18 @@ resume=()
 "$build/train/nb_train" "$root/configs/synth.yaml" --set "data.root=$data" --set "out_dir=$train" \
   --set "max_minutes=$minutes" "${resume[@]}"
 
-echo "== odometry + loop closing + pose graph on held-out sequence 09 -> $out/infer_09"
-"$build/infer/nb_infer" --checkpoint "$train" --data "$data" --seq 09 --vocab "$vocab" \
-  --loops-config "$root/configs/loops.yaml" --out "$out/infer_09"
+echo "== export (TorchScript) -> $out/model"
+"$build/train/nb_export" --checkpoint "$train" --out "$out/model"
 
-echo "== KITTI metrics (7-DoF alignment) and plots -> $out/plots"
+echo "== odometry + loop closing + pose graph on held-out sequence 09 -> $out/infer"
+"$build/infer/nb_infer" --model "$out/model" --data "$data" --seq 09 --vocab "$vocab" \
+  --loops-config "$root/configs/loops.yaml" --online --out "$out/infer"
+
+echo "== KITTI metrics and plots -> $out/plots_*"
 for traj in odometry optimised; do
   mkdir -p "$out/eval_$traj"
-  cp "$out/infer_09/$traj.txt" "$out/eval_$traj/09.txt"
+  cp "$out/infer/$traj.txt" "$out/eval_$traj/09.txt"
   "$build/nb/nb_eval" --gt-dir "$data/poses" --est-dir "$out/eval_$traj" --seqs 09 --align 7dof \
     --json "$out/metrics_$traj.json" --plot "$out/plots_$traj"
 done
-echo "demo done: $out (metrics_*.json, plots_*/, infer_09/)"
+echo "demo done: $out (model/, infer/metrics.json, infer/top_view.png, plots_*/)"

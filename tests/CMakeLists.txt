@@ -2,32 +2,37 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# nb_test_group(<group> SOURCES <files>... LIBS <libs>...): one executable nb_tests_<group>.
 function(nb_test_group group)
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/*.cpp)
-  if(NOT srcs)
-    return()
-  endif()
+  cmake_parse_arguments(arg "" "" "SOURCES;LIBS" ${ARGN})
   set(target nb_tests_${group})
-  add_executable(${target} ${srcs} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_data.cpp)
-  target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  list(TRANSFORM arg_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${group}/)
+  add_executable(${target} ${arg_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_data.cpp)
+  target_link_libraries(${target} PRIVATE ${arg_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE NB_BINARY_DIR="${PROJECT_BINARY_DIR}")
   nb_warnings(${target})
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 
-nb_test_group(core nb_core)
-if(TARGET nb_posegraph)
-  nb_test_group(posegraph nb_posegraph)
-endif()
-if(TARGET nb_place)
-  nb_test_group(place nb_place $<TARGET_NAME_IF_EXISTS:nb_synth_lib>)
-endif()
-if(TARGET nb_synth_lib)
-  nb_test_group(synth nb_synth_lib)
-endif()
-if(TARGET nb_torch)
-  nb_test_group(torch nb_torch $<TARGET_NAME_IF_EXISTS:nb_synth_lib> $<TARGET_NAME_IF_EXISTS:nb_train_lib>)
+nb_test_group(core LIBS nb_core SOURCES
+  test_config.cpp test_geometry.cpp test_kitti_sequence.cpp test_odometry_metrics.cpp test_pose_io.cpp)
+nb_test_group(posegraph LIBS nb_posegraph nb_test_support GTest::gmock SOURCES
+  test_chordal_init.cpp test_g2o_io.cpp test_information.cpp test_nb_posegraph_app.cpp test_optimiser.cpp
+  test_optimiser_config.cpp test_relative_pose_error.cpp test_robust.cpp test_se3_jacobian.cpp test_se3_manifold.cpp
+  test_windowed_graph_sim.cpp)
+nb_test_group(place LIBS nb_place nb_synth_lib SOURCES
+  test_binary_descriptor.cpp test_bow_scoring.cpp test_database.cpp test_kitti_place.cpp test_loop_detector.cpp
+  test_loop_evaluation.cpp test_loop_islands.cpp test_loop_window.cpp test_orb_extractor.cpp test_vocabulary.cpp
+  test_vocabulary_io.cpp)
+nb_test_group(synth LIBS nb_synth_lib SOURCES
+  test_synth_consistency.cpp test_synth_effects.cpp test_synth_geometry.cpp test_synth_sequence.cpp)
+if(NB_WITH_TORCH)
+  nb_test_group(torch LIBS nb_torch nb_synth_lib nb_train_lib nb_infer_lib SOURCES
+    test_losses.cpp test_model_export.cpp test_nets_training.cpp test_torch_geometry.cpp test_train_config.cpp)
+  nb_test_group(infer LIBS nb_infer_lib SOURCES
+    test_crossed_windows.cpp test_nb_infer_app.cpp test_online_backend.cpp test_window_graph.cpp)
+  target_compile_definitions(nb_tests_infer PRIVATE NB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # Cross-check of nb_eval against an independent numpy implementation (Debian's python3 with numpy).
@@ -36,7 +41,4 @@ if(TARGET nb_eval)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/kitti_eval_reference.py
                    --nb-eval $<TARGET_FILE:nb_eval> --gt-dir ${NB_SHARED_DATA_DEFAULT}/kitti/poses
                    --work ${CMAKE_CURRENT_BINARY_DIR}/eval_reference)
-endif()
-if(TARGET nb_infer_lib)
-  nb_test_group(infer nb_infer_lib)
 endif()

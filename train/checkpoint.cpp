@@ -7,22 +7,22 @@
 #include <filesystem>
 #include <fstream>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/io/atomic_file.h"
 
 namespace nb {
 
 std::string checkpoint_path(const std::string& dir) { return (std::filesystem::path(dir) / "checkpoint.pt").string(); }
 
-void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimizer,
+void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimiser,
                      const TrainState& state, const YAML::Node& resolved_config) {
   torch::serialize::OutputArchive root, depth_ar, pose_ar, optim_ar;
   depth->save(depth_ar);
   pose->save(pose_ar);
-  optimizer.save(optim_ar);
+  optimiser.save(optim_ar);
   root.write("depth_net", depth_ar);
   root.write("pose_net", pose_ar);
-  root.write("optimizer", optim_ar);
+  root.write("optimiser", optim_ar);
   root.write("step", torch::tensor(static_cast<int64_t>(state.step)));
   root.write("rng", at::detail::getDefaultCPUGenerator().get_state());
   write_path_atomic(checkpoint_path(dir), [&](const std::string& tmp) { root.save_to(tmp); });
@@ -32,7 +32,7 @@ void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, tor
   });
 }
 
-TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam* optimizer) {
+TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam* optimiser) {
   const std::string path = checkpoint_path(dir);
   if (!std::filesystem::exists(path)) fail("checkpoint not found: ", path);
   TrainState state;
@@ -43,9 +43,9 @@ TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pos
     root.read("pose_net", pose_ar);
     depth->load(depth_ar);
     pose->load(pose_ar);
-    if (optimizer) {
-      root.read("optimizer", optim_ar);
-      optimizer->load(optim_ar);
+    if (optimiser) {
+      root.read("optimiser", optim_ar);
+      optimiser->load(optim_ar);
     }
     torch::Tensor step, rng;
     root.read("step", step);

@@ -17,10 +17,10 @@ struct TrainState {
 };
 
 // Writes <dir>/checkpoint.pt and <dir>/config.yaml (both atomically).
-void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimizer,
+void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimiser,
                      const TrainState& state, const YAML::Node& resolved_config);
 // Restores what save_checkpoint wrote from <dir>/checkpoint.pt. Missing or unreadable: nb::Error with the path.
-TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam* optimizer);
+TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam* optimiser);
 std::string checkpoint_path(const std::string& dir);
 
 }  // namespace nb

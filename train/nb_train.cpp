@@ -25,6 +25,6 @@ int main(int argc, char** argv) {
       return 0;
     }
     const nb::TrainResult r = nb::train(config, resume);
-    return r.interrupted ? 130 : 0;
+    return r.interrupted ? 128 + r.stop_signal : 0;  // 130 after Ctrl-C, 143 after SIGTERM
   }, nb::set_torch_threads);
 }

@@ -1,6 +1,7 @@
 #include "train/train_config.h"
 
 #include <map>
+#include <utility>
 
 #include "nb/config/config_reader.h"
 
@@ -108,11 +109,24 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
     if (k > 0 && c.coarse_to_fine_ends[k] <= c.coarse_to_fine_ends[k - 1])
       top.error("'loss.coarse_to_fine_ends' must increase");
   }
+  for (const auto& [key, weight] : {std::pair{"loss.temporal", c.loss.temporal}, {"loss.stereo", c.loss.stereo},
+                                     {"loss.cycle", c.loss.cycle}, {"loss.smoothness", c.loss.smoothness}})
+    check_range(top, key, weight, 0.0, 1e6);  // 0 disables a term; a negative weight rewards the error
   check_range(top, "loader.batch_size", c.loader.batch_size, 1, 1024);
   check_range(top, "loader.workers", c.loader.workers, 1, 64);
   check_range(top, "optim.epochs", c.epochs, 1, 100000);
   check_range(top, "optim.lr", c.lr, 1e-9, 1.0);
+  // Adam needs 0 <= beta < 1.
+  check_range(top, "optim.beta1", c.beta1, 0.0, 1.0 - 1e-9);
+  check_range(top, "optim.beta2", c.beta2, 0.0, 1.0 - 1e-9);
   check_range(top, "optim.lr_halve_every", c.lr_halve_every, 1e-3, 1.0);
+  // Counts and budgets whose 0 means "off" or "all"; a negative one has no meaning.
+  check_range(top, "optim.max_steps", c.max_steps, 0LL, 1LL << 50);
+  check_range(top, "data.val_max_frames", c.val_max_frames, 0, 1 << 30);
+  check_range(top, "data.depth_eval_frames", c.depth_eval_frames, 0, 1 << 30);
+  check_range(top, "threads", c.threads, 0, 1024);
+  check_range(top, "validate_every", c.validate_every, 0, 1 << 30);
+  check_range(top, "max_minutes", c.max_minutes, 0.0, 1e9);
   check_range(top, "checkpoint_every", c.checkpoint_every, 1, 1 << 30);
   check_range(top, "log_every", c.log_every, 1, 1 << 30);
   c.pose.window = c.data.window;

@@ -10,9 +10,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
+#include "nb/io/atomic_file.h"
 #include "nb/io/json_writer.h"
 #include "nb/io/pose_io.h"
 #include "nb/torch/runtime.h"
@@ -23,8 +25,26 @@
 namespace nb {
 namespace {
 
-std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted = true; }
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_stop_signal(int signal) { g_stop_signal = signal; }
+
+// SIGINT (Ctrl-C) and SIGTERM (schedulers, kill) ask the loop to stop after the current step and save;
+// the previous handlers come back on every exit path.
+class StopSignals {
+ public:
+  StopSignals() : int_(std::signal(SIGINT, on_stop_signal)), term_(std::signal(SIGTERM, on_stop_signal)) { g_stop_signal = 0; }
+  ~StopSignals() {
+    std::signal(SIGINT, int_);
+    std::signal(SIGTERM, term_);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  static int received() { return g_stop_signal; }
+
+ private:
+  void (*int_)(int);
+  void (*term_)(int);
+};
 
 int64_t parameter_count(torch::nn::Module& m) {
   int64_t n = 0;
@@ -127,6 +147,107 @@ int scheduled_temporal_level(const TrainConfig& c, long long step, long long tot
   return 0;
 }
 
+namespace {
+
+// The nets and their optimiser, on the device, restored from the checkpoint when resuming.
+struct Model {
+  DepthNet depth;
+  PoseNet pose;
+  torch::optim::Adam optimiser;
+  TrainState state;
+
+  Model(const TrainConfig& c, const c10::Device& device, bool resume)
+      : depth(c.depth), pose(c.pose), optimiser(parameters(depth, pose, device), torch::optim::AdamOptions(c.lr).betas({c.beta1, c.beta2})) {
+    if (resume) state = load_checkpoint(c.out_dir, depth, pose, &optimiser);
+  }
+  static std::vector<torch::Tensor> parameters(DepthNet& depth, PoseNet& pose, const c10::Device& device) {
+    depth->to(device);
+    pose->to(device);
+    std::vector<torch::Tensor> params = depth->parameters();
+    for (const auto& p : pose->parameters()) params.push_back(p);
+    return params;
+  }
+};
+
+// One optimiser step on `batch` at the scheduled lr and pyramid level; returns the loss terms and the
+// total under "loss". A non-finite loss stops training before the update (the last checkpoint stays).
+std::map<std::string, double> train_step(const TrainConfig& c, Model& m, const TrainBatch& batch,
+                                         const c10::Device& device, long long total) {
+  const double lr = scheduled_lr(c, m.state.step, total);
+  for (auto& group : m.optimiser.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  WindowBatch data = batch.data;
+  data.frames = data.frames.to(device);
+  data.right = data.right.to(device);
+  data.K = data.K.to(device);
+  data.K_inv = data.K_inv.to(device);
+  data.T_right_left = data.T_right_left.to(device);
+  const auto input = batch.input.to(device);
+  const int64_t B = input.size(0), N = input.size(1), H = input.size(3), W = input.size(4);
+
+  const auto disps = m.depth->forward(input.view({B * N, 3, H, W}));
+  const auto poses = m.pose->forward(input.view({B, N * 3, H, W}));
+  WindowLossOptions loss_options = c.loss;
+  loss_options.temporal_level = scheduled_temporal_level(c, m.state.step, total);
+  WindowLoss loss = window_loss(data, disps, poses, loss_options);
+  const double total_loss = loss.total.item<double>();
+  if (!std::isfinite(total_loss)) {
+    std::ostringstream terms;
+    for (const auto& [k, v] : loss.terms) terms << ' ' << k << '=' << v;
+    fail("non-finite loss ", total_loss, " at step ", m.state.step, " (", terms.str(),
+         "); stopped; the last good checkpoint is ", checkpoint_path(c.out_dir), " (try a lower optim.lr)");
+  }
+  m.optimiser.zero_grad();
+  loss.total.backward();
+  m.optimiser.step();
+  ++m.state.step;
+  std::map<std::string, double> terms = loss.terms;
+  terms["loss"] = total_loss;
+  terms["lr"] = lr;
+  return terms;
+}
+
+// Temporary files of writes that a kill interrupted (nb/io/atomic_file.h names them .tmp.<pid>.<name>).
+void remove_stale_temporaries(const std::string& dir) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
+    if (entry.path().filename().string().rfind(".tmp.", 0) == 0) std::filesystem::remove(entry.path(), ec);
+}
+
+// After a resume, log.jsonl keeps only the lines up to the checkpoint's step (a kill after the last
+// checkpoint leaves lines that the resumed run writes again).
+void truncate_log(const std::string& path, long long step) {
+  std::ifstream in(path);
+  if (!in) return;
+  std::vector<std::string> kept;
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    if (!j.is_discarded() && j.contains("step") && j["step"].is_number() && j["step"].get<long long>() <= step)
+      kept.push_back(line);
+  }
+  in.close();
+  write_file_atomic(path, [&](std::ostream& os) {
+    for (const auto& line : kept) os << line << '\n';
+  });
+}
+
+// log.jsonl: one line per log interval and per validated sequence, appended.
+class RunLog {
+ public:
+  explicit RunLog(const std::string& path) : file_(path, std::ios::app) {
+    if (!file_) fail("cannot open ", path, " for writing");
+  }
+  void line(const std::function<void(JsonWriter&)>& write) {
+    JsonWriter json(file_, false);
+    write(json);
+    file_ << '\n' << std::flush;
+  }
+
+ private:
+  std::ofstream file_;
+};
+
+}  // namespace
+
 TrainResult train(const TrainConfig& c, bool resume) {
   namespace fs = std::filesystem;
   if (c.threads > 0) set_torch_threads(c.threads);
@@ -143,50 +264,37 @@ TrainResult train(const TrainConfig& c, bool resume) {
   std::vector<std::unique_ptr<KittiSequence>> val_seqs;
   for (const auto& s : c.val_sequences) val_seqs.push_back(std::make_unique<KittiSequence>(c.data.root, s));
 
-  DepthNet depth(c.depth);
-  PoseNet pose(c.pose);
-  depth->to(device);
-  pose->to(device);
-  std::vector<torch::Tensor> params = depth->parameters();
-  for (const auto& p : pose->parameters()) params.push_back(p);
-  torch::optim::Adam optimizer(params, torch::optim::AdamOptions(c.lr).betas({c.beta1, c.beta2}));
-
-  TrainState state;
-  if (resume) state = load_checkpoint(c.out_dir, depth, pose, &optimizer);
+  Model m(c, device, resume);
+  TrainState& state = m.state;
   fs::create_directories(c.out_dir);
+  remove_stale_temporaries(c.out_dir);
+  const std::string log_path = (fs::path(c.out_dir) / "log.jsonl").string();
+  if (resume) truncate_log(log_path, state.step);
 
   const auto [rss0, peak0] = process_memory_mib();
   std::cerr << "nb_train: device " << describe_device(device) << ", " << dataset.size() << " training windows, "
             << per_epoch << " steps/epoch, " << total << " steps" << (resume ? ", resuming at step " : "")
             << (resume ? std::to_string(state.step) : std::string()) << "\n"
-            << "nb_train: depth net ResNet-" << c.depth.encoder_depth << " " << parameter_count(*depth)
-            << " parameters, pose net " << parameter_count(*pose) << " parameters ("
-            << 4.0 * static_cast<double>(parameter_count(*depth) + parameter_count(*pose)) / (1 << 20)
+            << "nb_train: depth net ResNet-" << c.depth.encoder_depth << " " << parameter_count(*m.depth)
+            << " parameters, pose net " << parameter_count(*m.pose) << " parameters ("
+            << 4.0 * static_cast<double>(parameter_count(*m.depth) + parameter_count(*m.pose)) / (1 << 20)
             << " MiB fp32); process memory " << rss0 << " MiB\n";
 
-  std::ofstream log_file((fs::path(c.out_dir) / "log.jsonl").string(), std::ios::app);
-  if (!log_file) fail("cannot open ", (fs::path(c.out_dir) / "log.jsonl").string(), " for writing");
-  const auto log_line = [&](const std::function<void(JsonWriter&)>& write) {
-    JsonWriter json(log_file, false);
-    write(json);
-    log_file << '\n' << std::flush;
-  };
-
-  const auto save = [&] { save_checkpoint(c.out_dir, depth, pose, optimizer, state, resolved); };
+  RunLog log(log_path);
+  const auto save = [&] { save_checkpoint(c.out_dir, m.depth, m.pose, m.optimiser, state, resolved); };
   TrainResult result;
   const auto validate = [&](size_t epoch) {
     result.validation.clear();
     for (const auto& seq : val_seqs) {
-      const auto v = validate_sequence(depth, pose, *seq, validation_input(c, device));
+      const auto v = validate_sequence(m.depth, m.pose, *seq, validation_input(c, device));
       print_validation(v);
       write_kitti_poses((fs::path(c.out_dir) / ("val_" + v.sequence + ".txt")).string(), v.trajectory);
-      log_line([&](JsonWriter& j) { log_validation(j, state.step, epoch, v); });
+      log.line([&](JsonWriter& j) { log_validation(j, state.step, epoch, v); });
       result.validation.push_back(v);
     }
   };
 
-  g_interrupted = false;
-  const auto previous_handler = std::signal(SIGINT, on_sigint);
+  const StopSignals stop;
   const auto start_time = std::chrono::steady_clock::now();
   const auto minutes = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count() / 60.0;
@@ -196,52 +304,30 @@ TrainResult train(const TrainConfig& c, bool resume) {
   int in_interval = 0;
   bool budget_spent = false, validated_last = false;
 
-  while (state.step < total && !g_interrupted && !budget_spent) {
+  while (state.step < total && !stop.received() && !budget_spent) {
     const size_t epoch = static_cast<size_t>(state.step / per_epoch);
     loader.start_epoch(epoch, static_cast<size_t>(state.step % per_epoch));
     while (state.step < total) {
       auto batch = loader.next();
       if (!batch) break;
-      const double lr = scheduled_lr(c, state.step, total);
-      for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
-      WindowBatch data = batch->data;
-      data.frames = data.frames.to(device);
-      data.right = data.right.to(device);
-      data.K = data.K.to(device);
-      data.K_inv = data.K_inv.to(device);
-      data.T_right_left = data.T_right_left.to(device);
-      const auto input = batch->input.to(device);
-      const int64_t B = input.size(0), N = input.size(1), H = input.size(3), W = input.size(4);
-
-      const auto disps = depth->forward(input.view({B * N, 3, H, W}));
-      const auto poses = pose->forward(input.view({B, N * 3, H, W}));
-      WindowLossOptions loss_options = c.loss;
-      loss_options.temporal_level = scheduled_temporal_level(c, state.step, total);
-      WindowLoss loss = window_loss(data, disps, poses, loss_options);
-      const double total_loss = loss.total.item<double>();
-      if (!std::isfinite(total_loss)) {
+      std::map<std::string, double> terms;
+      try {
+        terms = train_step(c, m, *batch, device, total);
+      } catch (const Error&) {
         bar.break_line();
-        std::ostringstream terms;
-        for (const auto& [k, v] : loss.terms) terms << ' ' << k << '=' << v;
-        fail("non-finite loss ", total_loss, " at step ", state.step, " (", terms.str(),
-             "); stopped; the last good checkpoint is ", checkpoint_path(c.out_dir),
-             " (try a lower optim.lr)");
+        throw;
       }
-      optimizer.zero_grad();
-      loss.total.backward();
-      optimizer.step();
-      ++state.step;
       validated_last = false;
-
-      sums["loss"] += total_loss;
-      for (const auto& [k, v] : loss.terms) sums[k] += v;
+      const double lr = terms["lr"];
+      terms.erase("lr");
+      for (const auto& [k, v] : terms) sums[k] += v;
       ++in_interval;
       if (state.step % c.log_every == 0 || state.step == total) {
         std::map<std::string, double> means;
         for (const auto& [k, v] : sums) means[k] = v / in_interval;
         bar.update(state.step, means);
         result.losses.push_back(means["loss"]);
-        log_line([&](JsonWriter& j) {
+        log.line([&](JsonWriter& j) {
           j.begin_object().field("type", "train").field("step", state.step).field("epoch", epoch).field("lr", lr);
           for (const auto& [k, v] : means) j.field(k, v);
           j.field("it_per_s", bar.rate_per_second()).field("minutes", minutes()).end_object();
@@ -255,13 +341,13 @@ TrainResult train(const TrainConfig& c, bool resume) {
         validate(epoch);
         validated_last = true;
       }
-      if (g_interrupted) break;
+      if (stop.received()) break;
       if (c.max_minutes > 0 && minutes() >= c.max_minutes) {
         budget_spent = true;
         break;
       }
     }
-    if (c.validate_every == 0 && !val_seqs.empty() && !g_interrupted && !validated_last) {
+    if (c.validate_every == 0 && !val_seqs.empty() && !stop.received() && !validated_last) {
       bar.break_line();
       validate(epoch);
       validated_last = true;
@@ -269,14 +355,15 @@ TrainResult train(const TrainConfig& c, bool resume) {
   }
   bar.break_line();
   save();
-  if (!validated_last && !g_interrupted && !val_seqs.empty()) validate(static_cast<size_t>(state.step / per_epoch));
-  std::signal(SIGINT, previous_handler);
+  if (!validated_last && !stop.received() && !val_seqs.empty()) validate(static_cast<size_t>(state.step / per_epoch));
   const auto [rss, peak] = process_memory_mib();
-  std::cerr << "nb_train: " << (g_interrupted ? "interrupted" : budget_spent ? "time budget spent" : "done") << " at step "
-            << state.step << " after " << minutes() << " min; checkpoint " << checkpoint_path(c.out_dir)
+  const int signal = stop.received();
+  std::cerr << "nb_train: " << (signal == SIGTERM ? "terminated" : signal ? "interrupted" : budget_spent ? "time budget spent" : "done")
+            << " at step " << state.step << " after " << minutes() << " min; checkpoint " << checkpoint_path(c.out_dir)
             << "; peak memory " << peak << " MiB\n";
   result.steps = state.step;
-  result.interrupted = g_interrupted;
+  result.interrupted = signal != 0;
+  result.stop_signal = signal;
   return result;
 }
 

@@ -1,5 +1,5 @@
 // The nb_train loop: data, nets, Adam with the step schedule, losses, logging (progress bar + JSONL),
-// atomic checkpoints, resume, Ctrl-C, NaN/Inf guard, wall-clock budget and per-epoch validation.
+// atomic checkpoints, resume, SIGINT / SIGTERM (save and stop), NaN/Inf guard, wall-clock budget and per-epoch validation.
 #pragma once
 #include <string>
 #include <vector>
@@ -11,7 +11,8 @@ namespace nb {
 
 struct TrainResult {
   long long steps = 0;       // steps done when the run ended
-  bool interrupted = false;  // Ctrl-C
+  bool interrupted = false;  // stopped by SIGINT (Ctrl-C) or SIGTERM, after saving a checkpoint
+  int stop_signal = 0;       // that signal (0: not interrupted)
   std::vector<double> losses;                   // mean total loss of every log interval
   std::vector<SequenceValidation> validation;   // the last validation, one per val sequence
 };

@@ -5,21 +5,14 @@
 #include <algorithm>
 #include <cmath>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
+#include "nb/models/eval_mode.h"
 #include "nb/models/pose_windows.h"
 #include "nb/torch/geometry.h"
 #include "nb/torch/window_dataset.h"
 
 namespace nb {
 namespace {
-
-// Switches modules to eval mode for a scope and back to their previous mode.
-struct EvalScope {
-  explicit EvalScope(torch::nn::Module& m) : module(m), was_training(m.is_training()) { module.eval(); }
-  ~EvalScope() { module.train(was_training); }
-  torch::nn::Module& module;
-  bool was_training;
-};
 
 size_t frames_scored(const KittiSequence& seq, const ValidationInput& in) {
   const size_t n = seq.size();
@@ -34,7 +27,10 @@ std::vector<Pose> pose_net_trajectory(PoseNet& pose, const KittiSequence& seq, c
     fail("sequence ", seq.name(), " has ", n, " frames, fewer than one window of ", in.window);
   std::vector<torch::Tensor> frames(n);  // each frame loaded once; windows overlap by N-1 frames
   for (size_t t = 0; t < n; ++t) frames[t] = image_to_tensor(seq.image(in.left_camera, t, true, in.width, in.height));
-  return chain_window_odometry(predict_window_edges(pose, frames, in.device), in.window);
+  EvalMode eval(*pose);
+  const PoseFunction net = [&](const torch::Tensor& x) { return pose->forward(x); };
+  return chain_window_odometry(
+      predict_window_edges(net, consecutive_windows(static_cast<int>(n), in.window), frames, in.device), in.window);
 }
 
 std::vector<Pose> zero_motion_trajectory(size_t frames) { return std::vector<Pose>(frames, Pose::Identity()); }
@@ -53,7 +49,7 @@ DepthErrors depth_errors(DepthNet& depth, const KittiSequence& seq, const Valida
   namespace F = torch::nn::functional;
   DepthErrors out;
   if (in.depth_frames <= 0) return out;
-  EvalScope eval(*depth);
+  EvalMode eval(*depth);
   torch::NoGradGuard no_grad;
   const auto& o = depth->options();
   const size_t n = frames_scored(seq, in);

@@ -1,5 +1,5 @@
-// Validation of a training run on held-out sequences: pose-net odometry (the chained T_{1->0} of
-// consecutive windows) scored with the KITTI metrics, against zero-motion and constant-velocity
+// Validation of a training run on held-out sequences: pose-net odometry (the chained edge (1, 0),
+// T_t_{t+1}, of consecutive windows) scored with the KITTI metrics, against zero-motion and constant-velocity
 // baselines, plus depth error where ground-truth depth (depth_<cam>/, 16-bit PNG, metres x 256) exists.
 #pragma once
 #include <c10/core/Device.h>

@@ -1,4 +1,3 @@
-// links: nb_place
 // nb_loops: loop detection on one KITTI-layout sequence (ORB bag of words, islands, temporal consistency,
 // geometric check); writes the accepted loops "i j score inliers" a line, i the earlier frame.
 #include <CLI/CLI.hpp>
@@ -77,10 +76,10 @@ int main(int argc, char** argv) {
       if (!seq.has_poses()) nb::fail(nb::kitti_pose_path(dir.parent_path().parent_path().string(), seq.name()),
                                      ": --evaluate needs ground-truth poses");
       const std::string loops_dir = dir.parent_path().parent_path().string() + "/loops/" + seq.name();
-      const nb::place::LoopTruthCriteria truth;
-      const nb::place::LoopScores sc = nb::place::evaluate_loops(
-          loops, seq.poses(), nb::place::read_loop_pair_file(loops_dir + ".txt"),
-          nb::place::read_loop_pair_file(loops_dir + "_opposite.txt", true), truth);
+      const nb::LoopCriteria truth = nb::LoopCriteria::same_place();
+      const nb::place::LoopScores sc =
+          nb::place::evaluate_loops(loops, seq.poses(), nb::read_loop_pairs(loops_dir + ".txt"),
+                                    nb::read_loop_pairs(loops_dir + "_opposite.txt", true), truth);
       std::cout << "precision " << sc.precision() << " (" << sc.true_positives << " of " << sc.accepted
                 << " loops join cameras within " << truth.max_distance << " m), recall " << sc.recall() << " ("
                 << sc.revisits_found << " of " << sc.revisits << " revisit frames), opposite-direction recall "

@@ -1,4 +1,3 @@
-// links: nb_posegraph
 // nb_posegraph: optimise a g2o SE(3) pose graph (odometry or chordal start, optional robust loops),
 // write the optimised graph, a KITTI trajectory and a JSON report.
 #include <CLI/CLI.hpp>
@@ -6,45 +5,51 @@
 #include <iostream>
 
 #include "backend/pose_graph/g2o_io.h"
-#include "backend/pose_graph/optimizer.h"
+#include "backend/pose_graph/optimiser.h"
 #include "backend/pose_graph/report_json.h"
 #include "nb/app/app.h"
 #include "nb/io/pose_io.h"
 
 namespace {
 
+// Flags as given; the optimiser settings among them override --config (or the built-in defaults).
 struct Options {
-  std::string input, output, kitti, json;
-  std::string init = "odometry", robust = "none", robust_on = "loops", trust_region = "lm";
-  double robust_scale = 3.5;
-  double anneal_factor = 4.0;
+  std::string input, output, kitti, json, config;
+  std::string init, robust, robust_on, trust_region;
+  double robust_scale = 0, anneal_factor = 0, reject_chi2 = 0;
   bool no_anneal = false, reject_loops = false, verbose = false;
-  double reject_chi2 = 22.46;
-  int max_iters = 100;
+  int max_iters = 0;
   int local_window = 1;
 };
 
-int run(const Options& o) {
+nb::posegraph::OptimiserOptions optimiser_options(const Options& o, const CLI::App& cli) {
+  using namespace nb::posegraph;
+  OptimiserOptions opt = o.config.empty() ? OptimiserOptions{} : read_optimiser_options(o.config);
+  auto given = [&](const char* flag) { return cli.count(flag) > 0; };
+  if (given("--init")) opt.init = parse_initialisation(o.init);
+  if (given("--trust-region")) opt.trust_region = parse_trust_region(o.trust_region);
+  if (given("--robust")) opt.robust = parse_robust_kernel(o.robust);
+  if (given("--robust-scale")) opt.robust_scale = o.robust_scale;
+  if (given("--robust-on")) opt.robust_on = parse_robust_on(o.robust_on);
+  if (o.no_anneal) opt.anneal = false;
+  if (given("--anneal-factor")) opt.anneal_factor = o.anneal_factor;
+  if (o.reject_loops) opt.reject_outlier_loops = true;
+  if (given("--reject-chi2")) opt.reject_chi2 = o.reject_chi2;
+  if (given("--max-iters")) opt.max_iterations = o.max_iters;
+  opt.threads = nb::app_threads();
+  opt.verbose = o.verbose;
+  return opt;
+}
+
+int run(const Options& o, const CLI::App& cli) {
   using namespace nb::posegraph;
   G2oReadResult in = read_g2o(o.input, o.local_window);
   for (const auto& [tag, count] : in.skipped)
     std::cerr << "nb_posegraph: warning: " << o.input << ": skipped " << count << " '" << tag << "' line(s)\n";
   PoseGraph& graph = in.graph;
 
-  OptimizerOptions opt;
-  opt.init = parse_initialisation(o.init);
-  opt.trust_region = parse_trust_region(o.trust_region);
-  opt.robust = parse_robust_kernel(o.robust);
-  opt.robust_scale = o.robust_scale;
-  opt.robust_on = parse_robust_on(o.robust_on);
-  opt.anneal = !o.no_anneal;
-  opt.anneal_factor = o.anneal_factor;
-  opt.reject_outlier_loops = o.reject_loops;
-  opt.reject_chi2 = o.reject_chi2;
-  opt.max_iterations = o.max_iters;
-  opt.threads = nb::app_threads();
-  opt.verbose = o.verbose;
-  const OptimizerReport report = optimize(graph, opt);
+  const OptimiserOptions opt = optimiser_options(o, cli);
+  const OptimiserReport report = optimise(graph, opt);
   if (report.projected_information > 0)
     std::cerr << "nb_posegraph: warning: " << report.projected_information
               << " information matrices were not positive semi-definite; projected to the PSD cone\n";
@@ -52,7 +57,7 @@ int run(const Options& o) {
   size_t loops = 0;
   for (const Edge& e : graph.edges) loops += e.kind == EdgeKind::loop;
   std::printf("%zu nodes, %zu edges (%zu loops, local window %d), init %s\n", report.nodes, report.edges, loops,
-              o.local_window, o.init.c_str());
+              o.local_window, initialisation_name(opt.init).c_str());
   std::printf("chi2 %.6g -> %.6g in %d iterations (%d solves), %.3f s, %s\n", report.initial_chi2,
               report.final_chi2, report.iterations, report.solves, report.time_s, report.termination.c_str());
   for (const RejectedLoop& l : report.rejected_loops)
@@ -80,6 +85,8 @@ int main(int argc, char** argv) {
   Options o;
   cli.add_option("--input", o.input, "Input g2o file")->required()->check(CLI::ExistingFile);
   cli.add_option("--output", o.output, "Optimised g2o file (rejected loops left out)");
+  cli.add_option("--config", o.config, "Optimiser settings (YAML, as configs/posegraph.yaml); the flags below override")
+      ->check(CLI::ExistingFile);
   cli.add_option("--init", o.init, "Initial poses: odometry (as in the file) | chordal")
       ->check(CLI::IsMember({"odometry", "chordal"}));
   cli.add_option("--robust", o.robust, "Robust kernel: none | huber | cauchy")
@@ -102,5 +109,5 @@ int main(int argc, char** argv) {
   cli.add_option("--kitti", o.kitti, "Optimised poses in id order as a KITTI trajectory");
   cli.add_option("--json", o.json, "Report: nodes, edges, initial_chi2, final_chi2, iterations, time_s, ...");
   cli.add_flag("--verbose", o.verbose, "Ceres progress per iteration");
-  return nb::run_app(cli, argc, argv, [&] { return run(o); });
+  return nb::run_app(cli, argc, argv, [&] { return run(o, cli); });
 }

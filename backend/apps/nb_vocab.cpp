@@ -1,4 +1,3 @@
-// links: nb_place
 // nb_vocab: trains an ORB vocabulary (hierarchical k-majority tree, TF-IDF) from the images of sequences
 // and writes it in our binary format (or the DBoW2 / ORB-SLAM2 text format for a .txt output).
 #include <CLI/CLI.hpp>

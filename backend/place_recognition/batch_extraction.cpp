@@ -10,7 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb::place {
 

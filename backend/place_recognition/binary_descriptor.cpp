@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb::place {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb::place {
 

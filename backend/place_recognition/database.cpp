@@ -6,7 +6,7 @@
 #include <fstream>
 #include <limits>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/io/atomic_file.h"
 
 namespace nb::place {

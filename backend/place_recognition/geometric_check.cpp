@@ -5,7 +5,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb::place {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/io/atomic_file.h"
 
 namespace nb::place {
@@ -20,7 +20,8 @@ LoopDetectorConfig read_loop_detector_config(ConfigReader r) {
   r.get("min_island_size", c.min_island_size, 1, 10000);
   r.get("max_island_distance", c.max_island_distance, 0, 10000);
   r.get("max_query_gap", c.max_query_gap, 1, 10000);
-  r.get("min_consecutive", c.min_consecutive, 1, 10000);
+  r.get("min_consecutive", c.min_consecutive, 0, 10000);
+  r.get("restart_after_loop", c.restart_after_loop);
   r.get("geometric_check", c.geometric_check);
   if (r.has("geometry")) c.geometry = read_geometric_check_config(r.child("geometry"));
   r.finish();
@@ -96,8 +97,11 @@ FrameDecision::Status LoopDetector::verify(int frame, const Island& island, cons
     const std::vector<Match> matches = match_guided(database_.direct_index(entry), e.descriptors, direct,
                                                     features.descriptors, config_.geometry.max_hamming,
                                                     config_.geometry.ratio);
-    const GeometricResult g = e.depth.empty() ? verify_essential(e.points, points, matches, camera_, config_.geometry)
-                                              : verify_pnp(e.points, e.depth, points, matches, camera_, config_.geometry);
+    const std::vector<float> depth = !e.depth.empty() || !depth_source_ ? e.depth : depth_source_(e.frame, e.points);
+    if (depth.size() != e.depth.size() && depth.size() != e.points.size())
+      fail("loop detector: the depth source gave ", depth.size(), " depths for ", e.points.size(), " points (frame ", e.frame, ")");
+    const GeometricResult g = depth.empty() ? verify_essential(e.points, points, matches, camera_, config_.geometry)
+                                            : verify_pnp(e.points, depth, points, matches, camera_, config_.geometry);
     d.inliers = loop.inliers = g.inliers;
     loop.T_earlier_later = g.T_a_b;
     loop.metric = g.metric;
@@ -139,7 +143,9 @@ FrameDecision LoopDetector::process(int frame, double time, const OrbFeatures& f
         d.consecutive = consistency_.update(frame, *best);
         d.candidate = best->best;
         d.score = best->best_score;
-        d.status = d.consecutive < config_.min_consecutive ? Status::not_consistent : verify(frame, *best, features, direct, d);
+        d.status = d.consecutive - 1 < config_.min_consecutive ? Status::not_consistent
+                                                               : verify(frame, *best, features, direct, d);
+        if (d.status == Status::accepted && config_.restart_after_loop) consistency_.reset();
       }
     }
   }

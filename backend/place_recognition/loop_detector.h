@@ -1,6 +1,7 @@
 // Loop detection over an image stream (Galvez-Lopez & Tardos 2012): ORB bag of words, query excluding the
 // recent past, normalised scores, islands, temporal consistency, geometric check; with its YAML config.
 #pragma once
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,7 +26,13 @@ struct LoopDetectorConfig {
   int min_island_size = 1;
   int max_island_distance = 3;  // frames between the islands of consecutive queries that still agree
   int max_query_gap = 2;        // frames between queries that still count as consecutive
-  int min_consecutive = 6;      // consistent queries needed before a candidate is verified
+  // Consistent queries that must precede a query before its candidate is verified (the paper: 6; 0 = no
+  // temporal check).
+  int min_consecutive = 6;
+  // After an accepted loop the count starts over, so one revisit gives a loop every min_consecutive + 1
+  // frames instead of one per frame (strongly correlated constraints that a pose graph would count as
+  // independent). Off: every consistent query is checked (recall over revisit frames).
+  bool restart_after_loop = true;
   bool geometric_check = true;
   GeometricCheckConfig geometry;
 };
@@ -68,6 +75,12 @@ class LoopDetector {
   // The same with features extracted already (and optional depth per keypoint).
   FrameDecision process(int frame, double time, const OrbFeatures& features, const std::vector<float>& depth = {});
 
+  // Depth in metres at `points` of a stored frame, asked for only when that frame is the earlier side of a
+  // candidate under the geometric check and process() was given no depth for it (so a depth net runs
+  // only on the frames that need it). Without depth the check is the essential matrix (non-metric).
+  using DepthSource = std::function<std::vector<float>(int frame, const std::vector<cv::Point2f>& points)>;
+  void set_depth_source(DepthSource source) { depth_source_ = std::move(source); }
+
   const Database& database() const { return database_; }
   const OrbExtractor& extractor() const { return extractor_; }
 
@@ -94,6 +107,7 @@ class LoopDetector {
   BowVector previous_;
   bool has_previous_ = false;
   TemporalConsistency consistency_;
+  DepthSource depth_source_;
 };
 
 }  // namespace nb::place

@@ -1,21 +1,13 @@
-// Precision and recall of detected loops: true when the ground-truth cameras are close (same or opposite
-// direction); recall over the revisit frames of ground-truth pair files ("i j" a line, nb_synth's loops/).
+// Precision and recall of detected loops: true when the ground-truth cameras show the same place
+// (nb/eval/loop_truth.h); recall over the revisit frames of ground-truth pairs (nb_synth's loops/).
 #pragma once
-#include <string>
-#include <utility>
 #include <vector>
 
 #include "backend/place_recognition/loop_detector.h"
+#include "nb/eval/loop_truth.h"
 #include "nb/geometry/se3.h"
 
 namespace nb::place {
-
-struct LoopTruthCriteria {
-  double max_distance = 10;      // m between camera centres, same direction (views still overlap)
-  double max_angle_deg = 45;     // between optical axes
-  double opposite_max_distance = 8;
-  double opposite_min_angle_deg = 135;
-};
 
 struct LoopScores {
   int accepted = 0, true_positives = 0, false_positives = 0;
@@ -28,19 +20,9 @@ struct LoopScores {
   double opposite_recall() const { return opposite_revisits ? double(opposite_revisits_found) / opposite_revisits : 0.0; }
 };
 
-// "i j" a line; nb::Error naming the file and line otherwise. A missing file reads as no pairs when
-// `optional` is set.
-std::vector<std::pair<int, int>> read_loop_pair_file(const std::string& path, bool optional = false);
-
-enum class LoopKind { none, same_direction, opposite_direction };
-// Whether frames i and j (indices into T_world_cam) show the same place by the criteria, and how.
-LoopKind classify_loop(const std::vector<Pose>& T_world_cam, int i, int j, const LoopTruthCriteria& c);
-inline bool is_true_loop(const std::vector<Pose>& T_world_cam, int i, int j, const LoopTruthCriteria& c) {
-  return classify_loop(T_world_cam, i, j, c) != LoopKind::none;
-}
-
+// True detections by `criteria` (nb/eval/loop_truth.h); recall over the later frames of the ground-truth pairs.
 LoopScores evaluate_loops(const std::vector<Loop>& loops, const std::vector<Pose>& T_world_cam,
-                          const std::vector<std::pair<int, int>>& same_direction,
-                          const std::vector<std::pair<int, int>>& opposite_direction, const LoopTruthCriteria& c = {});
+                          const std::vector<LoopPair>& same_direction, const std::vector<LoopPair>& opposite_direction,
+                          const LoopCriteria& criteria = LoopCriteria::same_place());
 
 }  // namespace nb::place

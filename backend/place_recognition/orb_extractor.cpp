@@ -5,7 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb::place {
 

@@ -7,7 +7,7 @@
 #include <random>
 #include <thread>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb::place {
 

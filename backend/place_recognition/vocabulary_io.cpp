@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/io/atomic_file.h"
 
 namespace nb::place {

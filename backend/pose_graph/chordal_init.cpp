@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "backend/pose_graph/information.h"
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/geometry/so3.h"
 
 namespace nb::posegraph {
@@ -74,7 +74,7 @@ struct LinearProblem {
 
 }  // namespace
 
-void chordal_initialization(PoseGraph& graph) {
+void chordal_initialisation(PoseGraph& graph) {
   graph.validate();
   const Unknowns u(graph);
   const int n = static_cast<int>(u.ids.size());
@@ -90,7 +90,7 @@ void chordal_initialization(PoseGraph& graph) {
     const double w = std::max(omega[k].bottomRightCorner<3, 3>().trace() / 3.0, 1e-12);
     const Eigen::Matrix3d R_i_known = graph.nodes.at(e.from).linear().transpose();  // x columns = rows^T
     const Eigen::Matrix3d R_j_known = graph.nodes.at(e.to).linear().transpose();
-    rot.add(u.index.at(e.from), u.index.at(e.to), e.T_i_j.linear().transpose(), w * Eigen::Matrix3d::Identity(),
+    rot.add(u.index.at(e.from), u.index.at(e.to), e.T_from_to.linear().transpose(), w * Eigen::Matrix3d::Identity(),
             Eigen::Matrix3d::Zero(), R_i_known, R_j_known);
   }
   const Eigen::MatrixXd X = solve(n, rot.H, rot.b, "rotation");
@@ -104,7 +104,7 @@ void chordal_initialization(PoseGraph& graph) {
     const Pose& T_i = graph.nodes.at(e.from);
     const Eigen::Matrix3d W = T_i.linear() * omega[k].topLeftCorner<3, 3>() * T_i.linear().transpose() +
                               1e-12 * Eigen::Matrix3d::Identity();
-    const Eigen::Vector3d c = T_i.linear() * e.T_i_j.translation();
+    const Eigen::Vector3d c = T_i.linear() * e.T_from_to.translation();
     trans.add(u.index.at(e.from), u.index.at(e.to), Eigen::Matrix3d::Identity(), W, c, T_i.translation(),
               graph.nodes.at(e.to).translation());
   }

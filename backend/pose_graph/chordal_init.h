@@ -9,6 +9,6 @@ namespace nb::posegraph {
 // Replaces the poses of all non-gauge nodes; gauge nodes keep theirs. Edge weights come from the
 // (PSD-projected) information: the mean eigenvalue of the rotation block for rotations, the full
 // translation block for translations. Throws nb::Error if the graph is not connected to the gauge.
-void chordal_initialization(PoseGraph& graph);
+void chordal_initialisation(PoseGraph& graph);
 
 }  // namespace nb::posegraph

@@ -6,7 +6,7 @@
 #include <ostream>
 #include <sstream>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/geometry/quaternion.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/line_reader.h"
@@ -73,7 +73,7 @@ G2oReadResult read_g2o(const std::string& path, int local_window) {
       if (!graph.nodes.count(e.from) || !graph.nodes.count(e.to))
         in.error("edge " + std::to_string(e.from) + " -> " + std::to_string(e.to) + " names an undeclared vertex");
       if (e.from == e.to) in.error("edge connects vertex " + std::to_string(e.from) + " to itself");
-      e.T_i_j = pose_from(in, v, 2);
+      e.T_from_to = pose_from(in, v, 2);
       size_t k = 9;
       for (int r = 0; r < 6; ++r)
         for (int c = r; c < 6; ++c) e.information(r, c) = e.information(c, r) = v[k++];
@@ -105,7 +105,7 @@ void write_g2o(const std::string& path, const PoseGraph& graph) {
     }
     for (const Edge& e : graph.edges) {
       os << "EDGE_SE3:QUAT " << e.from << ' ' << e.to << ' ';
-      put_pose(os, e.T_i_j);
+      put_pose(os, e.T_from_to);
       for (int r = 0; r < 6; ++r)
         for (int c = r; c < 6; ++c) os << ' ' << e.information(r, c);
       os << '\n';

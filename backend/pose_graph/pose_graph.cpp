@@ -2,7 +2,7 @@
 
 #include <cstdlib>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb::posegraph {
 
@@ -26,10 +26,6 @@ void PoseGraph::validate() const {
 
 EdgeKind edge_kind_by_ids(int from, int to, int local_window) {
   return std::abs(from - to) > local_window ? EdgeKind::loop : EdgeKind::local;
-}
-
-void classify_edges(PoseGraph& graph, int local_window) {
-  for (Edge& e : graph.edges) e.kind = edge_kind_by_ids(e.from, e.to, local_window);
 }
 
 std::vector<Pose> poses_in_id_order(const PoseGraph& graph) {

@@ -1,4 +1,4 @@
-// The pose graph: nodes (id -> T_world_node) and relative-pose edges (T_i_j, 6x6 information in
+// The pose graph: nodes (id -> T_world_node) and relative-pose edges (T_from_to, 6x6 information in
 // [translation; rotation] order as g2o and nb::se3::log), each edge marked local (odometry) or loop.
 #pragma once
 #include <map>
@@ -12,10 +12,10 @@ namespace nb::posegraph {
 enum class EdgeKind { local, loop };
 
 struct Edge {
-  int from = 0;               // i
-  int to = 0;                 // j
-  Pose T_i_j = Pose::Identity();  // measured relative pose (maps points in j into i)
-  Mat6 information = Mat6::Identity();  // Omega of e = log(T_i_j^-1 T_w_i^-1 T_w_j), [t; w] order
+  int from = 0;
+  int to = 0;
+  Pose T_from_to = Pose::Identity();    // measured relative pose: points of node `to` into node `from`
+  Mat6 information = Mat6::Identity();  // Omega of e = log(T_from_to^-1 T_world_from^-1 T_world_to), [t; w] order
   EdgeKind kind = EdgeKind::local;
 };
 
@@ -34,7 +34,6 @@ struct PoseGraph {
 // more than `local_window` apart (|i - j| > local_window), local otherwise. local_window = N - 1 for a
 // front-end with windows of N frames (all pairs in a window are local edges).
 EdgeKind edge_kind_by_ids(int from, int to, int local_window);
-void classify_edges(PoseGraph& graph, int local_window);
 
 // Poses in id order (for KITTI output).
 std::vector<Pose> poses_in_id_order(const PoseGraph& graph);

@@ -7,7 +7,7 @@
 
 namespace nb::posegraph {
 
-std::string report_to_json(const OptimizerReport& r) {
+std::string report_to_json(const OptimiserReport& r) {
   std::ostringstream os;
   JsonWriter json(os);
   json.begin_object()
@@ -29,7 +29,7 @@ std::string report_to_json(const OptimizerReport& r) {
   return os.str();
 }
 
-void write_report_json(const std::string& path, const OptimizerReport& report) {
+void write_report_json(const std::string& path, const OptimiserReport& report) {
   write_file_atomic(path, [&](std::ostream& os) { os << report_to_json(report); });
 }
 

@@ -1,6 +1,6 @@
 #include "backend/pose_graph/robust.h"
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb::posegraph {
 
@@ -22,7 +22,7 @@ std::string robust_kernel_name(RobustKernel kernel) {
 RobustOn parse_robust_on(const std::string& name) {
   if (name == "loops") return RobustOn::loops;
   if (name == "all") return RobustOn::all;
-  fail("unknown --robust-on '", name, "' (loops, all)");
+  fail("unknown robust-on edge set '", name, "' (loops, all)");
 }
 
 std::unique_ptr<ceres::LossFunction> make_loss(RobustKernel kernel, double scale) {

@@ -8,15 +8,20 @@
 namespace nb::posegraph {
 
 constexpr int kPoseAmbientSize = 7;
+using AmbientToTangent = Eigen::Matrix<double, 6, kPoseAmbientSize, Eigen::RowMajor>;
 
 void pose_to_parameters(const Pose& T, double* x);  // writes 7 numbers
 Pose parameters_to_pose(const double* x);
 
-// PlusJacobian is the "lifted" 7x6 matrix [I6; 0], not d Plus / d delta: the cost functions that
-// use this manifold (RelativePoseCost) write their Jacobian with respect to the tangent d into the
-// first six ambient columns and zero into the last, so Ceres' product J_ambient * PlusJacobian is
-// exactly the tangent Jacobian. This skips the quaternion chain rule; it is correct only with cost
-// functions that follow the convention (and Ceres' check_gradients cannot be used with it).
+// d Minus(y, x) / dy at y = x: [R^T 0; 0 2 [qw I - [qv]x, -qv]], a left inverse of the PlusJacobian
+// [R 0; 0 (1/2) [qw I + [qv]x; -qv^T]] that is zero along the quaternion's norm. A cost whose
+// Jacobian J_t is with respect to the tangent d writes J_t * minus_jacobian(x) as its ambient
+// Jacobian: Ceres' J_ambient * PlusJacobian is then J_t, and it is the exact ambient Jacobian when the
+// cost reads the pose with parameters_to_pose (which normalises the quaternion).
+AmbientToTangent minus_jacobian(const double* x);
+
+// Plus, Minus and their true Jacobians, so any cost with ambient Jacobians can share the blocks and
+// ceres::GradientChecker applies.
 class Se3Manifold final : public ceres::Manifold {
  public:
   int AmbientSize() const override { return kPoseAmbientSize; }

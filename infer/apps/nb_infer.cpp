@@ -1,134 +1,291 @@
-// links: nb_infer_lib
-// nb_infer: the paper's inference on one sequence: pose-net windows -> windowed pose graph, loop closing
-// (bag of words + PnP on the depth net's depth), global SE(3) optimisation, trajectories and metrics.
+// nb_infer: the paper's inference on one sequence with exported models (nb_export): pose-net windows ->
+// windowed pose graph, loop closing (bag of words, temporal and geometric checks; loop edges from the
+// crossed windows or PnP on the depth net's depth), global SE(3) optimisation, trajectories and metrics.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <optional>
+#include <set>
 
 #include "backend/place_recognition/vocabulary_io.h"
 #include "backend/pose_graph/g2o_io.h"
-#include "backend/pose_graph/optimizer.h"
+#include "backend/pose_graph/optimiser.h"
+#include "backend/pose_graph/optimiser_config.h"
+#include "infer/crossed_windows.h"
+#include "infer/exported_models.h"
 #include "infer/loop_closing.h"
+#include "infer/online_backend.h"
 #include "infer/window_graph.h"
 #include "nb/app/app.h"
-#include "nb/app/error.h"
-#include "nb/config/config_reader.h"
+#include "nb/app/progress_bar.h"
+#include "nb/base/error.h"
+#include "nb/eval/edge_sigmas.h"
+#include "nb/eval/eval_plots.h"
 #include "nb/eval/metrics_report.h"
+#include "nb/io/atomic_file.h"
+#include "nb/io/json_writer.h"
 #include "nb/io/pose_io.h"
 #include "nb/torch/runtime.h"
 #include "nb/torch/window_dataset.h"
-#include "train/checkpoint.h"
-#include "train/train_config.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
 struct Options {
-  std::string checkpoint, data, seq, vocab, loops_config, out = "out/infer", device = "auto";
-  std::string robust = "huber", init = "odometry";
+  std::string model, data, seq, vocab, loops_config, out = "out/infer", device = "auto";
+  std::string posegraph_config, robust, init, loop_edges = "crossed", information = "sigmas";
   size_t frames = 0;
+  bool online = false;
   nb::EdgeNoise local{0.05, 0.005}, loop{0.2, 0.01};
 };
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+// Seconds per stage and in all.
+class Stopwatch {
+ public:
+  double lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - lap_).count();
+    lap_ = now;
+    return s;
+  }
+  double total() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), lap_ = start_;
+};
+
+// Every frame at the net's input size (the pose net's windows overlap by N - 1 frames).
+std::vector<torch::Tensor> load_frames(const nb::KittiSequence& seq, size_t n, const nb::ExportedModels& m, int camera) {
+  std::vector<torch::Tensor> frames(n);
+  nb::ProgressBar bar("frames", static_cast<long long>(n));
+  for (size_t t = 0; t < n; ++t) {
+    frames[t] = nb::image_to_tensor(seq.image(camera, t, true, m.width, m.height));
+    bar.update(static_cast<long long>(t + 1));
+  }
+  bar.finish();
+  return frames;
+}
+
+void write_metrics(const std::string& path, const std::vector<nb::Pose>& gt, const std::vector<nb::Pose>& odometry,
+                   const std::vector<nb::Pose>& optimised, size_t accepted, size_t rejected,
+                   const std::vector<std::pair<std::string, double>>& timing, double frames_per_s,
+                   const std::vector<nb::OnlineSolve>& solves) {
+  nb::write_file_atomic(path, [&](std::ostream& os) {
+    nb::JsonWriter json(os);
+    json.begin_object();
+    for (const auto& [name, traj] : {std::pair{"odometry", &odometry}, std::pair{"optimised", &optimised}}) {
+      json.key(name).begin_object();
+      for (const auto align : {nb::Alignment::none, nb::Alignment::seven_dof}) {
+        nb::MetricOptions mo;
+        mo.align = align;
+        json.key(align == nb::Alignment::none ? "none" : "7dof").begin_object();
+        nb::write_metrics_json(json, nb::evaluate_odometry(gt, *traj, mo));
+        json.end_object();
+      }
+      json.end_object();
+    }
+    json.key("loops").begin_object().field("accepted", accepted).field("rejected", rejected).end_object();
+    json.key("timing_s").begin_object();
+    for (const auto& [stage, s] : timing) json.field(stage, s);
+    json.end_object();
+    json.field("frames_per_s", frames_per_s);
+    json.key("online_solves").begin_array();
+    for (const nb::OnlineSolve& s : solves)
+      json.begin_object().field("frame", s.frame).field("nodes", s.nodes).field("loop_edges", s.loop_edges)
+          .field("time_s", s.time_s).end_object();
+    json.end_array();
+    json.end_object();
+    os << "\n";
+  });
 }
 
 int run(const Options& o) {
-  const std::string config_path = (fs::path(o.checkpoint) / "config.yaml").string();
-  const nb::TrainConfig cfg = nb::read_train_config(nb::load_yaml_file(config_path), config_path);
+  // Everything that can be wrong with the inputs is checked before any work starts.
   const c10::Device device = nb::select_device(o.device, "--device");
-  nb::DepthNet depth(cfg.depth);
-  nb::PoseNet pose(cfg.pose);
-  nb::load_checkpoint(o.checkpoint, depth, pose, nullptr);
-  depth->to(device);
-  pose->to(device);
-  const nb::KittiSequence seq(o.data.empty() ? cfg.data.root : o.data, o.seq);
-  const size_t n = o.frames > 0 ? std::min(o.frames, seq.size()) : seq.size();
-  const int W = cfg.data.width, H = cfg.data.height, N = cfg.pose.window, cam = cfg.data.left_camera;
-  std::cout << "nb_infer: sequence " << seq.dir() << ", " << n << " frames, window " << N << ", net input " << W << "x"
-            << H << ", " << nb::describe_device(device) << "\n";
+  nb::ExportedModels models = nb::load_exported_models(o.model, device);
+  const nb::KittiSequence seq(o.data, o.seq);
+  const int cam = 2, N = models.window;
+  if (!seq.has_calib()) nb::fail(seq.dir(), ": no calib.txt");
+  if (o.frames > seq.size()) nb::fail("--frames ", o.frames, ": sequence ", seq.dir(), " has ", seq.size(), " frames");
+  const size_t n = o.frames > 0 ? o.frames : seq.size();
+  if (n < static_cast<size_t>(N)) nb::fail(seq.dir(), ": ", n, " frames are fewer than the model's window of ", N);
+  for (const size_t t : {size_t{0}, n - 1})
+    if (!fs::is_regular_file(seq.image_path(cam, t))) nb::fail(seq.image_path(cam, t), ": image not found");
+  const nb::LoopEdgeSource source = nb::parse_loop_edge_source(o.loop_edges);
+  nb::Mat6 local_info = o.local.information(), loop_info = o.loop.information();
+  if (o.information == "identity") local_info = loop_info = nb::Mat6::Identity();
+  if (o.information == "calibrated") {
+    const nb::EdgeSigmas s = nb::read_edge_sigmas((fs::path(o.model) / "edge_sigmas.json").string());
+    local_info = s.local_information(), loop_info = s.loop_information();
+  }
+  // The back-end: configs/posegraph.yaml's keys; without a file its defaults with Huber on loops and
+  // rejection, since loop closing must survive false loops. --robust / --init override either.
+  nb::posegraph::OptimiserOptions oo;
+  if (!o.posegraph_config.empty()) {
+    oo = nb::posegraph::read_optimiser_options(o.posegraph_config);
+  } else {
+    oo.robust = nb::posegraph::RobustKernel::huber;
+    oo.reject_outlier_loops = true;
+  }
+  if (!o.robust.empty()) {
+    oo.robust = nb::posegraph::parse_robust_kernel(o.robust);
+    oo.reject_outlier_loops = oo.robust != nb::posegraph::RobustKernel::none;
+  }
+  if (!o.init.empty()) oo.init = nb::posegraph::parse_initialisation(o.init);
+  oo.threads = nb::app_threads();
+  nb::place::LoopDetectorConfig lc;
+  if (!o.loops_config.empty()) lc = nb::place::load_loop_detector_config(o.loops_config);
+  std::optional<nb::place::Vocabulary> vocabulary;
+  if (!o.vocab.empty()) vocabulary = nb::place::load_vocabulary(o.vocab);
+  fs::create_directories(o.out);
+  std::cout << "nb_infer: sequence " << seq.dir() << ", " << n << " frames, model " << o.model << " (window " << N
+            << ", input " << models.width << "x" << models.height << "), " << nb::describe_device(device) << "\n";
 
-  // Front-end: every window through the pose net, the windowed pose graph.
-  auto t0 = std::chrono::steady_clock::now();
-  std::vector<torch::Tensor> frames(n);
-  for (size_t t = 0; t < n; ++t) frames[t] = nb::image_to_tensor(seq.image(cam, t, true, W, H));
-  const std::vector<nb::WindowEdge> edges = nb::predict_window_edges(pose, frames, device);
-  nb::posegraph::PoseGraph graph = nb::build_window_graph(edges, N, o.local);
-  const std::vector<nb::Pose> odometry = nb::posegraph::poses_in_id_order(graph);
-  std::cout << "front-end: " << edges.size() << " window edges in " << seconds_since(t0) << " s\n";
+  Stopwatch watch;
+  std::vector<std::pair<std::string, double>> timing;
+  const std::vector<torch::Tensor> frames = load_frames(seq, n, models, cam);
+  timing.emplace_back("load_frames", watch.lap());
+  const nb::PoseFunction pose = models.pose_function();
+  const std::vector<nb::WindowEdge> edges =
+      nb::predict_window_edges(pose, nb::consecutive_windows(static_cast<int>(n), N), frames, device);
+  const nb::posegraph::PoseGraph odometry_graph = nb::build_window_graph(edges, N, local_info);
+  const std::vector<nb::Pose> odometry = nb::posegraph::poses_in_id_order(odometry_graph);
+  timing.emplace_back("pose_net", watch.lap());
+  std::cout << "front-end: " << edges.size() << " window edges\n";
 
-  // Loop closing with metric depth from the depth net.
-  std::vector<nb::place::Loop> loops;
-  if (!o.vocab.empty()) {
-    t0 = std::chrono::steady_clock::now();
-    nb::place::LoopDetectorConfig lc;
-    if (!o.loops_config.empty()) lc = nb::place::load_loop_detector_config(o.loops_config);
-    const nb::place::Vocabulary vocabulary = nb::place::load_vocabulary(o.vocab);
+  // Loop closing: detection over all frames, then each accepted loop's edges.
+  nb::LoopDetection found;
+  std::vector<nb::AcceptedLoop> accepted;
+  if (vocabulary) {
     nb::LoopClosingInput in;
     in.camera = cam;
-    in.net_width = W;
-    in.net_height = H;
+    in.net_width = models.width;
+    in.net_height = models.height;
     in.frames = n;
     in.device = device;
-    int non_metric = 0;
-    loops = nb::detect_loops(seq, depth, vocabulary, lc, in, &non_metric);
-    nb::add_loop_edges(graph, loops, o.loop);
-    std::cout << "loop closing: " << loops.size() << " loops (" << non_metric << " without metric pose skipped) in "
-              << seconds_since(t0) << " s\n";
+    in.progress = true;
+    const nb::DepthFunction depth = models.depth_function();
+    found = nb::detect_loops(seq, source == nb::LoopEdgeSource::crossed ? nullptr : &depth, *vocabulary, lc, in);
+    timing.emplace_back("loop_detection", watch.lap());
+    for (const nb::place::Loop& loop : found.loops) {
+      nb::AcceptedLoop a;
+      a.frame = loop.later;
+      if (source != nb::LoopEdgeSource::pnp) {
+        const auto windows = nb::crossed_windows(loop.earlier, loop.later, N);
+        a.edges = nb::crossed_loop_edges(nb::predict_window_edges(pose, windows, frames, device), loop_info);
+      }
+      if (source != nb::LoopEdgeSource::crossed) {
+        const auto pnp = nb::pnp_loop_edges({loop}, loop_info);
+        a.edges.insert(a.edges.end(), pnp.begin(), pnp.end());
+      }
+      accepted.push_back(std::move(a));
+    }
+    timing.emplace_back("loop_edges", watch.lap());
+    std::cout << "loop closing: " << found.loops.size() << " loops (" << o.loop_edges << " edges; depth net on "
+              << found.depth_frames << " frames; " << found.non_metric << " without metric pose left out)\n";
   }
-  nb::posegraph::write_g2o((fs::path(o.out) / "graph.g2o").string(), graph);
 
-  // Back-end: global SE(3) pose graph.
-  nb::posegraph::OptimizerOptions oo;
-  oo.init = nb::posegraph::parse_initialisation(o.init);
-  oo.robust = nb::posegraph::parse_robust_kernel(o.robust);
-  oo.reject_outlier_loops = oo.robust != nb::posegraph::RobustKernel::none;
-  oo.threads = nb::app_threads();
-  const nb::posegraph::OptimizerReport report = nb::posegraph::optimize(graph, oo);
-  const std::vector<nb::Pose> optimised = nb::posegraph::poses_in_id_order(graph);
-  std::cout << "back-end: chi2 " << report.initial_chi2 << " -> " << report.final_chi2 << " in " << report.iterations
-            << " iterations, " << report.time_s << " s (" << report.termination << "), "
-            << report.rejected_loops.size() << " loops rejected\n";
+  // Back-end: the global SE(3) pose graph, at every accepted loop (online) or once at the end (batch).
+  nb::OnlineResult result;
+  if (o.online) {
+    result = nb::optimise_online(odometry_graph, accepted, oo);
+  } else {
+    nb::AcceptedLoop all;
+    all.frame = static_cast<int>(n) - 1;
+    for (const auto& a : accepted) all.edges.insert(all.edges.end(), a.edges.begin(), a.edges.end());
+    result = nb::optimise_online(odometry_graph, {all}, oo);
+  }
+  const std::vector<nb::Pose> optimised = nb::posegraph::poses_in_id_order(result.graph);
+  timing.emplace_back("back_end", watch.lap());
+  for (const nb::OnlineSolve& s : result.solves)
+    std::cout << "back-end: solve at frame " << s.frame << ": " << s.nodes << " nodes, " << s.loop_edges
+              << " loop edges, " << s.time_s << " s\n";
+  // A loop counts as rejected when the back-end switched off all of its edges.
+  std::set<std::pair<int, int>> off;
+  for (const auto& r : result.last.rejected_loops) off.insert({r.from, r.to});
+  size_t rejected = 0;
+  for (const auto& a : accepted)
+    rejected += !a.edges.empty() && std::all_of(a.edges.begin(), a.edges.end(), [&](const nb::posegraph::Edge& e) {
+      return off.count({e.from, e.to}) > 0;
+    });
+  std::cout << "back-end: chi2 " << result.last.initial_chi2 << " -> " << result.last.final_chi2 << " ("
+            << result.last.termination << "), " << rejected << " of " << accepted.size() << " loops rejected\n";
 
-  nb::write_kitti_poses((fs::path(o.out) / "odometry.txt").string(), odometry);
-  nb::write_kitti_poses((fs::path(o.out) / "optimised.txt").string(), optimised);
-  nb::place::write_loops((fs::path(o.out) / "loops.txt").string(), loops);
+  const fs::path out(o.out);
+  nb::write_kitti_poses((out / "odometry.txt").string(), odometry);
+  nb::write_kitti_poses((out / "optimised.txt").string(), optimised);
+  nb::place::write_loops((out / "loops.txt").string(), found.loops);
+  nb::posegraph::write_g2o((out / "graph.g2o").string(), result.graph);
+  timing.emplace_back("outputs", watch.lap());
+  const double total_s = watch.total();
+  timing.emplace_back("total", total_s);
+  const double fps = static_cast<double>(n) / total_s;
+  std::cout << "nb_infer: " << n << " frames in " << total_s << " s (" << fps << " frames/s; model load and input "
+            << "checks before that)\n";
   if (seq.has_poses()) {
-    const std::vector<nb::Pose> gt(seq.poses().begin(), seq.poses().begin() + static_cast<long>(n));
+    std::vector<nb::Pose> gt(seq.poses().begin(), seq.poses().begin() + static_cast<long>(n));
+    const nb::Pose first_inv = gt.front().inverse();
+    for (nb::Pose& T : gt) T = first_inv * T;
+    write_metrics((out / "metrics.json").string(), gt, odometry, optimised, accepted.size(), rejected, timing, fps,
+                  result.solves);
     std::vector<std::pair<std::string, nb::OdometryMetrics>> rows;
     for (const auto align : {nb::Alignment::none, nb::Alignment::seven_dof}) {
       nb::MetricOptions mo;
       mo.align = align;
       const std::string suffix = align == nb::Alignment::none ? "" : "+7dof";
-      rows.emplace_back("odom" + suffix, nb::evaluate_odometry(gt, odometry, mo));
-      rows.emplace_back("pgo" + suffix, nb::evaluate_odometry(gt, optimised, mo));
+      rows.emplace_back("odometry" + suffix, nb::evaluate_odometry(gt, odometry, mo));
+      rows.emplace_back("optimised" + suffix, nb::evaluate_odometry(gt, optimised, mo));
     }
     nb::print_metrics_table(std::cout, rows);
+    std::vector<std::pair<int, int>> links;
+    for (const auto& a : accepted)
+      for (const auto& e : a.edges) links.emplace_back(e.from, e.to);
+    const auto positions = [](const std::vector<nb::Pose>& traj) {
+      std::vector<Eigen::Vector3d> p;
+      for (const nb::Pose& T : traj) p.push_back(T.translation());
+      return p;
+    };
+    char caption[160];
+    std::snprintf(caption, sizeof(caption), "t_err %.2f %% -> %.2f %%, ATE %.2f m -> %.2f m (no alignment)",
+                  rows[0].second.t_err_pct, rows[1].second.t_err_pct, rows[0].second.ate_m, rows[1].second.ate_m);
+    nb::plot_top_view((out / "top_view.png").string(),
+                      {{"ground truth", positions(gt)}, {"odometry", positions(odometry)}, {"optimised", positions(optimised)}},
+                      links, "sequence " + seq.name() + ": " + std::to_string(accepted.size()) + " loops", caption);
   }
-  std::cout << "wrote odometry.txt, optimised.txt, loops.txt, graph.g2o to " << o.out << "\n";
+  std::cout << "wrote odometry.txt, optimised.txt, loops.txt, graph.g2o" << (seq.has_poses() ? ", metrics.json, top_view.png" : "")
+            << " to " << o.out << "\n";
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App cli{"Odometry + loop closing on one sequence with trained nets (the paper's inference)", "nb_infer"};
+  CLI::App cli{"Odometry + loop closing on one sequence with exported models (the paper's inference)", "nb_infer"};
   Options o;
-  cli.add_option("--checkpoint", o.checkpoint, "Training output folder (checkpoint.pt + config.yaml)")->required();
-  cli.add_option("--data", o.data, "Dataset root (sequences/, poses/); default: the training config's data.root");
+  cli.add_option("--model", o.model, "Exported model folder (nb_export: pose_net.pt, depth_net.pt)")->required();
+  cli.add_option("--data", o.data, "Dataset root (sequences/, poses/)")->required();
   cli.add_option("--seq", o.seq, "Sequence name, e.g. 09")->required();
   cli.add_option("--vocab", o.vocab, "ORB vocabulary (nb_vocab binary or DBoW2 text); without it no loop closing");
   cli.add_option("--loops-config", o.loops_config, "Loop detector YAML (configs/loops.yaml)");
+  cli.add_option("--loop-edges", o.loop_edges, "Loop edges: crossed (the paper's crossed windows) | pnp | both")
+      ->check(CLI::IsMember({"crossed", "pnp", "both"}));
+  cli.add_flag("--online", o.online, "Optimise the graph of the frames so far at every accepted loop (the paper)");
   cli.add_option("--out", o.out, "Output folder");
   cli.add_option("--frames", o.frames, "Use only the first N frames (0 = all)");
   cli.add_option("--device", o.device, "cpu | cuda | auto")->check(CLI::IsMember({"cpu", "cuda", "auto"}));
-  cli.add_option("--robust", o.robust, "Robust kernel on loop edges: none | huber | cauchy")
+  cli.add_option("--posegraph-config", o.posegraph_config,
+                 "Back-end YAML (configs/posegraph.yaml); default: its defaults with robust huber and loop rejection");
+  cli.add_option("--robust", o.robust, "Robust kernel on loop edges: none | huber | cauchy (rejection unless none)")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   cli.add_option("--init", o.init, "Pose graph initialisation: odometry | chordal")
       ->check(CLI::IsMember({"odometry", "chordal"}));
+  cli.add_option("--information", o.information,
+                 "Edge information: sigmas (diagonal from the --*-sigma-* options) | identity (the paper) | "
+                 "calibrated (MODEL/edge_sigmas.json from nb_export --calibrate)")
+      ->check(CLI::IsMember({"sigmas", "identity", "calibrated"}));
   cli.add_option("--local-sigma-t", o.local.trans_sigma_m, "Window edge translation sigma (m)")->check(CLI::PositiveNumber);
   cli.add_option("--local-sigma-r", o.local.rot_sigma_rad, "Window edge rotation sigma (rad)")->check(CLI::PositiveNumber);
   cli.add_option("--loop-sigma-t", o.loop.trans_sigma_m, "Loop edge translation sigma (m)")->check(CLI::PositiveNumber);

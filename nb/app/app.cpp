@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 #include <thread>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb {
 namespace {

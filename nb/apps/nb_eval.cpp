@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "nb/app/app.h"
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/eval/eval_plots.h"
 #include "nb/eval/metrics_report.h"
 #include "nb/io/atomic_file.h"

@@ -1,28 +1,109 @@
 #include "nb/config/config_reader.h"
 
+#include <algorithm>
 #include <filesystem>
+#include <optional>
 
 namespace nb {
 
-YAML::Node load_yaml_file(const std::string& path) {
-  if (!std::filesystem::exists(path)) fail("config file not found: ", path);
+namespace {
+
+namespace fs = std::filesystem;
+
+// A copy made through the node API, so it has no line: the lines of a base or a --set value would be
+// misread as lines of the file being read.
+YAML::Node copy_without_lines(const YAML::Node& node) {
+  YAML::Node copy;
+  if (node.IsScalar()) {
+    copy = node.Scalar();
+    copy.SetTag(node.Tag());
+  } else if (node.IsSequence()) {
+    copy = YAML::Node(YAML::NodeType::Sequence);
+    for (const YAML::Node& v : node) copy.push_back(copy_without_lines(v));
+  } else if (node.IsMap()) {
+    copy = YAML::Node(YAML::NodeType::Map);
+    for (const auto& kv : node) copy[kv.first.Scalar()] = copy_without_lines(kv.second);
+  }
+  return copy;
+}
+
+// The first key repeated within one mapping, as its key path and position. yaml-cpp keeps both and
+// reads the first, so the later one would be silently ignored.
+std::optional<std::pair<std::string, YAML::Mark>> repeated_key(const YAML::Node& node, const std::string& prefix) {
+  if (node.IsSequence())
+    for (const YAML::Node& v : node)
+      if (auto r = repeated_key(v, prefix)) return r;
+  if (!node.IsMap()) return std::nullopt;
+  std::set<std::string> seen;
+  for (const auto& kv : node) {
+    const std::string key = kv.first.Scalar(), path = prefix.empty() ? key : prefix + "." + key;
+    if (!seen.insert(key).second) return std::make_pair(path, kv.first.Mark());
+    if (auto r = repeated_key(kv.second, path)) return r;
+  }
+  return std::nullopt;
+}
+
+// Adds to `own` every key of `base` that it lacks or leaves empty, merging mappings that both have.
+void inherit(YAML::Node own, const YAML::Node& base) {
+  for (const auto& kv : base) {
+    const std::string key = kv.first.Scalar();
+    const YAML::Node mine = own[key];
+    if (!mine || mine.IsNull()) own[key] = copy_without_lines(kv.second);
+    else if (mine.IsMap() && kv.second.IsMap()) inherit(mine, kv.second);
+  }
+}
+
+// load_yaml_file for one link of a base chain; `chain` holds the canonical paths of the files including it.
+YAML::Node load_chain(const std::string& path, std::vector<fs::path>& chain) {
+  YAML::Node root;
   try {
-    return YAML::LoadFile(path);
+    root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
     fail(path, ":", e.mark.line + 1, ": YAML error: ", e.msg);
   }
+  if (const auto r = repeated_key(root, "")) fail(path, ":", r->second.line + 1, ": duplicate key '", r->first, "'");
+  if (!root.IsMap() || !root["base"]) return root;
+
+  const YAML::Node base = root["base"];
+  const int line = base.Mark().line + 1;
+  if (!base.IsScalar()) fail(path, ":", line, ": 'base' must name a YAML file");
+  const fs::path base_path = fs::path(path).parent_path() / base.Scalar();
+  if (!fs::is_regular_file(base_path)) fail(path, ":", line, ": base file not found: ", base_path.string());
+  chain.push_back(fs::canonical(path));
+  const fs::path id = fs::canonical(base_path);
+  if (std::find(chain.begin(), chain.end(), id) != chain.end()) {
+    std::string cycle;
+    for (const fs::path& p : chain) cycle += p.string() + " -> ";
+    fail(path, ":", line, ": base cycle: ", cycle, id.string());
+  }
+  const YAML::Node inherited = load_chain(base_path.string(), chain);
+  chain.pop_back();
+  if (!inherited.IsMap() && !inherited.IsNull()) fail(base_path.string(), ": a base must be a mapping of key: value");
+  root.remove("base");
+  inherit(root, inherited);
+  return root;
+}
+
+}  // namespace
+
+YAML::Node load_yaml_file(const std::string& path) {
+  if (!fs::exists(path)) fail("config file not found: ", path);
+  std::vector<fs::path> chain;
+  return load_chain(path, chain);
 }
 
 void apply_yaml_override(YAML::Node& root, const std::string& assignment, bool allow_new) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) fail("--set expects key.path=value, got '", assignment, "'");
   const std::string key = assignment.substr(0, eq);
-  YAML::Node value;
+  YAML::Node parsed;
   try {
-    value = YAML::Load(assignment.substr(eq + 1));
+    parsed = YAML::Load(assignment.substr(eq + 1));
   } catch (const YAML::Exception& e) {
     fail("--set ", key, ": cannot parse value: ", e.msg);
   }
+  if (const auto r = repeated_key(parsed, "")) fail("--set ", key, ": duplicate key '", r->first, "'");
+  const YAML::Node value = copy_without_lines(parsed);
   // Walk the path; yaml-cpp nodes are handles, so assigning through `cur` edits `root`.
   std::vector<std::string> parts;
   for (size_t start = 0;;) {
@@ -33,7 +114,11 @@ void apply_yaml_override(YAML::Node& root, const std::string& assignment, bool a
   }
   YAML::Node cur = root;
   for (size_t i = 0; i < parts.size(); ++i) {
-    if (!cur.IsMap() && !(allow_new && cur.IsNull())) fail("--set ", key, ": '", parts[i - 1], "' is not a mapping");
+    if (!cur.IsMap() && !(allow_new && cur.IsNull())) {
+      if (i > 0) fail("--set ", key, ": '", parts[i - 1], "' is not a mapping");
+      if (cur.IsNull()) fail("--set ", key, ": unknown key '", parts[i], "' (the config is empty)");
+      fail("--set ", key, ": the config is not a mapping of key: value");
+    }
     if (!allow_new && !cur[parts[i]]) fail("--set ", key, ": unknown key '", parts[i], "'");
     if (i + 1 == parts.size()) {
       cur[parts[i]] = value;
@@ -66,22 +151,25 @@ ConfigReader ConfigReader::child(const std::string& key) {
 
 void ConfigReader::finish() const {
   if (!node_ || !node_.IsMap()) return;
-  std::string unknown;
-  int line = -1;
+  std::string unknown, at;
   for (const auto& kv : node_) {
     const std::string k = kv.first.as<std::string>();
     if (used_.count(k)) continue;
-    if (line < 0) line = kv.first.Mark().line + 1;
+    if (unknown.empty()) at = where(kv.first);
     unknown += (unknown.empty() ? "'" : ", '") + path_of(k) + "'";
   }
-  if (!unknown.empty()) fail(file_, ":", line, ": unknown key ", unknown);
+  if (!unknown.empty()) fail(at, ": unknown key ", unknown);
+}
+
+std::string ConfigReader::where(const YAML::Node& node) const {
+  const int line = node.Mark().line;
+  return line >= 0 ? file_ + ":" + std::to_string(line + 1) : file_;
 }
 
 void ConfigReader::error(const std::string& message) const { fail(file_, ": ", message); }
 
 void ConfigReader::error_at(const YAML::Node& node, const std::string& key, const std::string& message) const {
-  const int line = node.Mark().line;
-  fail(file_, line >= 0 ? ":" + std::to_string(line + 1) : std::string(), ": '", path_of(key), "' ", message);
+  fail(where(node), ": '", path_of(key), "' ", message);
 }
 
 }  // namespace nb

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb {
 

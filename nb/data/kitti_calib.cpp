@@ -4,7 +4,7 @@
 #include <iomanip>
 #include <ostream>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/line_reader.h"
 

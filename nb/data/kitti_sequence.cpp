@@ -5,7 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/data/depth_png.h"
 #include "nb/io/line_reader.h"
 #include "nb/io/pose_io.h"

@@ -3,10 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/io/atomic_file.h"
 
 namespace nb {
@@ -50,16 +51,19 @@ void legend(cv::Mat& img, cv::Point at, const std::vector<std::pair<std::string,
 
 }  // namespace
 
-void plot_top_view(const std::string& png_path, const OdometryMetrics& m, const std::string& title) {
+void plot_top_view(const std::string& png_path, const std::vector<TopViewTrack>& tracks,
+                   const std::vector<std::pair<int, int>>& links, const std::string& title, const std::string& caption) {
   const int size = 800, margin = 60;
+  const cv::Scalar palette[] = {kGt, kEst, kRot, cv::Scalar(40, 160, 40)};
   cv::Mat img(size, size, CV_8UC3, cv::Scalar(255, 255, 255));
   double xmin = 1e300, xmax = -1e300, zmin = 1e300, zmax = -1e300;
-  for (const auto* set : {&m.gt_positions, &m.est_positions})
-    for (const auto& p : *set) {
+  for (const TopViewTrack& t : tracks)
+    for (const auto& p : t.positions) {
       xmin = std::min(xmin, p.x()), xmax = std::max(xmax, p.x());
       zmin = std::min(zmin, p.z()), zmax = std::max(zmax, p.z());
     }
-  if (m.gt_positions.empty()) fail("nothing to plot for ", png_path);
+  if (tracks.empty() || tracks.front().positions.empty()) fail("nothing to plot for ", png_path);
+  if (tracks.size() > std::size(palette)) fail("at most ", std::size(palette), " tracks per plot (", png_path, ")");
   const double span = std::max({xmax - xmin, zmax - zmin, 1e-3});
   const double scale = (size - 2 * margin) / span;  // pixels per metre, same on both axes
   const double cx = 0.5 * (xmin + xmax), cz = 0.5 * (zmin + zmax);
@@ -67,14 +71,21 @@ void plot_top_view(const std::string& png_path, const OdometryMetrics& m, const 
     return cv::Point(static_cast<int>(std::lround(size / 2 + (p.x() - cx) * scale)),
                      static_cast<int>(std::lround(size / 2 - (p.z() - cz) * scale)));
   };
-  auto draw = [&](const std::vector<Eigen::Vector3d>& pts, const cv::Scalar& colour) {
-    for (size_t i = 1; i < pts.size(); ++i) cv::line(img, to_px(pts[i - 1]), to_px(pts[i]), colour, 2, cv::LINE_AA);
-  };
-  draw(m.gt_positions, kGt);
-  draw(m.est_positions, kEst);
-  cv::circle(img, to_px(m.gt_positions.front()), 6, kBlack, 2, cv::LINE_AA);
-  text(img, "start", to_px(m.gt_positions.front()) + cv::Point(8, -8));
-  legend(img, {margin / 2, margin}, {{"ground truth", kGt}, {"estimate", kEst}});
+  const std::vector<Eigen::Vector3d>& last = tracks.back().positions;
+  for (const auto& [a, b] : links)
+    if (a >= 0 && b >= 0 && static_cast<size_t>(std::max(a, b)) < last.size())
+      cv::line(img, to_px(last[static_cast<size_t>(a)]), to_px(last[static_cast<size_t>(b)]), cv::Scalar(40, 160, 40), 1,
+               cv::LINE_AA);
+  std::vector<std::pair<std::string, cv::Scalar>> entries;
+  for (size_t k = 0; k < tracks.size(); ++k) {
+    const auto& pts = tracks[k].positions;
+    for (size_t i = 1; i < pts.size(); ++i) cv::line(img, to_px(pts[i - 1]), to_px(pts[i]), palette[k], 2, cv::LINE_AA);
+    entries.emplace_back(tracks[k].label, palette[k]);
+  }
+  if (!links.empty()) entries.emplace_back("loop edges", cv::Scalar(40, 160, 40));
+  cv::circle(img, to_px(tracks.front().positions.front()), 6, kBlack, 2, cv::LINE_AA);
+  text(img, "start", to_px(tracks.front().positions.front()) + cv::Point(8, -8));
+  legend(img, {margin / 2, margin}, entries);
   // Scale bar: a nice length of about a fifth of the plot.
   const double bar_m = nice_step(span / 5);
   const int bar_px = static_cast<int>(bar_m * scale);
@@ -84,12 +95,16 @@ void plot_top_view(const std::string& png_path, const OdometryMetrics& m, const 
   cv::line(img, b0 + cv::Point(bar_px, -5), b0 + cv::Point(bar_px, 5), kBlack, 2);
   text(img, format_number(bar_m) + " m", b0 + cv::Point(bar_px / 2 - 20, -10));
   text(img, title, {margin / 2, margin / 2}, 0.6);
+  text(img, caption, {margin / 2, size - 12}, 0.45);
+  text(img, "x (m) right, z (m) up", {size - 230, margin / 2}, 0.45);
+  save_png(png_path, img);
+}
+
+void plot_top_view(const std::string& png_path, const OdometryMetrics& m, const std::string& title) {
   char stats[128];
   std::snprintf(stats, sizeof(stats), "t_err %.2f %%  r_err %.2f deg/100m  ATE %.2f m  (align %s)", m.t_err_pct,
                 m.r_err_deg_per_100m, m.ate_m, alignment_name(m.align).c_str());
-  text(img, stats, {margin / 2, size - 12}, 0.45);
-  text(img, "x (m) right, z (m) up", {size - 230, margin / 2}, 0.45);
-  save_png(png_path, img);
+  plot_top_view(png_path, {{"ground truth", m.gt_positions}, {"estimate", m.est_positions}}, {}, title, stats);
 }
 
 void plot_segment_errors(const std::string& png_path, const OdometryMetrics& m, const std::string& title) {

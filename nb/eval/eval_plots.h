@@ -2,11 +2,21 @@
 // KITTI segment errors against segment length.
 #pragma once
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "nb/eval/odometry_metrics.h"
 
 namespace nb {
 
+struct TopViewTrack {
+  std::string label;
+  std::vector<Eigen::Vector3d> positions;
+};
+// Top view (x right, z up) of up to 4 tracks, the first the reference (dark grey), then red, blue, green;
+// `links` join frames of the last track (thin green lines: loop edges); `caption` under the plot.
+void plot_top_view(const std::string& png_path, const std::vector<TopViewTrack>& tracks,
+                   const std::vector<std::pair<int, int>>& links, const std::string& title, const std::string& caption);
 // Top view of m.gt_positions and m.est_positions (x right, z up), legend and a metre scale bar.
 void plot_top_view(const std::string& png_path, const OdometryMetrics& m, const std::string& title);
 // Two panels: translation error (%) and rotation error (deg/100 m) for each segment length.

@@ -6,7 +6,7 @@
 #include <limits>
 #include <numeric>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb {
 namespace {

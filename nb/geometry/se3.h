@@ -20,8 +20,8 @@ Vec6 log(const Pose& T);
 Pose from_matrix(const Eigen::Matrix4d& M);
 // Adjoint of T acting on [rho; phi] twists: Ad_T xi = log(T exp(xi) T^-1).
 Mat6 adjoint(const Pose& T);
-// Relative pose T_a_b = T_w_a^-1 T_w_b.
-inline Pose between(const Pose& T_w_a, const Pose& T_w_b) { return T_w_a.inverse() * T_w_b; }
+// Relative pose T_a_b = T_world_a^-1 T_world_b.
+inline Pose between(const Pose& T_world_a, const Pose& T_world_b) { return T_world_a.inverse() * T_world_b; }
 
 }  // namespace se3
 }  // namespace nb

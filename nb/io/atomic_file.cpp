@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb {
 namespace fs = std::filesystem;

@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb {
 

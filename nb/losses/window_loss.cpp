@@ -7,7 +7,7 @@
 #include "nb/losses/photometric.h"
 #include "nb/losses/smoothness.h"
 #include "nb/models/depth_net.h"
-#include "nb/models/pose_net.h"
+#include "nb/geometry/window_edges.h"
 #include "nb/torch/geometry.h"
 
 namespace nb {

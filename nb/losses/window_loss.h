@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "nb/torch/window_batch.h"
+
 namespace nb {
 
 struct WindowLossOptions {
@@ -22,13 +24,6 @@ struct WindowLossOptions {
   // back to zero rotation on the straights then outweighs it; at 1/8 the turn wins (a coarse-to-fine
   // schedule starts there).
   int temporal_level = 0;
-};
-
-struct WindowBatch {
-  torch::Tensor frames;       // [B, N, 3, H, W] consecutive left images in [0, 1]
-  torch::Tensor right;        // [B, 3, H, W] the right image of frame 0
-  torch::Tensor K, K_inv;     // [B, 3, 3] at (H, W)
-  torch::Tensor T_right_left; // [B, 4, 4] points of the left camera into the right camera
 };
 
 struct WindowLoss {

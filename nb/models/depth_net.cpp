@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb {
 namespace {

@@ -3,17 +3,9 @@
 #include <torch/nn/modules/activation.h>
 #include <torch/nn/modules/conv.h>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb {
-
-std::vector<std::pair<int, int>> pose_edges(int n) {
-  std::vector<std::pair<int, int>> edges;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      if (i != j) edges.emplace_back(i, j);
-  return edges;
-}
 
 PoseNetImpl::PoseNetImpl(const PoseNetOptions& options) : options_(options) {
   namespace nn = torch::nn;
@@ -38,12 +30,12 @@ torch::Tensor PoseNetImpl::forward(const torch::Tensor& frames) {
   if (frames.size(1) != 3 * options_.window)
     fail("pose net expects ", 3 * options_.window, " input channels, got ", frames.size(1));
   const auto x = (frames - 0.45) / 0.225;
-  const auto predict = [&](const torch::Tensor& input) {
-    return body->forward(input).mean({2, 3}).view({frames.size(0), -1, 6});
-  };
+  // The batch size stays symbolic (-1) so that a traced module takes any batch.
+  const int64_t edges = static_cast<int64_t>(options_.window) * (options_.window - 1);
+  const auto predict = [&](const torch::Tensor& input) { return body->forward(input).mean({2, 3}).view({-1, edges, 6}); };
   auto out = predict(x);
   if (options_.mirror_symmetric) {
-    // x -> -x in every camera: T_ij's tx, ry, rz change sign (see mirrored() in nb/torch/window_dataset.h).
+    // x -> -x in every camera: T_to_from's tx, ry, rz change sign (see mirrored() in nb/torch/window_dataset.h).
     const auto sign = torch::tensor({-1.0f, 1.0f, 1.0f, 1.0f, -1.0f, -1.0f}, out.options());
     out = (out + predict(x.flip({3})) * sign) / 2;
   }

@@ -1,22 +1,15 @@
 // Pose net: a window of N frames stacked on channels predicts the windowed pose graph, a relative motion
-// for every ordered pair (i, j), i != j.
-//
-// Edge order: e = 0.. N(N-1)-1 runs over i = 0..N-1, then j = 0..N-1 skipping j == i (for N = 3:
-// 01, 02, 10, 12, 20, 21); see pose_edges(). Each edge is 6 numbers (tx, ty, tz, rx, ry, rz), Euler angles
-// as nb/geometry/euler.h, and T_ij = [R | t] takes points of view i into view j:
-//   X_j = T_ij X_i,   p_j ~ K T_ij D_i K^-1 p_i.
-// In the project's frame naming T_ij is T_j_i (camera j from camera i).
+// for every ordered pair of frames (from, to), from != to, in nb::pose_edges(N) order
+// (nb/geometry/window_edges.h; for N = 3: 01, 02, 10, 12, 20, 21). Each edge is 6 numbers
+// (tx, ty, tz, rx, ry, rz), Euler angles as nb/geometry/euler.h, and [R | t] is T_to_from: it takes
+// points of view `from` into view `to`:  X_to = T_to_from X_from,  p_to ~ K T_to_from D_from K^-1 p_from.
 #pragma once
 #include <torch/nn/module.h>
 #include <torch/nn/modules/container/sequential.h>
 
-#include <utility>
 #include <vector>
 
 namespace nb {
-
-// The ordered pairs (i, j) of a window of n frames, in the net's output order.
-std::vector<std::pair<int, int>> pose_edges(int n);
 
 struct PoseNetOptions {
   int window = 3;                                                  // N

@@ -2,7 +2,7 @@
 
 #include <torch/torch.h>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/torch/geometry.h"
 
 namespace nb {
@@ -16,37 +16,45 @@ Pose tensor_to_pose(const torch::Tensor& T) {
   return se3::from_matrix(M);
 }
 
-std::vector<WindowEdge> predict_window_edges(PoseNet& net, const std::vector<torch::Tensor>& frames,
-                                             const c10::Device& device, int batch) {
-  const int N = net->options().window;
-  const int n = static_cast<int>(frames.size());
+std::vector<std::vector<int>> consecutive_windows(int n, int N) {
   if (n < N) fail(n, " frames are fewer than one window of ", N);
-  const bool was_training = net->is_training();
-  net->eval();
-  torch::NoGradGuard no_grad;
-  const auto pairs = pose_edges(N);
-  std::vector<WindowEdge> edges;
-  for (int t0 = 0; t0 + N <= n; t0 += batch) {
-    std::vector<torch::Tensor> windows;
-    for (int t = t0; t < std::min(t0 + batch, n - N + 1); ++t)
-      windows.push_back(torch::cat(std::vector<torch::Tensor>(frames.begin() + t, frames.begin() + t + N), 0));
-    const auto out = net->forward(torch::stack(windows).to(device));  // [b, E, 6]
-    const auto T = torch_geo::pose_vec_to_matrix(out.reshape({-1, 6})).to(torch::kCPU, torch::kFloat64);
-    for (int b = 0; b < static_cast<int>(windows.size()); ++b)
-      for (size_t e = 0; e < pairs.size(); ++e)
-        edges.push_back({t0 + b, t0 + b + pairs[e].first, t0 + b + pairs[e].second,
-                         tensor_to_pose(T[b * static_cast<int64_t>(pairs.size()) + static_cast<int64_t>(e)])});
+  std::vector<std::vector<int>> windows;
+  for (int t = 0; t + N <= n; ++t) {
+    windows.emplace_back();
+    for (int k = 0; k < N; ++k) windows.back().push_back(t + k);
   }
-  net->train(was_training);
-  return edges;
+  return windows;
 }
 
-std::vector<Pose> chain_window_odometry(const std::vector<WindowEdge>& edges, int window) {
-  std::vector<Pose> traj{Pose::Identity()};
-  const size_t per_window = static_cast<size_t>(window) * (window - 1);
-  // Edge (1, 0) of each window is T_t_{t+1} (points of t+1 into t), index N - 1 in pose_edges order.
-  for (size_t w = 0; w * per_window < edges.size(); ++w) traj.push_back(traj.back() * edges[w * per_window + window - 1].T_j_i);
-  return traj;
+std::vector<WindowEdge> predict_window_edges(const PoseFunction& net, const std::vector<std::vector<int>>& windows,
+                                             const std::vector<torch::Tensor>& images, const c10::Device& device,
+                                             int batch) {
+  torch::NoGradGuard no_grad;
+  std::vector<WindowEdge> edges;
+  for (size_t w0 = 0; w0 < windows.size(); w0 += static_cast<size_t>(batch)) {
+    const size_t w1 = std::min(windows.size(), w0 + static_cast<size_t>(batch));
+    std::vector<torch::Tensor> stacked;
+    for (size_t w = w0; w < w1; ++w) {
+      std::vector<torch::Tensor> views;
+      for (const int t : windows[w]) {
+        if (t < 0 || static_cast<size_t>(t) >= images.size()) fail("window frame ", t, " is outside the ", images.size(), " frames");
+        views.push_back(images[static_cast<size_t>(t)]);
+      }
+      stacked.push_back(torch::cat(views, 0));
+    }
+    const auto out = net(torch::stack(stacked).to(device));  // [b, E, 6]
+    const auto T = torch_geo::pose_vec_to_matrix(out.reshape({-1, 6})).to(torch::kCPU, torch::kFloat64);
+    for (size_t w = w0; w < w1; ++w) {
+      const auto pairs = pose_edges(static_cast<int>(windows[w].size()));
+      if (out.size(1) != static_cast<int64_t>(pairs.size()))
+        fail("pose net gives ", out.size(1), " edges per window; a window of ", windows[w].size(), " needs ", pairs.size());
+      for (size_t e = 0; e < pairs.size(); ++e)
+        edges.push_back({windows[w].front(), windows[w][static_cast<size_t>(pairs[e].first)],
+                         windows[w][static_cast<size_t>(pairs[e].second)],
+                         tensor_to_pose(T[static_cast<int64_t>((w - w0) * pairs.size() + e)])});
+    }
+  }
+  return edges;
 }
 
 }  // namespace nb

@@ -3,7 +3,7 @@
 #include <torch/nn/functional/activation.h>
 #include <torch/nn/modules/activation.h>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb {
 namespace {

@@ -6,7 +6,7 @@
 #include <functional>
 #include <thread>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/synth/texture.h"
 
 namespace nb::synth {

@@ -8,7 +8,7 @@
 
 #include <Eigen/Geometry>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/synth/noise.h"
 
 namespace nb::synth {

@@ -1,6 +1,6 @@
 #include "nb/synth/synth_options.h"
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb::synth {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/synth/camera_effects.h"
 #include "nb/synth/noise.h"
 #include "nb/synth/renderer.h"

@@ -12,7 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/pose_io.h"

@@ -6,7 +6,7 @@
 #pragma once
 #include <string>
 
-#include "nb/synth/loop_pairs.h"
+#include "nb/eval/loop_truth.h"
 #include "nb/synth/synth_options.h"
 
 namespace nb::synth {

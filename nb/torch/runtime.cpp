@@ -3,7 +3,7 @@
 #include <ATen/Parallel.h>
 #include <torch/cuda.h>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <random>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb {
 

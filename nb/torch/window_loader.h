@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "nb/losses/window_loss.h"
+#include "nb/torch/window_batch.h"
 #include "nb/torch/window_dataset.h"
 
 namespace nb {

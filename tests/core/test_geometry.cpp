@@ -8,6 +8,7 @@
 #include "nb/geometry/quaternion.h"
 #include "nb/geometry/se3.h"
 #include "nb/geometry/so3.h"
+#include "support/numerical_jacobian.h"
 
 namespace {
 using Eigen::Matrix3d;
@@ -53,15 +54,9 @@ TEST(So3, LeftJacobianMatchesNumericalDerivative) {
   std::mt19937 rng(3);
   for (double a : {1e-9, 1e-3, 0.3, 1.5, 2.8}) {
     const Vector3d w = a * random_axis(rng);
-    Matrix3d numeric;
-    const double h = 1e-6;
-    for (int k = 0; k < 3; ++k) {
-      Vector3d d = Vector3d::Zero();
-      d(k) = h;
-      const Vector3d plus = nb::so3::log(nb::so3::exp(w + d) * nb::so3::exp(w).transpose());
-      const Vector3d minus = nb::so3::log(nb::so3::exp(w - d) * nb::so3::exp(w).transpose());
-      numeric.col(k) = (plus - minus) / (2 * h);
-    }
+    const Matrix3d inv = nb::so3::exp(w).transpose();
+    const Matrix3d numeric =
+        nb::test::numerical_jacobian<3>([&](const Vector3d& d) { return nb::so3::log(nb::so3::exp(w + d) * inv); });
     EXPECT_LT((nb::so3::left_jacobian(w) - numeric).norm(), 1e-7) << "angle " << a;
     EXPECT_LT((nb::so3::left_jacobian_inverse(w) * nb::so3::left_jacobian(w) - Matrix3d::Identity()).norm(), 1e-10);
   }

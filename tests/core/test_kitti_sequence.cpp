@@ -5,7 +5,7 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/data/kitti_sequence.h"
 #include "support/error_message.h"
 #include "support/test_data.h"

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/eval/odometry_metrics.h"
 #include "nb/io/pose_io.h"
 #include "support/test_data.h"

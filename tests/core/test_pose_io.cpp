@@ -5,7 +5,7 @@
 #include <fstream>
 #include <functional>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/geometry/se3.h"
 #include "nb/io/pose_io.h"
 #include "support/error_message.h"

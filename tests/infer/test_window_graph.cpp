@@ -2,7 +2,7 @@
 // checked on exact window measurements taken from the real KITTI ground truth.
 #include <gtest/gtest.h>
 
-#include "backend/pose_graph/optimizer.h"
+#include "backend/pose_graph/optimiser.h"
 #include "infer/loop_closing.h"
 #include "infer/window_graph.h"
 #include "nb/eval/odometry_metrics.h"
@@ -12,7 +12,8 @@
 
 namespace {
 
-// What a perfect pose net says for every window of N frames: T_j_i = T_w_j^-1 T_w_i, in pose_edges order.
+// What a perfect pose net says for every window of N frames: T_to_from = T_world_to^-1 T_world_from, in
+// pose_edges order.
 std::vector<nb::WindowEdge> perfect_window_edges(const std::vector<nb::Pose>& T_w, int N) {
   std::vector<nb::WindowEdge> edges;
   for (int t = 0; t + N <= static_cast<int>(T_w.size()); ++t)
@@ -36,12 +37,12 @@ TEST(WindowGraph, PerfectEdgesReproduceTheTrajectoryWithZeroError) {
   for (int N : {2, 3, 5}) {
     const auto edges = perfect_window_edges(gt, N);
     ASSERT_EQ(edges.size(), (gt.size() - N + 1) * N * (N - 1));
-    const nb::posegraph::PoseGraph g = nb::build_window_graph(edges, N, {});
+    const nb::posegraph::PoseGraph g = nb::build_window_graph(edges, N, nb::Mat6::Identity());
     ASSERT_EQ(g.nodes.size(), gt.size()) << "N " << N;
     for (const auto& [id, T] : g.nodes) EXPECT_LT((T.matrix() - gt[id].matrix()).norm(), 1e-6) << "node " << id;
-    // Every edge is consistent with the nodes: e = log(T_i_j^-1 T_w_i^-1 T_w_j) = 0.
+    // Every edge is consistent with the nodes: e = log(T_i_j^-1 T_world_i^-1 T_world_j) = 0.
     for (const auto& e : g.edges)
-      EXPECT_LT(nb::se3::log(e.T_i_j.inverse() * g.nodes.at(e.from).inverse() * g.nodes.at(e.to)).norm(), 1e-6);
+      EXPECT_LT(nb::se3::log(e.T_from_to.inverse() * g.nodes.at(e.from).inverse() * g.nodes.at(e.to)).norm(), 1e-6);
     if (N == 3) {  // an interior node of a 3-window graph has 12 edges, as the paper's figure
       int at_node = 0;
       for (const auto& e : g.edges) at_node += e.from == 150 || e.to == 150;
@@ -58,17 +59,18 @@ TEST(WindowGraph, LoopEdgeCorrectsDriftedOdometry) {
   const nb::Pose bias = nb::se3::exp((nb::Vec6() << 0, 0, 0.01, 0, 2e-4, 0).finished());
   std::vector<nb::Pose> drifting{gt[0]};
   for (size_t k = 1; k < gt.size(); ++k) drifting.push_back(drifting.back() * gt[k - 1].inverse() * gt[k] * bias);
-  nb::posegraph::PoseGraph g = nb::build_window_graph(perfect_window_edges(drifting, 3), 3, {});
+  nb::posegraph::PoseGraph g = nb::build_window_graph(perfect_window_edges(drifting, 3), 3, nb::EdgeNoise{}.information());
   const auto drifted = nb::posegraph::poses_in_id_order(g);
   nb::place::Loop loop;
   loop.earlier = 0;
   loop.later = 1095;
   loop.T_earlier_later = gt[0].inverse() * gt[1095];
   loop.metric = true;
-  nb::add_loop_edges(g, {loop}, {0.05, 0.002});
+  const auto loop_edges = nb::pnp_loop_edges({loop}, nb::EdgeNoise{0.05, 0.002}.information());
+  g.edges.insert(g.edges.end(), loop_edges.begin(), loop_edges.end());
   ASSERT_EQ(g.edges.back().kind, nb::posegraph::EdgeKind::loop);
-  nb::posegraph::OptimizerOptions o;
-  nb::posegraph::optimize(g, o);
+  nb::posegraph::OptimiserOptions o;
+  nb::posegraph::optimise(g, o);
   const auto fixed = nb::posegraph::poses_in_id_order(g);
   const double before = nb::evaluate_odometry(gt, drifted).ate_m;
   const double after = nb::evaluate_odometry(gt, fixed).ate_m;

@@ -5,7 +5,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "backend/place_recognition/binary_descriptor.h"
 
 namespace nb::place {

@@ -5,7 +5,7 @@
 #include <limits>
 #include <random>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "backend/place_recognition/bow_vector.h"
 
 namespace nb::place {

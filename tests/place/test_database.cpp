@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <random>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "backend/place_recognition/database.h"
 #include "support/test_data.h"
 

@@ -8,11 +8,11 @@
 
 #include "backend/place_recognition/loop_detector.h"
 #include "backend/place_recognition/loop_evaluation.h"
+#include "nb/eval/loop_truth.h"
 #include "nb/geometry/so3.h"
 #include "support/test_data.h"
 
 #if __has_include("nb/synth/synth_scene.h")
-#include "nb/synth/loop_pairs.h"
 #include "nb/synth/synth_scene.h"
 #define NB_PLACE_HAVE_SYNTH 1
 #endif
@@ -29,6 +29,7 @@ TEST(LoopDetectorConfig, YamlFileIsTheBuiltInDefault) {
   EXPECT_EQ(file.exclude_recent_frames, built_in.exclude_recent_frames);
   EXPECT_EQ(file.min_normalised_score, built_in.min_normalised_score);
   EXPECT_EQ(file.min_consecutive, built_in.min_consecutive);
+  EXPECT_EQ(file.restart_after_loop, built_in.restart_after_loop);
   EXPECT_EQ(file.geometry.min_inliers, built_in.geometry.min_inliers);
   EXPECT_EQ(file.geometry.essential_threshold_px, built_in.geometry.essential_threshold_px);
   // Unknown keys and values out of range are errors that name the key.
@@ -40,7 +41,7 @@ TEST(LoopDetectorConfig, YamlFileIsTheBuiltInDefault) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("min_inlier"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(load_loop_detector_config(path, {"min_consecutive=0"}), Error);
+  EXPECT_THROW(load_loop_detector_config(path, {"min_consecutive=-1"}), Error);
 }
 
 #ifdef NB_PLACE_HAVE_SYNTH
@@ -51,7 +52,7 @@ struct SynthLoops {
   Vocabulary vocabulary;
   PinholeCamera camera;
   std::vector<Pose> poses;  // T_world_cam of the loop drive
-  std::vector<std::pair<int, int>> truth;
+  std::vector<LoopPair> truth;
   std::vector<OrbFeatures> features;
   std::vector<std::vector<float>> depth;  // per keypoint
 };
@@ -79,9 +80,8 @@ const SynthLoops& synth_loops() {
     const synth::SynthScene scene(o);
     d.camera = scene.rig().camera;
     d.poses = scene.kitti_poses();
-    for (const synth::LoopPair& lp : synth::find_loop_pairs(d.poses))
-      d.truth.emplace_back(static_cast<int>(lp.i), static_cast<int>(lp.j));
-    if (!d.truth.empty()) d.poses.resize(static_cast<size_t>(d.truth.back().second) + 1);
+    d.truth = find_loop_pairs(d.poses);
+    if (!d.truth.empty()) d.poses.resize(d.truth.back().j + 1);
     for (size_t f = 0; f < d.poses.size(); ++f) {
       scene.render(f, 2, bgr, &depth, 2);
       d.features.push_back(orb.extract(bgr));
@@ -95,7 +95,9 @@ const SynthLoops& synth_loops() {
 }
 
 std::vector<Loop> detect(const SynthLoops& d, bool with_depth) {
-  LoopDetector detector(d.vocabulary, LoopDetectorConfig(), d.camera);
+  LoopDetectorConfig config;
+  config.restart_after_loop = false;  // every consistent query checked: recall over revisit frames
+  LoopDetector detector(d.vocabulary, config, d.camera);
   std::vector<Loop> loops;
   for (size_t f = 0; f < d.features.size(); ++f) {
     const FrameDecision r = detector.process(static_cast<int>(f), 0.1 * f, d.features[f],
@@ -118,10 +120,12 @@ TEST(LoopDetector, FindsMostSyntheticRevisitsWithoutFalseLoops) {
   // A false loop is a different place: a loop must join cameras on the same street in the same direction
   // (within 15 m and 45 deg; nb_synth's ground-truth pairs use 3 m and 30 deg, a subset), with an estimated
   // relative rotation that agrees with the ground truth.
-  LoopTruthCriteria same_place;
+  LoopCriteria same_place = LoopCriteria::same_place();
   same_place.max_distance = 15;
   for (const Loop& l : loops) {
-    EXPECT_TRUE(is_true_loop(d.poses, l.earlier, l.later, same_place)) << "false loop " << l.earlier << " " << l.later;
+    EXPECT_EQ(classify_loop(d.poses, static_cast<size_t>(l.earlier), static_cast<size_t>(l.later), same_place),
+              LoopKind::same_direction)
+        << "false loop " << l.earlier << " " << l.later;
     EXPECT_LT(rotation_error_deg(d, l), 5.0) << "loop " << l.earlier << " " << l.later;
     EXPECT_GE(l.later - l.earlier, LoopDetectorConfig().exclude_recent_frames);
     EXPECT_GE(l.inliers, LoopDetectorConfig().geometry.min_inliers);

@@ -43,12 +43,14 @@ TEST(LoopWindow, CandidatesRespectTheFrameWindowAndNeedConsecutiveAgreement) {
   cfg.min_consecutive = 6;
   LoopDetector detector(s.vocabulary, cfg, camera());
   int first_candidate = -1, first_loop = -1;
+  std::vector<int> loops;
   for (int f = 0; f < 40; ++f) {
     const FrameDecision d = detector.process(f, 0.1 * f, s.features);
     if (d.candidate >= 0) {
       EXPECT_LE(d.candidate, f - cfg.exclude_recent_frames);
       if (first_candidate < 0) first_candidate = f;
     }
+    if (d.loop) loops.push_back(f);
     if (d.loop && first_loop < 0) {
       first_loop = f;
       EXPECT_EQ(d.loop->later, f);
@@ -57,7 +59,17 @@ TEST(LoopWindow, CandidatesRespectTheFrameWindowAndNeedConsecutiveAgreement) {
     }
   }
   EXPECT_EQ(first_candidate, cfg.exclude_recent_frames);              // frame 0 becomes eligible at frame 20
-  EXPECT_EQ(first_loop, cfg.exclude_recent_frames + cfg.min_consecutive - 1);  // 6th agreeing query
+  // The candidate must be preceded by 6 agreeing queries: the 7th is checked (the paper's rule).
+  EXPECT_EQ(first_loop, cfg.exclude_recent_frames + cfg.min_consecutive);
+  // After an accepted loop the count starts over: one loop per min_consecutive + 1 frames of a revisit.
+  ASSERT_GE(loops.size(), 2u);
+  for (size_t k = 1; k < loops.size(); ++k) EXPECT_EQ(loops[k] - loops[k - 1], cfg.min_consecutive + 1);
+  // Without the restart, every query after the first loop closes one.
+  cfg.restart_after_loop = false;
+  LoopDetector every(s.vocabulary, cfg, camera());
+  int accepted = 0;
+  for (int f = 0; f < 40; ++f) accepted += every.process(f, 0.1 * f, s.features).loop.has_value();
+  EXPECT_EQ(accepted, 40 - first_loop);
 }
 
 TEST(LoopWindow, SecondsWindowAppliesToo) {
@@ -66,7 +78,7 @@ TEST(LoopWindow, SecondsWindowAppliesToo) {
   cfg.geometric_check = false;
   cfg.exclude_recent_frames = 1;
   cfg.exclude_recent_seconds = 10.5;
-  cfg.min_consecutive = 1;
+  cfg.min_consecutive = 0;  // no temporal check: the first candidate is verified
   LoopDetector detector(s.vocabulary, cfg, camera());
   int first_loop = -1;
   for (int f = 0; f < 20 && first_loop < 0; ++f)

@@ -7,7 +7,7 @@
 #include <random>
 #include <set>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "backend/place_recognition/vocabulary.h"
 
 namespace nb::place {

@@ -6,7 +6,7 @@
 #include <random>
 #include <sstream>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "backend/place_recognition/vocabulary_io.h"
 #include "support/test_data.h"
 

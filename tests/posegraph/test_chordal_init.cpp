@@ -5,7 +5,7 @@
 
 #include "backend/pose_graph/chordal_init.h"
 #include "backend/pose_graph/relative_pose_error.h"
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace {
 using nb::Pose;
@@ -26,7 +26,7 @@ PoseGraph exact_graph(int n, std::mt19937& rng, std::vector<Pose>& truth) {
     Edge e;
     e.from = i;
     e.to = j;
-    e.T_i_j = nb::se3::between(truth[i], truth[j]);
+    e.T_from_to = nb::se3::between(truth[i], truth[j]);
     e.information.diagonal() << 10, 20, 5, 400, 300, 100;
     graph.edges.push_back(e);
   };
@@ -46,7 +46,7 @@ TEST(ChordalInit, RecoversNoiseFreeGraphsExactly) {
   std::mt19937 rng(11);
   std::vector<Pose> truth;
   PoseGraph g = exact_graph(60, rng, truth);
-  chordal_initialization(g);
+  chordal_initialisation(g);
   for (int k = 0; k < 60; ++k) {
     EXPECT_LT((g.nodes.at(k).linear() - truth[k].linear()).norm(), 1e-9) << k;
     EXPECT_LT((g.nodes.at(k).translation() - truth[k].translation()).norm(), 1e-8) << k;
@@ -60,12 +60,12 @@ TEST(ChordalInit, KeepsFixedNodesAndRejectsDisconnectedGraphs) {
   PoseGraph g = exact_graph(10, rng, truth);
   g.fixed = {3};
   g.nodes[3] = truth[3];
-  chordal_initialization(g);
+  chordal_initialisation(g);
   EXPECT_TRUE(g.nodes.at(3).isApprox(truth[3], 1e-15));
   EXPECT_LT((g.nodes.at(7).translation() - truth[7].translation()).norm(), 1e-8);
 
   g.nodes[99] = Pose::Identity();  // no edge reaches it
-  EXPECT_THROW(chordal_initialization(g), nb::Error);
+  EXPECT_THROW(chordal_initialisation(g), nb::Error);
 }
 
 }  // namespace

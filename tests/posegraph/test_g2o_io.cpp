@@ -4,7 +4,7 @@
 #include <fstream>
 
 #include "backend/pose_graph/g2o_io.h"
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "support/test_data.h"
 
 namespace {
@@ -62,7 +62,7 @@ TEST(G2oIo, RoundTripKeepsPosesEdgesAndFix) {
   EXPECT_EQ(b.graph.fixed, a.graph.fixed);
   for (const auto& [id, T] : a.graph.nodes) EXPECT_LT((b.graph.nodes.at(id).matrix() - T.matrix()).norm(), 1e-15);
   for (size_t k = 0; k < a.graph.edges.size(); ++k) {
-    EXPECT_LT((b.graph.edges[k].T_i_j.matrix() - a.graph.edges[k].T_i_j.matrix()).norm(), 1e-15);
+    EXPECT_LT((b.graph.edges[k].T_from_to.matrix() - a.graph.edges[k].T_from_to.matrix()).norm(), 1e-15);
     EXPECT_EQ(b.graph.edges[k].information, a.graph.edges[k].information);
   }
 }

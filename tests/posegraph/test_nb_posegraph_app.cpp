@@ -1,4 +1,5 @@
-// nb_posegraph end to end on tinyGrid3D: exit codes, the optimised g2o, the KITTI file and the JSON report.
+// nb_posegraph end to end on tinyGrid3D: exit codes, the optimised g2o, the KITTI file, the JSON report,
+// and --config with flags that override it.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -44,6 +45,30 @@ TEST(NbPosegraphApp, WritesGraphTrajectoryAndReport) {
   const size_t at = json.find("\"final_chi2\": ");
   ASSERT_NE(at, std::string::npos);
   EXPECT_NEAR(std::stod(json.substr(at + 14)), chi2, 1e-6 * chi2);  // the written graph has that chi2
+}
+
+TEST(NbPosegraphApp, ConfigIsReadAndFlagsOverrideIt) {
+  NB_REQUIRE_SHARED_DATA();
+  if (!std::filesystem::exists(app())) GTEST_SKIP() << "nb_posegraph not built: " << app();
+  const std::string dir = nb::test::temp_dir("app_config");
+  std::ofstream(dir + "/one.yaml") << "max_iterations: 1\n";
+  std::ofstream(dir + "/bad.yaml") << "max_iterations: 0\n";
+  const std::string run = app() + " --input " + nb::test::shared_data("posegraph/tinyGrid3D.g2o") + " --threads 1";
+  auto iterations = [&](const std::string& args) {
+    const std::string cmd = run + " " + args + " --json " + dir + "/report.json > " + dir + "/log.txt";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << slurp(dir + "/log.txt");
+    const std::string json = slurp(dir + "/report.json");
+    const size_t at = json.find("\"iterations\": ");
+    return at == std::string::npos ? -1 : std::stoi(json.substr(at + 14));
+  };
+  const int capped = iterations("--config " + dir + "/one.yaml");
+  const int overridden = iterations("--config " + dir + "/one.yaml --max-iters 100");
+  EXPECT_LT(capped, overridden);
+  EXPECT_EQ(overridden, iterations(""));  // the built-in default is 100 too
+
+  const std::string bad = run + " --config " + dir + "/bad.yaml 2> " + dir + "/err.txt";
+  EXPECT_NE(std::system(bad.c_str()), 0);
+  EXPECT_NE(slurp(dir + "/err.txt").find("'max_iterations' = 0"), std::string::npos) << slurp(dir + "/err.txt");
 }
 
 TEST(NbPosegraphApp, BadInputFailsWithTheLine) {

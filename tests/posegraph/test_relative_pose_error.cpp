@@ -1,5 +1,6 @@
 // Edge error and its analytic Jacobians (and the Ceres cost through the manifold) against numerical
-// derivatives of e(T_i exp(d_i), T_j exp(d_j)).
+// derivatives of e(T_i exp(d_i), T_j exp(d_j)), and ceres::GradientChecker on the optimiser's cost.
+#include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
 #include <random>
@@ -8,6 +9,7 @@
 #include "backend/pose_graph/pose_graph.h"
 #include "backend/pose_graph/relative_pose_error.h"
 #include "backend/pose_graph/se3_manifold.h"
+#include "support/numerical_jacobian.h"
 
 namespace {
 using nb::Mat6;
@@ -26,17 +28,10 @@ Pose random_pose(std::mt19937& rng, double angle, double dist) {
 
 // d e / d d_which by central differences.
 Mat6 numeric(const Pose& Z, const Pose& Ti, const Pose& Tj, int which) {
-  const double h = 1e-6;
-  Mat6 J;
-  for (int k = 0; k < 6; ++k) {
-    Vec6 d = Vec6::Zero();
-    d[k] = h;
-    const Pose p = nb::se3::exp(d), m = nb::se3::exp(-d);
-    const Vec6 ep = which == 0 ? relative_pose_error(Z, Ti * p, Tj) : relative_pose_error(Z, Ti, Tj * p);
-    const Vec6 em = which == 0 ? relative_pose_error(Z, Ti * m, Tj) : relative_pose_error(Z, Ti, Tj * m);
-    J.col(k) = (ep - em) / (2 * h);
-  }
-  return J;
+  return nb::test::numerical_jacobian<6>([&](const Vec6& d) {
+    const Pose p = nb::se3::exp(d);
+    return which == 0 ? relative_pose_error(Z, Ti * p, Tj) : relative_pose_error(Z, Ti, Tj * p);
+  });
 }
 
 TEST(RelativePoseError, ZeroForAConsistentMeasurement) {
@@ -88,29 +83,44 @@ TEST(RelativePoseCost, ResidualIsWhitenedAndJacobiansWorkThroughTheManifold) {
 
   // Ceres uses J_ambient * PlusJacobian: compare with differences of r(Plus(x, d)).
   const Se3Manifold manifold;
-  Eigen::Matrix<double, 7, 6, Eigen::RowMajor> P;
-  manifold.PlusJacobian(xi, P.data());
-  const Eigen::Matrix<double, 6, 6> Ja_tangent = Ja * P, Jb_tangent = Jb * P;
-  const double h = 1e-6;
-  for (int k = 0; k < 6; ++k) {
-    Vec6 d = Vec6::Zero();
-    d[k] = h;
-    double xp[7], xm[7];
-    Vec6 rp, rm;
-    manifold.Plus(xi, d.data(), xp);
-    manifold.Plus(xi, (-d).eval().data(), xm);
-    const double* pp[2] = {xp, xj};
-    const double* pm[2] = {xm, xj};
-    cost.Evaluate(pp, rp.data(), nullptr);
-    cost.Evaluate(pm, rm.data(), nullptr);
-    EXPECT_LT((Ja_tangent.col(k) - (rp - rm) / (2 * h)).norm(), 1e-5 * (1 + Ja_tangent.norm()));
-    manifold.Plus(xj, d.data(), xp);
-    manifold.Plus(xj, (-d).eval().data(), xm);
-    const double* qp[2] = {xi, xp};
-    const double* qm[2] = {xi, xm};
-    cost.Evaluate(qp, rp.data(), nullptr);
-    cost.Evaluate(qm, rm.data(), nullptr);
-    EXPECT_LT((Jb_tangent.col(k) - (rp - rm) / (2 * h)).norm(), 1e-5 * (1 + Jb_tangent.norm()));
+  auto tangent_jacobian = [&](const Eigen::Matrix<double, 6, 7, Eigen::RowMajor>& J, const double* x) {
+    Eigen::Matrix<double, 7, 6, Eigen::RowMajor> P;
+    manifold.PlusJacobian(x, P.data());
+    return Mat6(J * P);
+  };
+  auto numeric_through_plus = [&](int block) {
+    return nb::test::numerical_jacobian<6>([&](const Vec6& d) {
+      double moved[7];
+      manifold.Plus(block == 0 ? xi : xj, d.data(), moved);
+      const double* p[2] = {block == 0 ? moved : xi, block == 0 ? xj : moved};
+      Vec6 r_moved;
+      cost.Evaluate(p, r_moved.data(), nullptr);
+      return r_moved;
+    });
+  };
+  const Mat6 Ja_tangent = tangent_jacobian(Ja, xi), Jb_tangent = tangent_jacobian(Jb, xj);
+  EXPECT_LT((Ja_tangent - numeric_through_plus(0)).norm(), 1e-5 * (1 + Ja_tangent.norm()));
+  EXPECT_LT((Jb_tangent - numeric_through_plus(1)).norm(), 1e-5 * (1 + Jb_tangent.norm()));
+}
+
+// RelativePoseCost is the only cost the optimiser builds: Ceres' own check (Ridders differences of the
+// cost in the 7 ambient numbers, mapped by the manifold's PlusJacobian) at small and large errors.
+TEST(RelativePoseCost, PassesCeresGradientChecker) {
+  std::mt19937 rng(6);
+  const Se3Manifold manifold;
+  const std::vector<const ceres::Manifold*> manifolds = {&manifold, &manifold};
+  for (double noise : {1e-3, 0.3, 2.0}) {
+    const Pose Ti = random_pose(rng, 2.0, 10), Tj = random_pose(rng, 2.0, 10);
+    const Pose Z = nb::se3::between(Ti, Tj) * random_pose(rng, noise, noise);
+    const Mat6 A = Mat6::Random();
+    const RelativePoseCost cost(Z, whitening_factor(A * A.transpose() + 0.1 * Mat6::Identity()));
+    double xi[7], xj[7];
+    pose_to_parameters(Ti, xi);
+    pose_to_parameters(Tj, xj);
+    const double* params[2] = {xi, xj};
+    const ceres::GradientChecker checker(&cost, &manifolds, ceres::NumericDiffOptions());
+    ceres::GradientChecker::ProbeResults results;
+    EXPECT_TRUE(checker.Probe(params, 1e-7, &results)) << "noise " << noise << results.error_log;
   }
 }
 
@@ -123,9 +133,9 @@ TEST(RelativePoseError, GraphChi2SumsEdgeQuadraticForms) {
     Edge e;
     e.from = k;
     e.to = k + 1;
-    e.T_i_j = random_pose(rng, 0.5, 1);
+    e.T_from_to = random_pose(rng, 0.5, 1);
     e.information = Mat6::Identity() * (k + 2.0);
-    const Vec6 err = relative_pose_error(e.T_i_j, g.nodes[k], g.nodes[k + 1]);
+    const Vec6 err = relative_pose_error(e.T_from_to, g.nodes[k], g.nodes[k + 1]);
     expected += (k + 2.0) * err.squaredNorm();
     g.edges.push_back(e);
   }

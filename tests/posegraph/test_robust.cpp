@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "backend/pose_graph/robust.h"
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace {
 using namespace nb::posegraph;

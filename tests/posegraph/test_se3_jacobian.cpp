@@ -4,6 +4,7 @@
 #include <random>
 
 #include "backend/pose_graph/se3_jacobian.h"
+#include "support/numerical_jacobian.h"
 
 namespace {
 using nb::Mat6;
@@ -19,15 +20,8 @@ Vec6 random_twist(std::mt19937& rng, double angle) {
 
 // Column k of d/dd log(exp(xi + d) exp(xi)^-1) at d = 0, by central differences: J_l(xi).
 Mat6 numeric_left_jacobian(const Vec6& xi) {
-  const double h = 1e-6;
-  Mat6 J;
   const nb::Pose inv = nb::se3::exp(xi).inverse();
-  for (int k = 0; k < 6; ++k) {
-    Vec6 d = Vec6::Zero();
-    d[k] = h;
-    J.col(k) = (nb::se3::log(nb::se3::exp(xi + d) * inv) - nb::se3::log(nb::se3::exp(xi - d) * inv)) / (2 * h);
-  }
-  return J;
+  return nb::test::numerical_jacobian<6>([&](const Vec6& d) { return nb::se3::log(nb::se3::exp(xi + d) * inv); });
 }
 
 TEST(Se3Jacobian, LeftJacobianMatchesNumericalDerivative) {
@@ -42,16 +36,11 @@ TEST(Se3Jacobian, LeftJacobianMatchesNumericalDerivative) {
 
 TEST(Se3Jacobian, RightJacobianMatchesNumericalDerivative) {
   std::mt19937 rng(4);
-  const double h = 1e-6;
   for (double angle : {1e-5, 0.7, 2.0}) {
     const Vec6 xi = random_twist(rng, angle);
     const nb::Pose inv = nb::se3::exp(xi).inverse();
-    Mat6 J;
-    for (int k = 0; k < 6; ++k) {
-      Vec6 d = Vec6::Zero();
-      d[k] = h;
-      J.col(k) = (nb::se3::log(inv * nb::se3::exp(xi + d)) - nb::se3::log(inv * nb::se3::exp(xi - d))) / (2 * h);
-    }
+    const Mat6 J =
+        nb::test::numerical_jacobian<6>([&](const Vec6& d) { return nb::se3::log(inv * nb::se3::exp(xi + d)); });
     EXPECT_LT((nb::posegraph::se3_right_jacobian(xi) - J).norm(), 1e-7) << "angle " << angle;
   }
 }

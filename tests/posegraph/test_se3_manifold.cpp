@@ -1,4 +1,6 @@
-// The SE(3) manifold: Plus is T exp(d), Minus inverts it, parameters keep a unit quaternion.
+// The SE(3) manifold: Plus is T exp(d), Minus inverts it, parameters keep a unit quaternion, and Ceres'
+// own manifold invariants (including numerically differentiated Plus and Minus Jacobians) hold.
+#include <ceres/manifold_test_utils.h>
 #include <gtest/gtest.h>
 
 #include <random>
@@ -39,15 +41,22 @@ TEST(Se3Manifold, MinusInvertsPlus) {
   }
 }
 
-TEST(Se3Manifold, LiftedJacobiansComposeToIdentity) {
-  const Se3Manifold m;
-  double x[7];
-  pose_to_parameters(Pose::Identity(), x);
-  Eigen::Matrix<double, 7, 6, Eigen::RowMajor> P;
-  Eigen::Matrix<double, 6, 7, Eigen::RowMajor> M;
-  m.PlusJacobian(x, P.data());
-  m.MinusJacobian(x, M.data());
-  EXPECT_TRUE((M * P).isIdentity(0));
+TEST(Se3Manifold, SatisfiesCeresManifoldInvariants) {
+  using namespace ceres;  // the invariant matchers and their Vector
+  const Se3Manifold manifold;
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto parameters = [](const Vec6& xi) {
+    Vector p(kPoseAmbientSize);
+    pose_to_parameters(nb::se3::exp(xi), p.data());
+    return p;
+  };
+  for (int trial = 0; trial < 10; ++trial) {
+    Vec6 a, b, d;
+    for (int k = 0; k < 6; ++k) a[k] = 3 * u(rng), b[k] = 3 * u(rng), d[k] = u(rng);
+    const Vector x = parameters(a), y = parameters(b), delta = d;
+    EXPECT_THAT_MANIFOLD_INVARIANTS_HOLD(manifold, x, delta, y, 1e-9);
+  }
 }
 
 }  // namespace

@@ -3,7 +3,7 @@
 #include <functional>
 #include <string>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
 namespace nb::test {
 

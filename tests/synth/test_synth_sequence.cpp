@@ -14,7 +14,7 @@
 #include "nb/eval/odometry_metrics.h"
 #include "nb/io/pose_io.h"
 #include "nb/data/depth_png.h"
-#include "nb/synth/loop_pairs.h"
+#include "nb/eval/loop_truth.h"
 #include "nb/synth/synth_scene.h"
 #include "nb/synth/synth_writer.h"
 #include "support/test_data.h"

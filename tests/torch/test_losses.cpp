@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "nb/geometry/window_edges.h"
 #include "nb/losses/cycle_consistency.h"
 #include "nb/losses/photometric.h"
 #include "nb/losses/smoothness.h"
@@ -39,7 +40,7 @@ TEST(Photometric, PureL1WhenSsimWeightIsZero) {
 }
 
 TEST(Cycle, ZeroForAConsistentGraphAndClosedFormOtherwise) {
-  // Poses of 3 views in a world frame; T_ij = T_j_w T_w_i maps points of view i into view j.
+  // Poses of 3 views in a world frame; T_ij = T_j_w T_world_i maps points of view i into view j.
   const int n = 3;
   const auto world_from = nb::torch_geo::pose_vec_to_matrix(torch::randn({n, 6}, kF64) * 0.3);
   std::vector<torch::Tensor> edges;

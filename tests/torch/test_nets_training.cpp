@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "nb/config/config_reader.h"
+#include "nb/geometry/window_edges.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
 #include "nb/synth/synth_writer.h"
@@ -158,7 +159,7 @@ TEST(TrainConfig, CoarseToFineLevels) {
   EXPECT_EQ(nb::scheduled_temporal_level(c, 800, 1000), 0);
 }
 
-TEST(Checkpoint, RoundTripRestoresNetsOptimizerAndStep) {
+TEST(Checkpoint, RoundTripRestoresNetsOptimiserAndStep) {
   const std::string dir = nb::test::temp_dir("torch_checkpoint");
   nb::DepthNetOptions dopt;
   dopt.encoder_depth = 18;

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "nb/geometry/euler.h"
 #include "nb/losses/photometric.h"
 #include "nb/losses/window_loss.h"

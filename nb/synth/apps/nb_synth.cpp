@@ -8,7 +8,7 @@
 int main(int argc, char** argv) {
   CLI::App cli("Synthetic stereo driving sequence in KITTI odometry layout (images, calib, poses, depth, loops)");
   nb::synth::SynthOptions o;
-  nb::synth::LoopCriteria loops;
+  nb::LoopCriteria loops;
   std::string out, seq = "00", route = "loop";
   bool no_aa = false, no_right = false, no_depth = false, grey = false;
   cli.add_option("--out", out, "Dataset root (sequences/, poses/ and loops/ are written below it)")->required();

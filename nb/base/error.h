@@ -1,4 +1,5 @@
-// User-facing errors: bad input files, keys, arguments. Executables print the message without a stack dump.
+// User-facing errors (the bottom layer of the core): bad input files, keys, arguments. Executables print
+// the message without a stack dump.
 #pragma once
 #include <sstream>
 #include <stdexcept>

@@ -6,14 +6,17 @@
 #include <algorithm>
 #include <map>
 
-#include "backend/pose_graph/optimizer.h"
-#include "backend/pose_graph/windowed_graph.h"
+#include "backend/pose_graph/optimiser.h"
 #include "nb/eval/odometry_metrics.h"
 #include "nb/io/pose_io.h"
 #include "support/test_data.h"
+#include "support/windowed_graph_sim.h"
 
 namespace {
 using namespace nb::posegraph;
+using nb::test::make_windowed_graph;
+using nb::test::WindowedGraph;
+using nb::test::WindowedGraphOptions;
 
 // The first 1700 frames of KITTI 00: the drive returns to its start at frames ~1550-1650, which
 // gives loops (one per 5 frames there) and keeps the test fast; all 4541 frames are in bench_posegraph.
@@ -35,8 +38,8 @@ double ate(const std::vector<nb::Pose>& gt, const PoseGraph& g) {
   return nb::evaluate_odometry(gt, poses_in_id_order(g), nb::MetricOptions{}).ate_m;
 }
 
-OptimizerOptions options(RobustKernel robust = RobustKernel::none) {
-  OptimizerOptions o;
+OptimiserOptions options(RobustKernel robust = RobustKernel::none) {
+  OptimiserOptions o;
   o.robust = robust;
   o.threads = 2;
   return o;
@@ -104,7 +107,7 @@ TEST(WindowedGraph, TrueLoopsBringTheKitti00AteFarBelowTheDrift) {
   PoseGraph g = make_windowed_graph(gt, WindowedGraphOptions{}).graph;
   EXPECT_EQ(g.nodes.size(), 4541u);
   const double drifted = ate(gt, g);
-  const OptimizerReport r = optimize(g, options());
+  const OptimiserReport r = optimise(g, options());
   const double closed = ate(gt, g);
   EXPECT_GT(drifted, 50.0);
   EXPECT_LT(closed, 0.05 * drifted) << "drifted " << drifted;
@@ -113,33 +116,33 @@ TEST(WindowedGraph, TrueLoopsBringTheKitti00AteFarBelowTheDrift) {
 
 TEST_F(KittiLoops, FalseLoopsHurtAPlainSolveAndRobustOptionsUndoIt) {
   PoseGraph clean = clean_->graph;
-  optimize(clean, options());
+  optimise(clean, options());
   const double reference = ate(*gt_, clean);
 
   PoseGraph plain = dirty_->graph;
-  optimize(plain, options());
+  optimise(plain, options());
   const double corrupted = ate(*gt_, plain);
   EXPECT_GT(corrupted, 5 * reference) << "the false loops should matter";
 
   for (RobustKernel k : {RobustKernel::huber, RobustKernel::cauchy}) {
     PoseGraph g = dirty_->graph;
-    optimize(g, options(k));
+    optimise(g, options(k));
     EXPECT_LT(ate(*gt_, g), 2 * reference + 0.5) << robust_kernel_name(k) << " (plain: " << corrupted << ")";
   }
 }
 
 TEST_F(KittiLoops, RejectionSwitchesOffExactlyTheFalseLoops) {
   PoseGraph g = dirty_->graph;
-  OptimizerOptions o = options(RobustKernel::huber);
+  OptimiserOptions o = options(RobustKernel::huber);
   o.reject_outlier_loops = true;
-  const OptimizerReport r = optimize(g, o);
+  const OptimiserReport r = optimise(g, o);
   std::vector<size_t> rejected;
   for (const RejectedLoop& l : r.rejected_loops) rejected.push_back(l.edge);
   std::sort(rejected.begin(), rejected.end());
   EXPECT_EQ(rejected, dirty_->false_loops);
 
   PoseGraph clean = clean_->graph;
-  optimize(clean, options());
+  optimise(clean, options());
   EXPECT_LT(ate(*gt_, g), 1.2 * ate(*gt_, clean) + 0.1);
 }
 

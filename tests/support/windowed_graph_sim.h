@@ -1,15 +1,16 @@
-// Simulated front-end graphs shaped like the paper's, from a ground-truth trajectory: every frame a
-// node, every ordered pair of frames inside each window of N consecutive frames a local edge
-// (N(N-1) per window, so 12 edges at an interior node for N = 3), measured on a drifting odometry
-// with noise; loop edges between frames close in space but far apart in time, measured on the ground
-// truth; optional false loops (far-apart frames claimed to be at the same place).
+// Noise simulator for tests and bench_posegraph (not part of the back-end): paper-shaped windowed pose
+// graphs from a ground-truth trajectory, with drifting odometry, true loops and optional false loops.
 #pragma once
 #include <vector>
 
 #include "backend/pose_graph/pose_graph.h"
 
-namespace nb::posegraph {
+namespace nb::test {
 
+// Every frame a node; every ordered pair of frames inside each window of N consecutive frames a local
+// edge (N(N-1) per window, so 12 edges at an interior node for N = 3), measured on a drifting odometry
+// with noise; loop edges between frames close in space but far apart in time, measured on the ground
+// truth; false loops between far-apart frames claimed to be at the same place.
 struct WindowedGraphOptions {
   int window = 3;                 // N
   double odom_trans_noise = 0.01; // m, per frame step, std of each component
@@ -29,7 +30,7 @@ struct WindowedGraphOptions {
 };
 
 struct WindowedGraph {
-  PoseGraph graph;                 // nodes = chained odometry (the drifted start), node 0 fixed
+  posegraph::PoseGraph graph;      // nodes = chained odometry (the drifted start), node 0 fixed
   std::vector<Pose> odometry;      // the drifting trajectory the local edges measure
   std::vector<size_t> true_loops;  // edge indices
   std::vector<size_t> false_loops;
@@ -37,4 +38,4 @@ struct WindowedGraph {
 
 WindowedGraph make_windowed_graph(const std::vector<Pose>& T_world_cam, const WindowedGraphOptions& options);
 
-}  // namespace nb::posegraph
+}  // namespace nb::test

@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "backend/pose_graph/g2o_io.h"
-#include "backend/pose_graph/optimizer.h"
+#include "backend/pose_graph/optimiser.h"
 #include "backend/pose_graph/relative_pose_error.h"
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 #include "support/test_data.h"
 
 namespace {
@@ -13,19 +13,19 @@ using namespace nb::posegraph;
 
 PoseGraph load(const std::string& name) { return read_g2o(nb::test::shared_data("posegraph/" + name + ".g2o")).graph; }
 
-OptimizerReport run(PoseGraph& g, Initialisation init, TrustRegion tr = TrustRegion::levenberg_marquardt) {
-  OptimizerOptions o;
+OptimiserReport run(PoseGraph& g, Initialisation init, TrustRegion tr = TrustRegion::levenberg_marquardt) {
+  OptimiserOptions o;
   o.init = init;
   o.trust_region = tr;
   o.threads = 2;
-  return optimize(g, o);
+  return optimise(g, o);
 }
 
-TEST(Optimizer, ParkingGarageReachesThePublishedOptimum) {
+TEST(Optimiser, ParkingGarageReachesThePublishedOptimum) {
   NB_REQUIRE_SHARED_DATA();
   PoseGraph g = load("parking-garage");
   const nb::Pose first = g.nodes.begin()->second;
-  const OptimizerReport r = run(g, Initialisation::odometry);
+  const OptimiserReport r = run(g, Initialisation::odometry);
   EXPECT_NEAR(r.final_chi2, 1.2684, 0.005 * 1.2684);
   EXPECT_EQ(r.termination, "convergence");
   EXPECT_EQ(r.nodes, 1661u);
@@ -34,31 +34,31 @@ TEST(Optimizer, ParkingGarageReachesThePublishedOptimum) {
   EXPECT_TRUE(g.nodes.begin()->second.isApprox(first, 1e-15));  // the gauge node did not move
 }
 
-TEST(Optimizer, Sphere2500ReachesThePublishedOptimumFromOdometry) {
+TEST(Optimiser, Sphere2500ReachesThePublishedOptimumFromOdometry) {
   NB_REQUIRE_SHARED_DATA();
   PoseGraph g = load("sphere2500");
-  const OptimizerReport r = run(g, Initialisation::odometry);
+  const OptimiserReport r = run(g, Initialisation::odometry);
   EXPECT_GT(r.initial_chi2, 1e6);
   EXPECT_NEAR(r.final_chi2, 1.3515e3, 0.005 * 1.3515e3);
 }
 
-TEST(Optimizer, Torus3DReachesThePublishedOptimumFromChordal) {
+TEST(Optimiser, Torus3DReachesThePublishedOptimumFromChordal) {
   NB_REQUIRE_SHARED_DATA();
   PoseGraph g = load("torus3D");
-  const OptimizerReport r = run(g, Initialisation::chordal);
+  const OptimiserReport r = run(g, Initialisation::chordal);
   EXPECT_NEAR(r.final_chi2, 2.4235e4, 0.005 * 2.4235e4);
   EXPECT_LT(r.initial_chi2, r.init_chi2);  // chordal start already far better than odometry
 }
 
-TEST(Optimizer, CubicleWithPsdProjectionReachesThePublishedOptimum) {
+TEST(Optimiser, CubicleWithPsdProjectionReachesThePublishedOptimum) {
   NB_REQUIRE_SHARED_DATA();
   PoseGraph g = load("cubicle");
-  const OptimizerReport r = run(g, Initialisation::chordal);
+  const OptimiserReport r = run(g, Initialisation::chordal);
   EXPECT_EQ(r.projected_information, 5021);  // the MANIFEST's count of indefinite matrices
   EXPECT_NEAR(r.final_chi2, 2.75e3, 0.01 * 2.75e3);
 }
 
-TEST(Optimizer, DoglegOdometryAndChordalAgreeOnSmallGrid) {
+TEST(Optimiser, DoglegOdometryAndChordalAgreeOnSmallGrid) {
   NB_REQUIRE_SHARED_DATA();
   PoseGraph a = load("smallGrid3D"), b = a, c = a;
   const double lm = run(a, Initialisation::odometry).final_chi2;
@@ -69,7 +69,7 @@ TEST(Optimizer, DoglegOdometryAndChordalAgreeOnSmallGrid) {
   for (const auto& [id, T] : a.nodes) EXPECT_LT((c.nodes.at(id).translation() - T.translation()).norm(), 1e-3);
 }
 
-TEST(Optimizer, FixTagsSetTheGauge) {
+TEST(Optimiser, FixTagsSetTheGauge) {
   NB_REQUIRE_SHARED_DATA();
   PoseGraph g = load("tinyGrid3D");
   g.fixed = {4};
@@ -79,15 +79,15 @@ TEST(Optimizer, FixTagsSetTheGauge) {
   EXPECT_FALSE(g.nodes.at(0).isApprox(nb::Pose::Identity(), 1e-6));
 }
 
-TEST(Optimizer, InvalidGraphsAreErrors) {
+TEST(Optimiser, InvalidGraphsAreErrors) {
   PoseGraph g;
-  OptimizerOptions o;
-  EXPECT_THROW(optimize(g, o), nb::Error);
+  OptimiserOptions o;
+  EXPECT_THROW(optimise(g, o), nb::Error);
   g.nodes[0] = nb::Pose::Identity();
   Edge e;
   e.to = 3;
   g.edges.push_back(e);
-  EXPECT_THROW(optimize(g, o), nb::Error);
+  EXPECT_THROW(optimise(g, o), nb::Error);
 }
 
 }  // namespace

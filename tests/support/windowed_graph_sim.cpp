@@ -1,12 +1,14 @@
-#include "backend/pose_graph/windowed_graph.h"
+#include "support/windowed_graph_sim.h"
 
 #include <cmath>
 #include <random>
 
-#include "nb/app/error.h"
+#include "nb/base/error.h"
 
-namespace nb::posegraph {
+namespace nb::test {
 namespace {
+using posegraph::Edge;
+using posegraph::EdgeKind;
 
 struct Noise {
   std::mt19937 rng;
@@ -48,7 +50,7 @@ WindowedGraph make_windowed_graph(const std::vector<Pose>& gt, const WindowedGra
   // with the odometry's per-step noise, which is what separates them from the truth.
   const double local_t = std::hypot(o.edge_trans_noise, o.odom_trans_noise);
   const double local_r = std::hypot(o.edge_rot_noise, o.odom_rot_noise);
-  PoseGraph& g = out.graph;
+  posegraph::PoseGraph& g = out.graph;
   for (int k = 0; k < n; ++k) g.nodes[k] = out.odometry[k];
   g.fixed.insert(0);
   for (int s = 0; s + o.window <= n; ++s)
@@ -58,7 +60,7 @@ WindowedGraph make_windowed_graph(const std::vector<Pose>& gt, const WindowedGra
         Edge e;
         e.from = a;
         e.to = b;
-        e.T_i_j = se3::between(out.odometry[a], out.odometry[b]) * noise.sample(o.edge_trans_noise, o.edge_rot_noise);
+        e.T_from_to = se3::between(out.odometry[a], out.odometry[b]) * noise.sample(o.edge_trans_noise, o.edge_rot_noise);
         e.information = isotropic_information(local_t, local_r);
         e.kind = EdgeKind::local;
         g.edges.push_back(e);
@@ -66,7 +68,7 @@ WindowedGraph make_windowed_graph(const std::vector<Pose>& gt, const WindowedGra
   // Chained start: compose the k -> k+1 edges. Edges come window by window, so when a later window
   // re-measures k -> k+1 it overwrites node k+1 before k+1 -> k+2 is composed: one consistent chain.
   for (const Edge& e : g.edges)
-    if (e.to == e.from + 1) g.nodes[e.to] = g.nodes[e.from] * e.T_i_j;
+    if (e.to == e.from + 1) g.nodes[e.to] = g.nodes[e.from] * e.T_from_to;
 
   // True loops: the closest earlier frame at least loop_min_gap frames back, one per loop_stride.
   const Mat6 loop_info = isotropic_information(o.loop_trans_noise, o.loop_rot_noise);
@@ -83,7 +85,7 @@ WindowedGraph make_windowed_graph(const std::vector<Pose>& gt, const WindowedGra
     Edge e;
     e.from = best;
     e.to = i;
-    e.T_i_j = se3::between(gt[best], gt[i]) * noise.sample(o.loop_trans_noise, o.loop_rot_noise);
+    e.T_from_to = se3::between(gt[best], gt[i]) * noise.sample(o.loop_trans_noise, o.loop_rot_noise);
     e.information = loop_info;
     e.kind = EdgeKind::loop;
     out.true_loops.push_back(g.edges.size());
@@ -102,7 +104,7 @@ WindowedGraph make_windowed_graph(const std::vector<Pose>& gt, const WindowedGra
     Edge e;
     e.from = j;
     e.to = i;
-    e.T_i_j = noise.sample(o.loop_trans_noise, o.loop_rot_noise);
+    e.T_from_to = noise.sample(o.loop_trans_noise, o.loop_rot_noise);
     e.information = loop_info;
     e.kind = EdgeKind::loop;
     out.false_loops.push_back(g.edges.size());
@@ -111,4 +113,4 @@ WindowedGraph make_windowed_graph(const std::vector<Pose>& gt, const WindowedGra
   return out;
 }
 
-}  // namespace nb::posegraph
+}  // namespace nb::test

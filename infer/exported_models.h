@@ -1,0 +1,28 @@
+// The exported TorchScript nets (nb_export's pose_net.pt and depth_net.pt) as nb_infer uses them: loaded,
+// checked against each other, moved to the device, and wrapped as plain functions.
+#pragma once
+#include <c10/core/Device.h>
+#include <torch/csrc/jit/api/module.h>
+
+#include <string>
+
+#include "infer/depth_map.h"
+#include "nb/models/pose_windows.h"
+
+namespace nb {
+
+struct ExportedModels {
+  torch::jit::Module pose, depth;
+  int width = 0, height = 0, window = 0;  // the input size and window both nets were exported with
+  double min_depth = 0, max_depth = 0;
+  std::string metadata;                   // JSON (train/model_export.h)
+
+  PoseFunction pose_function();    // [B, 3N, H, W] -> [B, N(N-1), 6]
+  DepthFunction depth_function();  // [B, 3, H, W] -> metres [B, 1, H, W]
+};
+
+// Loads <dir>/pose_net.pt and <dir>/depth_net.pt. A missing file, a file that is not TorchScript, a module
+// that is not a NeuralBundler export, or two nets that disagree on size or window: nb::Error naming the file.
+ExportedModels load_exported_models(const std::string& dir, const c10::Device& device);
+
+}  // namespace nb

@@ -1,0 +1,81 @@
+// nb_infer end to end, as a user runs it: a tiny-preset model trained on a synthetic open route, exported,
+// then odometry + loop closing on a held-out synthetic looped route: loops found, the loop-closed ATE below
+// the odometry's, every output written; and the errors that must come before any work.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "support/test_data.h"
+
+namespace {
+
+const std::string bin = NB_BINARY_DIR;
+
+// Runs `cmd`, output to `log`; returns the exit code.
+int run(const std::string& cmd, const std::string& log) {
+  const int status = std::system((cmd + " > " + log + " 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Built once: the dataset (train 00 open, held-out 09 looped), a vocabulary, the exported tiny model.
+struct Fixture {
+  std::string dir, data, model, vocab;
+};
+
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    Fixture f;
+    f.dir = nb::test::temp_dir("nb_infer_app");
+    f.data = f.dir + "/data", f.model = f.dir + "/model", f.vocab = f.dir + "/vocab.bin";
+    const std::string log = f.dir + "/setup.log";
+    const std::string synth = bin + "/nb/nb_synth --out " + f.data + " --threads 2 ";
+    EXPECT_EQ(run(synth + "--seq 00 --frames 120 --width 128 --height 64 --seed 11 --route open", log), 0) << slurp(log);
+    EXPECT_EQ(run(synth + "--seq 09 --frames 300 --seed 6 --route loop --min-speed 8", log), 0) << slurp(log);
+    EXPECT_EQ(run(bin + "/backend/nb_vocab --sequences " + f.data + "/sequences/09 --k 10 --L 4 --stride 3 --out " +
+                      f.vocab, log), 0) << slurp(log);
+    EXPECT_EQ(run(bin + "/train/nb_train " + std::string(NB_SOURCE_DIR) + "/configs/tiny.yaml --set data.root=" + f.data +
+                      " --set out_dir=" + f.dir + "/train --set max_steps=80", log), 0) << slurp(log);
+    EXPECT_EQ(run(bin + "/train/nb_export --checkpoint " + f.dir + "/train --out " + f.model, log), 0) << slurp(log);
+    return f;
+  }();
+  return f;
+}
+
+TEST(NbInferApp, LoopClosingOnAHeldOutLoopedRouteLowersTheAte) {
+  const Fixture& f = fixture();
+  const std::string out = f.dir + "/infer", log = f.dir + "/infer.log";
+  ASSERT_EQ(run(bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --vocab " + f.vocab +
+                    " --online --out " + out, log), 0) << slurp(log);
+  for (const char* file : {"odometry.txt", "optimised.txt", "loops.txt", "graph.g2o", "metrics.json", "top_view.png"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
+  const auto m = nlohmann::json::parse(slurp(out + "/metrics.json"));
+  EXPECT_GT(m["loops"]["accepted"].get<int>(), 0) << slurp(log);
+  const double odometry_ate = m["odometry"]["none"]["ate_m"], optimised_ate = m["optimised"]["none"]["ate_m"];
+  EXPECT_LT(optimised_ate, odometry_ate) << slurp(log);
+  EXPECT_EQ(m["online_solves"].size(), m["loops"]["accepted"].get<size_t>());
+  EXPECT_GT(m["frames_per_s"].get<double>(), 0);
+}
+
+TEST(NbInferApp, BadInputsAreNamedBeforeAnyWork) {
+  const Fixture& f = fixture();
+  const std::string infer = bin + "/infer/nb_infer --data " + f.data + " --seq 09 ", log = f.dir + "/bad.log";
+  EXPECT_EQ(run(infer + "--model " + f.dir + "/nowhere", log), 1);
+  EXPECT_NE(slurp(log).find("nowhere/pose_net.pt: exported model not found"), std::string::npos) << slurp(log);
+  EXPECT_EQ(run(infer + "--model " + f.model + " --frames 100000", log), 1);
+  EXPECT_NE(slurp(log).find("--frames 100000: sequence"), std::string::npos) << slurp(log);
+  EXPECT_EQ(run(bin + "/infer/nb_infer --data " + f.data + " --seq 77 --model " + f.model, log), 1);
+  EXPECT_NE(slurp(log).find("77"), std::string::npos) << slurp(log);
+}
+
+}  // namespace

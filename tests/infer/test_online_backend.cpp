@@ -1,0 +1,84 @@
+// The online back-end on real KITTI 07 ground truth with drifting window edges: a solve per accepted loop
+// over the frames seen so far, the same optimum as the batch solve when the loop is last, and later
+// frames carried by their odometry from the last optimised pose.
+#include <gtest/gtest.h>
+
+#include "infer/online_backend.h"
+#include "nb/base/error.h"
+#include "infer/window_graph.h"
+#include "nb/eval/odometry_metrics.h"
+#include "nb/geometry/so3.h"
+#include "nb/io/pose_io.h"
+#include "support/test_data.h"
+
+namespace {
+
+struct Drive {
+  std::vector<nb::Pose> gt;
+  nb::posegraph::PoseGraph odometry;  // exact window edges of a drifting trajectory
+};
+
+Drive drifting_drive(size_t frames) {
+  Drive d;
+  d.gt = nb::read_kitti_poses(nb::test::shared_data("kitti/poses/07.txt"));
+  d.gt.resize(frames);
+  for (auto& p : d.gt) p.linear() = nb::so3::project_to_rotation(p.linear());
+  const nb::Pose first_inv = d.gt.front().inverse();
+  for (auto& p : d.gt) p = first_inv * p;
+  const nb::Pose bias = nb::se3::exp((nb::Vec6() << 0, 0, 0.01, 0, 2e-4, 0).finished());
+  std::vector<nb::Pose> drifting{d.gt[0]};
+  for (size_t k = 1; k < d.gt.size(); ++k) drifting.push_back(drifting.back() * d.gt[k - 1].inverse() * d.gt[k] * bias);
+  std::vector<nb::WindowEdge> edges;
+  for (int t = 0; t + 3 <= static_cast<int>(frames); ++t)
+    for (const auto& [a, b] : nb::pose_edges(3))
+      edges.push_back({t, t + a, t + b, drifting[static_cast<size_t>(t + b)].inverse() * drifting[static_cast<size_t>(t + a)]});
+  d.odometry = nb::build_window_graph(edges, 3, nb::EdgeNoise{}.information());
+  return d;
+}
+
+// An exact loop edge between frames a < b, accepted at b.
+nb::AcceptedLoop exact_loop(const Drive& d, int a, int b) {
+  nb::posegraph::Edge e;
+  e.from = a, e.to = b, e.kind = nb::posegraph::EdgeKind::loop;
+  e.T_from_to = d.gt[static_cast<size_t>(a)].inverse() * d.gt[static_cast<size_t>(b)];
+  e.information = nb::EdgeNoise{0.05, 0.002}.information();
+  return {b, {e}};
+}
+
+TEST(OnlineBackend, OneSolvePerLoopOverTheFramesSoFar) {
+  NB_REQUIRE_SHARED_DATA();
+  const Drive d = drifting_drive(1101);  // KITTI 07 returns to its start around frame 1095
+  const nb::posegraph::OptimiserOptions o;
+  // Last loop at the last frame: the final solve is the batch solve of the whole graph.
+  const auto online = nb::optimise_online(d.odometry, {exact_loop(d, 2, 600), exact_loop(d, 0, 1095)}, o);
+  ASSERT_EQ(online.solves.size(), 2u);
+  EXPECT_EQ(online.solves[0].frame, 600);
+  EXPECT_EQ(online.solves[0].nodes, 601u);
+  EXPECT_EQ(online.solves[1].nodes, 1096u);
+  EXPECT_EQ(online.solves[1].loop_edges, 2u);
+  // Frames after the last loop keep their odometry relative to it.
+  const auto& nodes = online.graph.nodes;
+  for (int k : {1096, 1100}) {
+    const nb::Pose rel = nodes.at(1095).inverse() * nodes.at(k);
+    const nb::Pose odo = d.odometry.nodes.at(1095).inverse() * d.odometry.nodes.at(k);
+    EXPECT_LT((rel.matrix() - odo.matrix()).norm(), 1e-7) << k;  // round-off over a 1 km chain
+  }
+  // Loop closing removes the drift.
+  const auto est = nb::posegraph::poses_in_id_order(online.graph);
+  const double before = nb::evaluate_odometry(d.gt, nb::posegraph::poses_in_id_order(d.odometry)).ate_m;
+  const double after = nb::evaluate_odometry(d.gt, est).ate_m;
+  EXPECT_GT(before, 5.0);
+  EXPECT_LT(after, 0.3 * before) << "before " << before << " after " << after;
+}
+
+TEST(OnlineBackend, LoopsOutOfOrderOrReachingAheadAreErrors) {
+  NB_REQUIRE_SHARED_DATA();
+  const Drive d = drifting_drive(700);
+  const nb::posegraph::OptimiserOptions o;
+  EXPECT_THROW(nb::optimise_online(d.odometry, {exact_loop(d, 2, 600), exact_loop(d, 1, 500)}, o), nb::Error);
+  nb::AcceptedLoop ahead = exact_loop(d, 2, 600);
+  ahead.frame = 400;
+  EXPECT_THROW(nb::optimise_online(d.odometry, {ahead}, o), nb::Error);
+}
+
+}  // namespace

@@ -1,0 +1,121 @@
+// nb_export's TorchScript modules: loaded back with torch::jit::load (C++) and torch.jit.load (Debian's
+// Python), they give the training modules' eval-mode outputs to 1e-5 at batch sizes 1 and 2, carry their
+// attributes, and nb_infer's loader refuses files that are not such exports.
+#include <gtest/gtest.h>
+#include <torch/script.h>
+#include <torch/torch.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "infer/exported_models.h"
+#include "nb/base/error.h"
+#include "support/test_data.h"
+#include "train/model_export.h"
+
+namespace {
+
+struct Nets {
+  nb::DepthNet depth{nullptr};
+  nb::PoseNet pose{nullptr};
+};
+
+// Small nets whose batch-norm running statistics are not the initial ones (so eval mode matters).
+Nets trained_looking_nets() {
+  torch::manual_seed(3);
+  nb::DepthNetOptions d;
+  d.encoder_depth = 18;
+  d.scales = 2;
+  d.min_depth = 0.5;
+  d.max_depth = 80;
+  nb::PoseNetOptions p;
+  p.window = 3;
+  p.mirror_symmetric = true;
+  Nets n{nb::DepthNet(d), nb::PoseNet(p)};
+  torch::NoGradGuard no_grad;
+  for (int k = 0; k < 3; ++k) n.depth->forward(torch::rand({2, 3, 64, 128}) * 0.8);
+  n.depth->train();  // export must switch to eval mode whatever the mode
+  return n;
+}
+
+void write_raw(const std::string& path, const torch::Tensor& t) {
+  const auto c = t.to(torch::kFloat32).contiguous();
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(c.data_ptr<float>()),
+                                              static_cast<std::streamsize>(c.numel() * sizeof(float)));
+}
+
+TEST(ModelExport, TorchScriptGivesTheTrainingModulesOutputsInCppAndPython) {
+  Nets nets = trained_looking_nets();
+  const std::string dir = nb::test::temp_dir("model_export");
+  YAML::Node config;
+  config["data"]["width"] = 128;
+  config["data"]["height"] = 64;
+  nb::export_models(nets.depth, nets.pose, {128, 64}, config, dir);
+  EXPECT_TRUE(nets.depth->is_training()) << "the net's mode is restored";
+
+  torch::jit::Module pose = torch::jit::load(dir + "/pose_net.pt"), depth = torch::jit::load(dir + "/depth_net.pt");
+  EXPECT_EQ(pose.attr("window").toInt(), 3);
+  EXPECT_EQ(depth.attr("width").toInt(), 128);
+  EXPECT_EQ(depth.attr("height").toInt(), 64);
+  EXPECT_DOUBLE_EQ(depth.attr("min_depth").toDouble(), 0.5);
+  EXPECT_DOUBLE_EQ(depth.attr("max_depth").toDouble(), 80.0);
+  EXPECT_NE(pose.attr("metadata").toStringRef().find("\"edge_order\":[[0,1],[0,2],[1,0],[1,2],[2,0],[2,1]]"),
+            std::string::npos);
+
+  nets.depth->eval();
+  nets.pose->eval();
+  torch::NoGradGuard no_grad;
+  for (int64_t B : {1, 2}) {
+    const auto frames = torch::rand({B, 9, 64, 128});
+    const auto image = frames.slice(1, 0, 3).contiguous();
+    const auto pose_ref = nets.pose->forward(frames);
+    const auto depth_ref = nb::disp_to_depth(nets.depth->forward(image).front(), 0.5, 80);
+    const auto pose_out = pose.forward({frames}).toTensor();
+    const auto depth_out = depth.forward({image}).toTensor();
+    ASSERT_EQ(pose_out.sizes(), (std::vector<int64_t>{B, 6, 6}));
+    ASSERT_EQ(depth_out.sizes(), (std::vector<int64_t>{B, 1, 64, 128}));
+    EXPECT_LT((pose_out - pose_ref).abs().max().item<double>(), 1e-5) << "batch " << B;
+    EXPECT_LT(((depth_out - depth_ref).abs() / depth_ref).max().item<double>(), 1e-5) << "batch " << B;
+    // The same through Python: inputs and expected outputs as raw float32 files.
+    const std::string cases = dir + "/b" + std::to_string(B);
+    std::filesystem::create_directories(cases);
+    write_raw(cases + "/frames.f32", frames);
+    write_raw(cases + "/pose.f32", pose_ref);
+    write_raw(cases + "/depth.f32", depth_ref);
+    const auto script = std::filesystem::path(__FILE__).parent_path().parent_path() / "python" / "export_roundtrip.py";
+    const std::string cmd = "/usr/bin/python3 " + script.string() + " --model " + dir + " --cases " + cases + " --batch " +
+                            std::to_string(B);
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  }
+}
+
+TEST(ModelExport, InferLoaderRefusesMissingAndForeignFiles) {
+  const std::string dir = nb::test::temp_dir("model_export_bad");
+  try {
+    nb::load_exported_models(dir, c10::Device(c10::kCPU));
+    FAIL() << "no error";
+  } catch (const nb::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("pose_net.pt: exported model not found"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir + "/pose_net.pt") << "not a model";
+  std::ofstream(dir + "/depth_net.pt") << "not a model";
+  try {
+    nb::load_exported_models(dir, c10::Device(c10::kCPU));
+    FAIL() << "no error";
+  } catch (const nb::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("pose_net.pt: not a TorchScript file"), std::string::npos) << e.what();
+  }
+  torch::jit::Module foreign("__torch__.Foreign");
+  foreign.register_parameter("w", torch::ones({1}), false);
+  foreign.define("def forward(self, x):\n  return x * self.w\n");
+  foreign.save(dir + "/pose_net.pt");
+  try {
+    nb::load_exported_models(dir, c10::Device(c10::kCPU));
+    FAIL() << "no error";
+  } catch (const nb::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a NeuralBundler export (no attribute 'height')"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

@@ -1,0 +1,111 @@
+#include "train/model_export.h"
+
+#include <torch/csrc/jit/api/module.h>
+#include <torch/csrc/jit/frontend/tracer.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "nb/base/error.h"
+#include "nb/geometry/window_edges.h"
+#include "nb/io/atomic_file.h"
+#include "nb/models/eval_mode.h"
+
+namespace nb {
+namespace {
+
+nlohmann::json yaml_to_json(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Map: {
+      nlohmann::json j = nlohmann::json::object();
+      for (const auto& kv : node) j[kv.first.as<std::string>()] = yaml_to_json(kv.second);
+      return j;
+    }
+    case YAML::NodeType::Sequence: {
+      nlohmann::json j = nlohmann::json::array();
+      for (const auto& item : node) j.push_back(yaml_to_json(item));
+      return j;
+    }
+    case YAML::NodeType::Scalar: {
+      const std::string s = node.as<std::string>();
+      if (s == "true" || s == "false") return s == "true";
+      try {
+        size_t used = 0;
+        const double v = std::stod(s, &used);
+        if (used == s.size()) return v;
+      } catch (const std::exception&) {
+      }
+      return s;
+    }
+    default:
+      return nullptr;
+  }
+}
+
+// A TorchScript module whose parameters and buffers are the C++ module's own tensors (names with '.'
+// replaced by '_'), so that tracing `fn` records them as attributes rather than constants.
+torch::jit::Module traced_module(const std::string& name, torch::nn::Module& net, const torch::Tensor& example,
+                                 const std::function<torch::Tensor(const torch::Tensor&)>& fn) {
+  torch::jit::Module m(c10::QualifiedName("__torch__.nb." + name));
+  const auto flat = [](std::string key) {
+    std::replace(key.begin(), key.end(), '.', '_');
+    return key;
+  };
+  for (const auto& p : net.named_parameters()) m.register_parameter(flat(p.key()), p.value(), false);
+  for (const auto& b : net.named_buffers()) m.register_buffer(flat(b.key()), b.value());
+  torch::NoGradGuard no_grad;
+  const auto traced = torch::jit::tracer::trace(
+      {example}, [&](torch::jit::Stack in) -> torch::jit::Stack { return {fn(in.at(0).toTensor())}; },
+      [](const torch::autograd::Variable&) { return std::string(); }, /*strict=*/true, /*force_outplace=*/false, &m);
+  auto* forward = m._ivalue()->compilation_unit()->create_function(
+      c10::QualifiedName(*m.type()->name(), "forward"), traced.first->graph);
+  m.type()->addMethod(forward);
+  return m;
+}
+
+void add_attributes(torch::jit::Module& m, const ExportShape& shape, int window, const DepthNetOptions& depth,
+                    const std::string& metadata) {
+  m.register_attribute("height", c10::IntType::get(), int64_t{shape.height});
+  m.register_attribute("width", c10::IntType::get(), int64_t{shape.width});
+  m.register_attribute("window", c10::IntType::get(), int64_t{window});
+  m.register_attribute("min_depth", c10::FloatType::get(), depth.min_depth);
+  m.register_attribute("max_depth", c10::FloatType::get(), depth.max_depth);
+  m.register_attribute("metadata", c10::StringType::get(), metadata);
+}
+
+}  // namespace
+
+void export_models(DepthNet& depth, PoseNet& pose, const ExportShape& shape, const YAML::Node& training_config,
+                   const std::string& out_dir) {
+  if (shape.width % 32 != 0 || shape.height % 32 != 0)
+    fail("export: the input size must be a multiple of 32, got ", shape.width, "x", shape.height);
+  const int N = pose->options().window;
+  nlohmann::json meta;
+  meta["format"] = "neuralbundler-model-1";
+  meta["edge_order"] = nlohmann::json::array();
+  for (const auto& [from, to] : pose_edges(N)) meta["edge_order"].push_back({from, to});
+  meta["edge_transform"] = "T_to_from: points of view `from` into view `to`, [tx, ty, tz, rx, ry, rz]";
+  meta["euler"] = "R = Rx(rx) Ry(ry) Rz(rz), radians";
+  meta["input"] = "RGB in [0, 1], [B, 3, H, W] (depth) or the N frames on channels [B, 3N, H, W] (pose); "
+                  "normalised inside as (x - 0.45) / 0.225";
+  meta["depth_output"] = "metres, [B, 1, H, W], finest scale";
+  meta["training_config"] = yaml_to_json(training_config);
+  const std::string metadata = meta.dump();
+
+  EvalMode depth_eval(*depth), pose_eval(*pose);
+  const auto device = depth->parameters().front().device();
+  torch::jit::Module pose_module = traced_module(
+      "PoseNet", *pose, torch::rand({1, 3 * N, shape.height, shape.width}, device),
+      [&](const torch::Tensor& x) { return pose->forward(x); });
+  const auto& o = depth->options();
+  torch::jit::Module depth_module = traced_module(
+      "DepthNet", *depth, torch::rand({1, 3, shape.height, shape.width}, device),
+      [&](const torch::Tensor& x) { return disp_to_depth(depth->forward(x).front(), o.min_depth, o.max_depth); });
+  for (auto* m : {&pose_module, &depth_module}) add_attributes(*m, shape, N, o, metadata);
+  const std::filesystem::path dir(out_dir);
+  write_path_atomic((dir / "pose_net.pt").string(), [&](const std::string& tmp) { pose_module.save(tmp); });
+  write_path_atomic((dir / "depth_net.pt").string(), [&](const std::string& tmp) { depth_module.save(tmp); });
+}
+
+}  // namespace nb

@@ -1,0 +1,60 @@
+// nb_export: a training checkpoint -> the TorchScript models nb_infer reads (pose_net.pt, depth_net.pt).
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "nb/app/app.h"
+#include "nb/config/config_reader.h"
+#include "nb/torch/runtime.h"
+#include "nb/models/eval_mode.h"
+#include "train/checkpoint.h"
+#include "train/edge_calibration.h"
+#include "train/model_export.h"
+#include "train/train_config.h"
+
+int main(int argc, char** argv) {
+  CLI::App cli("Export trained nets as TorchScript modules for nb_infer and Python", "nb_export");
+  std::string checkpoint, out;
+  bool calibrate = false;
+  nb::CalibrationInput calibration;
+  cli.add_option("--checkpoint", checkpoint, "Training output folder (checkpoint.pt + config.yaml)")->required();
+  cli.add_option("--out", out, "Model folder to write pose_net.pt and depth_net.pt into")->required();
+  cli.add_flag("--calibrate", calibrate,
+               "Also write edge_sigmas.json: the pose net's residuals on the training sequences (ground truth)");
+  cli.add_option("--calibration-frames", calibration.max_frames, "Frames per training sequence for --calibrate")
+      ->check(CLI::PositiveNumber);
+  return nb::run_app(cli, argc, argv, [&] {
+    const std::string config_path = (std::filesystem::path(checkpoint) / "config.yaml").string();
+    const YAML::Node resolved = nb::load_yaml_file(config_path);
+    const nb::TrainConfig cfg = nb::read_train_config(resolved, config_path);
+    nb::DepthNet depth(cfg.depth);
+    nb::PoseNet pose(cfg.pose);
+    const nb::TrainState state = nb::load_checkpoint(checkpoint, depth, pose, nullptr);
+    nb::export_models(depth, pose, {cfg.data.width, cfg.data.height}, resolved, out);
+    if (calibrate) {
+      calibration.width = cfg.data.width;
+      calibration.height = cfg.data.height;
+      calibration.window = cfg.pose.window;
+      calibration.camera = cfg.data.left_camera;
+      std::vector<std::unique_ptr<nb::KittiSequence>> seqs;
+      std::vector<const nb::KittiSequence*> views;
+      for (const auto& name : cfg.train_sequences) {
+        seqs.push_back(std::make_unique<nb::KittiSequence>(cfg.data.root, name));
+        views.push_back(seqs.back().get());
+      }
+      nb::EvalMode eval(*pose);
+      const nb::PoseFunction net = [&](const torch::Tensor& x) { return pose->forward(x); };
+      const nb::EdgeSigmas s = nb::calibrate_edge_sigmas(net, views, calibration);
+      nb::write_edge_sigmas((std::filesystem::path(out) / "edge_sigmas.json").string(), s);
+      std::cout << "nb_export: edge sigmas from " << s.local_edges << " window edges and " << s.loop_edges
+                << " crossed loop edges: local t " << s.local.head<3>().transpose() << " m, r "
+                << s.local.tail<3>().transpose() << " rad; loop t " << s.loop.head<3>().transpose() << " m, r "
+                << s.loop.tail<3>().transpose() << " rad\n";
+    }
+    std::cout << "nb_export: step " << state.step << " of " << checkpoint << " -> " << out
+              << "/{pose_net.pt,depth_net.pt} (window " << cfg.pose.window << ", input " << cfg.data.width << "x"
+              << cfg.data.height << ")\n";
+    return 0;
+  }, nb::set_torch_threads);
+}
