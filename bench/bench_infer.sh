@@ -18,7 +18,8 @@ for mode in "crossed" "crossed --online" "pnp" "both"; do
 done
 /usr/bin/python3 - "${rows[@]}" <<'PY'
 import json, sys
-print(f"{'mode':<16}{'frames/s':>9}{'total s':>9}  per stage s (frames/s)        loops  t_err odo->opt %   ATE odo->opt m")
+print(f"{'mode':<16}{'frames/s':>9}{'total s':>9}  loops edges  edge err m / deg  t_err odo->opt %   ATE odo->opt m"
+      "   per stage s (frames/s)")
 for path in sys.argv[1:]:
     m = json.load(open(path))
     t = m["timing_s"]
@@ -26,6 +27,8 @@ for path in sys.argv[1:]:
     stages = "  ".join(f"{k} {v:.1f} ({n / v:.0f})" for k, v in t.items() if k != "total" and v > 0)
     o, p = m["odometry"]["none"], m["optimised"]["none"]
     mode = path.split("/")[-2].replace("_", " ")
-    print(f"{mode:<16}{m['frames_per_s']:>9.1f}{t['total']:>9.1f}  {stages}  {m['loops']['accepted']:>4}"
-          f"  {o['t_err_pct']:6.2f} -> {p['t_err_pct']:6.2f}  {o['ate_m']:7.2f} -> {p['ate_m']:7.2f}")
+    L = m["loops"]
+    print(f"{mode:<16}{m['frames_per_s']:>9.1f}{t['total']:>9.1f}  {L['accepted']:>5} {L['edges']:>5}"
+          f"  {L['edge_median_trans_err_m']:7.3f} / {L['edge_median_rot_err_deg']:5.2f}"
+          f"  {o['t_err_pct']:6.2f} -> {p['t_err_pct']:6.2f}  {o['ate_m']:7.2f} -> {p['ate_m']:7.2f}   {stages}")
 PY

@@ -35,7 +35,7 @@ resume=()
   --set "max_minutes=$minutes" "${resume[@]}"
 
 echo "== export (TorchScript) -> $out/model"
-"$build/train/nb_export" --checkpoint "$train" --out "$out/model"
+"$build/train/nb_export" --checkpoint "$train" --out "$out/model" --calibrate
 
 echo "== odometry + loop closing + pose graph on held-out sequence 09 -> $out/infer"
 "$build/infer/nb_infer" --model "$out/model" --data "$data" --seq 09 --vocab "$vocab" \

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -24,6 +25,7 @@
 #include "nb/eval/edge_sigmas.h"
 #include "nb/eval/eval_plots.h"
 #include "nb/eval/metrics_report.h"
+#include "nb/geometry/so3.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/json_writer.h"
 #include "nb/io/pose_io.h"
@@ -36,7 +38,7 @@ namespace {
 
 struct Options {
   std::string model, data, seq, vocab, loops_config, out = "out/infer", device = "auto";
-  std::string posegraph_config, robust, init, loop_edges = "crossed", information = "sigmas";
+  std::string posegraph_config, robust, init, loop_edges = "crossed", information = "auto";
   size_t frames = 0;
   bool online = false;
   nb::EdgeNoise local{0.05, 0.005}, loop{0.2, 0.01};
@@ -69,8 +71,32 @@ std::vector<torch::Tensor> load_frames(const nb::KittiSequence& seq, size_t n, c
   return frames;
 }
 
+// Loop edges against the ground truth: count and median translation (m) / rotation (deg) error.
+struct LoopEdgeErrors {
+  size_t edges = 0;
+  double median_trans_m = 0, median_rot_deg = 0;
+};
+
+LoopEdgeErrors loop_edge_errors(const std::vector<nb::AcceptedLoop>& loops, const std::vector<nb::Pose>& gt) {
+  std::vector<double> t, r;
+  for (const auto& a : loops)
+    for (const auto& e : a.edges) {
+      const nb::Pose truth = gt[static_cast<size_t>(e.from)].inverse() * gt[static_cast<size_t>(e.to)];
+      const nb::Pose err = e.T_from_to.inverse() * truth;
+      t.push_back(err.translation().norm());
+      r.push_back(nb::so3::angle(err.linear()) * 180 / M_PI);
+    }
+  LoopEdgeErrors out;
+  out.edges = t.size();
+  if (t.empty()) return out;
+  for (auto* v : {&t, &r}) std::nth_element(v->begin(), v->begin() + static_cast<long>(v->size() / 2), v->end());
+  out.median_trans_m = t[t.size() / 2];
+  out.median_rot_deg = r[r.size() / 2];
+  return out;
+}
+
 void write_metrics(const std::string& path, const std::vector<nb::Pose>& gt, const std::vector<nb::Pose>& odometry,
-                   const std::vector<nb::Pose>& optimised, size_t accepted, size_t rejected,
+                   const std::vector<nb::Pose>& optimised, size_t accepted, size_t rejected, const LoopEdgeErrors& loop_errors,
                    const std::vector<std::pair<std::string, double>>& timing, double frames_per_s,
                    const std::vector<nb::OnlineSolve>& solves) {
   nb::write_file_atomic(path, [&](std::ostream& os) {
@@ -87,7 +113,9 @@ void write_metrics(const std::string& path, const std::vector<nb::Pose>& gt, con
       }
       json.end_object();
     }
-    json.key("loops").begin_object().field("accepted", accepted).field("rejected", rejected).end_object();
+    json.key("loops").begin_object().field("accepted", accepted).field("rejected", rejected);
+    json.field("edges", loop_errors.edges).field("edge_median_trans_err_m", loop_errors.median_trans_m);
+    json.field("edge_median_rot_err_deg", loop_errors.median_rot_deg).end_object();
     json.key("timing_s").begin_object();
     for (const auto& [stage, s] : timing) json.field(stage, s);
     json.end_object();
@@ -116,10 +144,13 @@ int run(const Options& o) {
     if (!fs::is_regular_file(seq.image_path(cam, t))) nb::fail(seq.image_path(cam, t), ": image not found");
   const nb::LoopEdgeSource source = nb::parse_loop_edge_source(o.loop_edges);
   nb::Mat6 local_info = o.local.information(), loop_info = o.loop.information();
+  std::string information = o.information == "identity" ? "identity" : "sigmas";
   if (o.information == "identity") local_info = loop_info = nb::Mat6::Identity();
-  if (o.information == "calibrated") {
-    const nb::EdgeSigmas s = nb::read_edge_sigmas((fs::path(o.model) / "edge_sigmas.json").string());
+  const std::string sigmas_path = (fs::path(o.model) / "edge_sigmas.json").string();
+  if (o.information == "calibrated" || (o.information == "auto" && fs::exists(sigmas_path))) {
+    const nb::EdgeSigmas s = nb::read_edge_sigmas(sigmas_path);
     local_info = s.local_information(), loop_info = s.loop_information();
+    information = "calibrated (" + sigmas_path + ")";
   }
   // The back-end: configs/posegraph.yaml's keys; without a file its defaults with Huber on loops and
   // rejection, since loop closing must survive false loops. --robust / --init override either.
@@ -142,7 +173,8 @@ int run(const Options& o) {
   if (!o.vocab.empty()) vocabulary = nb::place::load_vocabulary(o.vocab);
   fs::create_directories(o.out);
   std::cout << "nb_infer: sequence " << seq.dir() << ", " << n << " frames, model " << o.model << " (window " << N
-            << ", input " << models.width << "x" << models.height << "), " << nb::describe_device(device) << "\n";
+            << ", input " << models.width << "x" << models.height << "), " << nb::describe_device(device)
+            << ", edge information " << information << "\n";
 
   Stopwatch watch;
   std::vector<std::pair<std::string, double>> timing;
@@ -229,8 +261,11 @@ int run(const Options& o) {
     std::vector<nb::Pose> gt(seq.poses().begin(), seq.poses().begin() + static_cast<long>(n));
     const nb::Pose first_inv = gt.front().inverse();
     for (nb::Pose& T : gt) T = first_inv * T;
-    write_metrics((out / "metrics.json").string(), gt, odometry, optimised, accepted.size(), rejected, timing, fps,
-                  result.solves);
+    const LoopEdgeErrors loop_errors = loop_edge_errors(accepted, gt);
+    std::cout << "loop edges: " << loop_errors.edges << ", median error " << loop_errors.median_trans_m << " m, "
+              << loop_errors.median_rot_deg << " deg against the ground truth\n";
+    write_metrics((out / "metrics.json").string(), gt, odometry, optimised, accepted.size(), rejected, loop_errors,
+                  timing, fps, result.solves);
     std::vector<std::pair<std::string, nb::OdometryMetrics>> rows;
     for (const auto align : {nb::Alignment::none, nb::Alignment::seven_dof}) {
       nb::MetricOptions mo;
@@ -283,9 +318,10 @@ int main(int argc, char** argv) {
   cli.add_option("--init", o.init, "Pose graph initialisation: odometry | chordal")
       ->check(CLI::IsMember({"odometry", "chordal"}));
   cli.add_option("--information", o.information,
-                 "Edge information: sigmas (diagonal from the --*-sigma-* options) | identity (the paper) | "
-                 "calibrated (MODEL/edge_sigmas.json from nb_export --calibrate)")
-      ->check(CLI::IsMember({"sigmas", "identity", "calibrated"}));
+                 "Edge information: calibrated (MODEL/edge_sigmas.json from nb_export --calibrate) | sigmas "
+                 "(diagonal from the --*-sigma-* options) | identity (the paper) | auto (calibrated when the file "
+                 "exists, else sigmas)")
+      ->check(CLI::IsMember({"auto", "calibrated", "sigmas", "identity"}));
   cli.add_option("--local-sigma-t", o.local.trans_sigma_m, "Window edge translation sigma (m)")->check(CLI::PositiveNumber);
   cli.add_option("--local-sigma-r", o.local.rot_sigma_rad, "Window edge rotation sigma (rad)")->check(CLI::PositiveNumber);
   cli.add_option("--loop-sigma-t", o.loop.trans_sigma_m, "Loop edge translation sigma (m)")->check(CLI::PositiveNumber);

@@ -92,7 +92,7 @@ YAML::Node load_yaml_file(const std::string& path) {
   return load_chain(path, chain);
 }
 
-void apply_yaml_override(YAML::Node& root, const std::string& assignment, bool allow_new) {
+void apply_yaml_override(YAML::Node& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) fail("--set expects key.path=value, got '", assignment, "'");
   const std::string key = assignment.substr(0, eq);
@@ -114,12 +114,12 @@ void apply_yaml_override(YAML::Node& root, const std::string& assignment, bool a
   }
   YAML::Node cur = root;
   for (size_t i = 0; i < parts.size(); ++i) {
-    if (!cur.IsMap() && !(allow_new && cur.IsNull())) {
+    if (!cur.IsMap()) {
       if (i > 0) fail("--set ", key, ": '", parts[i - 1], "' is not a mapping");
       if (cur.IsNull()) fail("--set ", key, ": unknown key '", parts[i], "' (the config is empty)");
       fail("--set ", key, ": the config is not a mapping of key: value");
     }
-    if (!allow_new && !cur[parts[i]]) fail("--set ", key, ": unknown key '", parts[i], "'");
+    if (!cur[parts[i]]) fail("--set ", key, ": unknown key '", parts[i], "'");
     if (i + 1 == parts.size()) {
       cur[parts[i]] = value;
     } else {

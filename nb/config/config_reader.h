@@ -19,8 +19,8 @@ namespace nb {
 // naming the file. Inherited values have no line in later messages: only the file read is named.
 YAML::Node load_yaml_file(const std::string& path);
 // Applies `--set a.b.c=value` overrides (value parsed as YAML). The key path must already exist in
-// `root` unless `allow_new` is set, so a typo is an error, not a silently ignored setting.
-void apply_yaml_override(YAML::Node& root, const std::string& assignment, bool allow_new = false);
+// `root`, so a typo is an error, not a silently ignored setting.
+void apply_yaml_override(YAML::Node& root, const std::string& assignment);
 
 // Whether every floating-point number in `value` is finite (true for other types): NaN passes every
 // range check written as `v < lo || v > hi`, and neither NaN nor inf is a meaningful setting.

@@ -45,7 +45,7 @@ const Fixture& fixture() {
     EXPECT_EQ(run(bin + "/backend/nb_vocab --sequences " + f.data + "/sequences/09 --k 10 --L 4 --stride 3 --out " +
                       f.vocab, log), 0) << slurp(log);
     EXPECT_EQ(run(bin + "/train/nb_train " + std::string(NB_SOURCE_DIR) + "/configs/tiny.yaml --set data.root=" + f.data +
-                      " --set out_dir=" + f.dir + "/train --set max_steps=80", log), 0) << slurp(log);
+                      " --set out_dir=" + f.dir + "/train --set optim.max_steps=80", log), 0) << slurp(log);
     EXPECT_EQ(run(bin + "/train/nb_export --checkpoint " + f.dir + "/train --out " + f.model, log), 0) << slurp(log);
     return f;
   }();
@@ -55,12 +55,15 @@ const Fixture& fixture() {
 TEST(NbInferApp, LoopClosingOnAHeldOutLoopedRouteLowersTheAte) {
   const Fixture& f = fixture();
   const std::string out = f.dir + "/infer", log = f.dir + "/infer.log";
+  // The paper's identity information: a net trained for 80 steps is far from the fixed default sigmas
+  // (5 cm per window edge), against which the back-end rejects every loop as inconsistent.
   ASSERT_EQ(run(bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --vocab " + f.vocab +
-                    " --online --out " + out, log), 0) << slurp(log);
+                    " --online --information identity --out " + out, log), 0) << slurp(log);
   for (const char* file : {"odometry.txt", "optimised.txt", "loops.txt", "graph.g2o", "metrics.json", "top_view.png"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
   const auto m = nlohmann::json::parse(slurp(out + "/metrics.json"));
   EXPECT_GT(m["loops"]["accepted"].get<int>(), 0) << slurp(log);
+  EXPECT_EQ(m["loops"]["rejected"].get<int>(), 0) << slurp(log);
   const double odometry_ate = m["odometry"]["none"]["ate_m"], optimised_ate = m["optimised"]["none"]["ate_m"];
   EXPECT_LT(optimised_ate, odometry_ate) << slurp(log);
   EXPECT_EQ(m["online_solves"].size(), m["loops"]["accepted"].get<size_t>());

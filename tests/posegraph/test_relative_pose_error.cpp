@@ -112,7 +112,8 @@ TEST(RelativePoseCost, PassesCeresGradientChecker) {
   for (double noise : {1e-3, 0.3, 2.0}) {
     const Pose Ti = random_pose(rng, 2.0, 10), Tj = random_pose(rng, 2.0, 10);
     const Pose Z = nb::se3::between(Ti, Tj) * random_pose(rng, noise, noise);
-    const Mat6 A = Mat6::Random();
+    std::uniform_real_distribution<double> U(-1, 1);
+    const Mat6 A = Mat6::NullaryExpr([&] { return U(rng); });  // seeded, unlike Mat6::Random()
     const RelativePoseCost cost(Z, whitening_factor(A * A.transpose() + 0.1 * Mat6::Identity()));
     double xi[7], xj[7];
     pose_to_parameters(Ti, xi);
@@ -120,7 +121,8 @@ TEST(RelativePoseCost, PassesCeresGradientChecker) {
     const double* params[2] = {xi, xj};
     const ceres::GradientChecker checker(&cost, &manifolds, ceres::NumericDiffOptions());
     ceres::GradientChecker::ProbeResults results;
-    EXPECT_TRUE(checker.Probe(params, 1e-7, &results)) << "noise " << noise << results.error_log;
+    // Relative precision 1e-5: Ridders' differences of residuals near 0 reach ~1e-6 relative error.
+    EXPECT_TRUE(checker.Probe(params, 1e-5, &results)) << "noise " << noise << results.error_log;
   }
 }
 
