@@ -53,7 +53,7 @@ optim:
   beta2: 0.999
   lr_halve_every: 0.34     # 2e-4, 1e-4, 5e-5: a calmer pose net at the end
   epochs: 100
-  max_steps: 2000         # about what 30 minutes allow on 2 idle cores (1.2 it/s); max_minutes stops it in any case
+  max_steps: 2000         # about what 30 minutes allow on 2 idle cores (README); max_minutes stops it in any case
 device: auto
 threads: 0
 seed: 1

@@ -12,6 +12,16 @@ Mat6 EdgeNoise::information() const {
   return d.asDiagonal();
 }
 
+posegraph::Edge graph_edge(const WindowEdge& w, const Mat6& information, posegraph::EdgeKind kind) {
+  posegraph::Edge e;
+  e.from = w.from;
+  e.to = w.to;
+  e.T_from_to = w.T_to_from.inverse();
+  e.information = information;
+  e.kind = kind;
+  return e;
+}
+
 posegraph::PoseGraph build_window_graph(const std::vector<WindowEdge>& edges, int window, const Mat6& information) {
   const size_t per_window = static_cast<size_t>(window) * (window - 1);
   if (edges.empty() || edges.size() % per_window != 0) fail("window edges do not form whole windows of ", window);
@@ -24,15 +34,7 @@ posegraph::PoseGraph build_window_graph(const std::vector<WindowEdge>& edges, in
   for (size_t e = last; e < edges.size(); ++e)
     if (edges[e].to == t0 && !graph.nodes.count(edges[e].from))
       graph.nodes[edges[e].from] = graph.nodes.at(t0) * edges[e].T_to_from;
-  for (const WindowEdge& w : edges) {
-    posegraph::Edge e;
-    e.from = w.from;
-    e.to = w.to;
-    e.T_from_to = w.T_to_from.inverse();
-    e.information = information;
-    e.kind = posegraph::EdgeKind::local;
-    graph.edges.push_back(e);
-  }
+  for (const WindowEdge& w : edges) graph.edges.push_back(graph_edge(w, information, posegraph::EdgeKind::local));
   graph.fixed = {0};
   graph.validate();
   return graph;

@@ -17,6 +17,9 @@ struct EdgeNoise {
 // Nodes 0..n-1 for n = windows + N - 1 frames: chained T_t_{t+1} of each window, the last window's
 // edges (p, 0) for its frames past the chain. Window edge (a, b) gives graph edge from a to b measuring
 // T_a_b = T_to_from^-1, so e = log(T_a_b^-1 T_world_a^-1 T_world_b) as in nb::posegraph.
+// A window edge (from, to, T_to_from) as the graph edge from `from` to `to` measuring T_from_to.
+posegraph::Edge graph_edge(const WindowEdge& w, const Mat6& information, posegraph::EdgeKind kind);
+
 // Every edge gets `information` ([t; w] order).
 posegraph::PoseGraph build_window_graph(const std::vector<WindowEdge>& edges, int window, const Mat6& information);
 

@@ -15,7 +15,8 @@ namespace {
 int g_threads = 1;
 
 void apply_process_settings(int threads) {
-  // glibc's default thresholds return large conv buffers to the OS after every op (measured ~2.6x slower).
+  // glibc's default thresholds return large conv buffers to the OS after every op, which makes conv nets
+  // several times slower (README, Building).
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   cv::setNumThreads(threads);

@@ -187,8 +187,7 @@ TEST(TorchGeometry, RenderedTurnIsThePhotometricMinimum) {
 // Why the temporal term starts coarse (WindowLossOptions::temporal_level), on rendered pairs with the
 // renderer's depth (sky far): with zero predicted yaw at a turn of ~4 deg, the window objective pulls toward
 // the turn less than it pulls a straight back from 0.57 deg of false yaw at the input size (so a pose net
-// learns never to turn), and more at 1/8 of it. Measured over 127 turns of a 600-frame sequence: 0.11x at
-// the input size, 1.45x at 1/8.
+// learns never to turn), and more at 1/8 of it (the measured ratios per level are in the README).
 TEST(TorchGeometry, CoarseLevelLetsTurnsOutweighStraights) {
   const nb::synth::SynthOptions o = street_options(200);
   const nb::synth::SynthScene scene(o);
