@@ -37,7 +37,7 @@ LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth,
   const size_t n = in.frames > 0 ? std::min(in.frames, seq.size()) : seq.size();
   ProgressBar bar("loop detection", static_cast<long long>(n), 0, in.progress);
   for (size_t t = 0; t < n; ++t) {
-    bar.update(static_cast<long long>(t + 1), {{"loops", static_cast<double>(out.loops.size())}});
+    bar.update(static_cast<long long>(t + 1));  // values would make a line per frame on a pipe
     const place::FrameDecision d = detector.process(static_cast<int>(t), seq.times()[t], seq.image(in.camera, t, true));
     if (!d.loop) continue;
     if (depth && !d.loop->metric) {

@@ -5,6 +5,11 @@
 #include "nb/base/error.h"
 
 namespace nb {
+namespace {
+
+bool finite(const Pose& T) { return T.matrix().allFinite(); }
+
+}  // namespace
 
 OnlineResult optimise_online(const posegraph::PoseGraph& odometry, const std::vector<AcceptedLoop>& loops,
                              const posegraph::OptimiserOptions& options) {
@@ -24,15 +29,24 @@ OnlineResult optimise_online(const posegraph::PoseGraph& odometry, const std::ve
       if (e.from <= loop.frame && e.to <= loop.frame) seen.edges.push_back(e);
     for (const posegraph::Edge& e : loop.edges)
       if (e.from > loop.frame || e.to > loop.frame) fail("online back-end: a loop edge of frame ", loop.frame, " reaches frame ", std::max(e.from, e.to));
+    for (const auto& [id, T] : seen.nodes)
+      if (!finite(T)) fail("online back-end: node ", id, " is not finite before the solve at frame ", loop.frame);
+    for (const posegraph::Edge& e : seen.edges)
+      if (!finite(e.T_from_to) || !e.information.allFinite())
+        fail("online back-end: edge ", e.from, " -> ", e.to, " is not finite (solve at frame ", loop.frame, ")");
     const auto t0 = std::chrono::steady_clock::now();
     out.last = posegraph::optimise(seen, options);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (const auto& [id, T] : seen.nodes)
+      if (!finite(T)) fail("online back-end: the solve at frame ", loop.frame, " gave a non-finite pose at node ", id);
     size_t loop_edges = 0;
     for (const posegraph::Edge& e : seen.edges) loop_edges += e.kind == posegraph::EdgeKind::loop;
     out.solves.push_back({loop.frame, seen.nodes.size(), loop_edges, s});
-    // Later frames keep their odometry relative to the last optimised frame.
-    const Pose correction = seen.nodes.at(loop.frame) * poses.at(loop.frame).inverse();
-    for (auto& [id, T] : poses) T = id <= loop.frame ? seen.nodes.at(id) : correction * T;
+    // Later frames keep their odometry relative to the last optimised frame, taken from the odometry
+    // itself: composing the corrections of every solve would double the rotations' round-off each time.
+    const Pose& T_odo_frame = odometry.nodes.at(loop.frame);
+    for (auto& [id, T] : poses)
+      T = id <= loop.frame ? seen.nodes.at(id) : seen.nodes.at(loop.frame) * (T_odo_frame.inverse() * odometry.nodes.at(id));
   }
   return out;
 }

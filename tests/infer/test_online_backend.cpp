@@ -71,6 +71,21 @@ TEST(OnlineBackend, OneSolvePerLoopOverTheFramesSoFar) {
   EXPECT_LT(after, 0.3 * before) << "before " << before << " after " << after;
 }
 
+TEST(OnlineBackend, ManySolvesStayRigid) {
+  NB_REQUIRE_SHARED_DATA();
+  // 60 solves: carrying later frames by the composed corrections of all solves doubled the rotations'
+  // round-off each time (found on a 1500-frame route: poses overflowed to inf after ~45 loops).
+  const Drive d = drifting_drive(1000);
+  std::vector<nb::AcceptedLoop> loops;
+  for (int t = 300; t < 900; t += 10) loops.push_back(exact_loop(d, t - 250, t));
+  const auto online = nb::optimise_online(d.odometry, loops, nb::posegraph::OptimiserOptions{});
+  ASSERT_EQ(online.solves.size(), 60u);
+  for (const auto& [id, T] : online.graph.nodes) {
+    ASSERT_TRUE(T.matrix().allFinite()) << id;
+    EXPECT_LT((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-6) << id;  // the chain's own
+  }
+}
+
 TEST(OnlineBackend, LoopsOutOfOrderOrReachingAheadAreErrors) {
   NB_REQUIRE_SHARED_DATA();
   const Drive d = drifting_drive(700);
