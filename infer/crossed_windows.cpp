@@ -6,10 +6,8 @@ namespace nb {
 
 std::vector<posegraph::Edge> crossed_loop_edges(const std::vector<WindowEdge>& edges, const Mat6& information) {
   std::vector<posegraph::Edge> out;
-  for (const WindowEdge& w : edges) {
-    if ((w.from == w.window) == (w.to == w.window)) continue;  // both ends in one place
-    out.push_back(graph_edge(w, information, posegraph::EdgeKind::loop));
-  }
+  for (const WindowEdge& w : edges)
+    if (joins_crossed_places(w)) out.push_back(graph_edge(w, information, posegraph::EdgeKind::loop));
   return out;
 }
 

@@ -27,11 +27,7 @@ LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth,
         it = depth_maps.emplace(frame, predict_depth_map(*depth, image, in.net_width, in.net_height, in.device)).first;
         ++out.depth_frames;
       }
-      std::vector<float> d;
-      for (const cv::Point2f& p : points)
-        d.push_back(it->second.at<float>(cvRound(std::min<float>(p.y, it->second.rows - 1)),
-                                         cvRound(std::min<float>(p.x, it->second.cols - 1))));
-      return d;
+      return place::sample_depth(it->second, points);
     });
   }
   const size_t n = in.frames > 0 ? std::min(in.frames, seq.size()) : seq.size();
@@ -50,18 +46,14 @@ LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth,
   return out;
 }
 
-std::vector<posegraph::Edge> pnp_loop_edges(const std::vector<place::Loop>& loops, const Mat6& information) {
-  std::vector<posegraph::Edge> edges;
-  for (const place::Loop& loop : loops) {
-    posegraph::Edge e;
-    e.from = loop.earlier;
-    e.to = loop.later;
-    e.T_from_to = loop.T_earlier_later;
-    e.information = information;
-    e.kind = posegraph::EdgeKind::loop;
-    edges.push_back(e);
-  }
-  return edges;
+posegraph::Edge pnp_loop_edge(const place::Loop& loop, const Mat6& information) {
+  posegraph::Edge e;
+  e.from = loop.earlier;
+  e.to = loop.later;
+  e.T_from_to = loop.T_earlier_later;
+  e.information = information;
+  e.kind = posegraph::EdgeKind::loop;
+  return e;
 }
 
 }  // namespace nb

@@ -37,7 +37,7 @@ struct LoopDetection {
 LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth, const place::Vocabulary& vocabulary,
                            const place::LoopDetectorConfig& config, const LoopClosingInput& in);
 
-// PnP loop edges (kind loop) from `earlier` to `later` measuring T_earlier_later.
-std::vector<posegraph::Edge> pnp_loop_edges(const std::vector<place::Loop>& loops, const Mat6& information);
+// The PnP loop edge (kind loop) from `earlier` to `later` measuring T_earlier_later.
+posegraph::Edge pnp_loop_edge(const place::Loop& loop, const Mat6& information);
 
 }  // namespace nb

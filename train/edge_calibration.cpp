@@ -13,7 +13,7 @@ namespace {
 void accumulate(const std::vector<WindowEdge>& edges, const std::vector<Pose>& T_world_cam, Vec6& sum_sq, size_t& count,
                 bool loop_edges_only) {
   for (const WindowEdge& e : edges) {
-    if (loop_edges_only && (e.from == e.window) == (e.to == e.window)) continue;
+    if (loop_edges_only && !joins_crossed_places(e)) continue;
     const Pose truth = T_world_cam[static_cast<size_t>(e.to)].inverse() * T_world_cam[static_cast<size_t>(e.from)];
     sum_sq += se3::log(e.T_to_from.inverse() * truth).cwiseAbs2();
     ++count;
@@ -30,8 +30,7 @@ EdgeSigmas calibrate_edge_sigmas(const PoseFunction& net, const std::vector<cons
     if (!seq->has_poses()) fail("calibration sequence ", seq->dir(), " has no ground-truth poses");
     const size_t n = std::min(seq->size(), in.max_frames);
     const std::vector<Pose> T_world_cam(seq->poses().begin(), seq->poses().begin() + static_cast<long>(n));
-    std::vector<torch::Tensor> images(n);
-    for (size_t t = 0; t < n; ++t) images[t] = image_to_tensor(seq->image(in.camera, t, true, in.width, in.height));
+    const std::vector<torch::Tensor> images = sequence_tensors(*seq, in.camera, n, in.width, in.height);
     accumulate(predict_window_edges(net, consecutive_windows(static_cast<int>(n), in.window), images, in.device),
                T_world_cam, local_sq, s.local_edges, false);
     const std::vector<LoopPair> pairs = find_loop_pairs(T_world_cam);

@@ -169,9 +169,14 @@ struct Model {
   }
 };
 
-// One optimiser step on `batch` at the scheduled lr and pyramid level; returns the loss terms and the
-// total under "loss". A non-finite loss stops training before the update (the last checkpoint stays).
-std::map<std::string, double> train_step(const TrainConfig& c, Model& m, const TrainBatch& batch,
+struct StepResult {
+  std::map<std::string, double> terms;  // the loss terms and the total under "loss"
+  double lr = 0;
+};
+
+// One optimiser step on `batch` at the scheduled lr and pyramid level. A non-finite loss stops training
+// before the update (the last checkpoint stays).
+StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch,
                                          const c10::Device& device, long long total) {
   const double lr = scheduled_lr(c, m.state.step, total);
   for (auto& group : m.optimiser.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
@@ -200,10 +205,9 @@ std::map<std::string, double> train_step(const TrainConfig& c, Model& m, const T
   loss.total.backward();
   m.optimiser.step();
   ++m.state.step;
-  std::map<std::string, double> terms = loss.terms;
-  terms["loss"] = total_loss;
-  terms["lr"] = lr;
-  return terms;
+  StepResult r{loss.terms, lr};
+  r.terms["loss"] = total_loss;
+  return r;
 }
 
 // Temporary files of writes that a kill interrupted (nb/io/atomic_file.h names them .tmp.<pid>.<name>).
@@ -310,17 +314,16 @@ TrainResult train(const TrainConfig& c, bool resume) {
     while (state.step < total) {
       auto batch = loader.next();
       if (!batch) break;
-      std::map<std::string, double> terms;
+      StepResult step;
       try {
-        terms = train_step(c, m, *batch, device, total);
+        step = train_step(c, m, *batch, device, total);
       } catch (const Error&) {
         bar.break_line();
         throw;
       }
       validated_last = false;
-      const double lr = terms["lr"];
-      terms.erase("lr");
-      for (const auto& [k, v] : terms) sums[k] += v;
+      const double lr = step.lr;
+      for (const auto& [k, v] : step.terms) sums[k] += v;
       ++in_interval;
       if (state.step % c.log_every == 0 || state.step == total) {
         std::map<std::string, double> means;

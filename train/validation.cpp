@@ -25,8 +25,8 @@ std::vector<Pose> pose_net_trajectory(PoseNet& pose, const KittiSequence& seq, c
   const size_t n = frames_scored(seq, in);
   if (n < static_cast<size_t>(in.window))
     fail("sequence ", seq.name(), " has ", n, " frames, fewer than one window of ", in.window);
-  std::vector<torch::Tensor> frames(n);  // each frame loaded once; windows overlap by N-1 frames
-  for (size_t t = 0; t < n; ++t) frames[t] = image_to_tensor(seq.image(in.left_camera, t, true, in.width, in.height));
+  // Each frame loaded once; windows overlap by N-1 frames.
+  const std::vector<torch::Tensor> frames = sequence_tensors(seq, in.left_camera, n, in.width, in.height);
   EvalMode eval(*pose);
   const PoseFunction net = [&](const torch::Tensor& x) { return pose->forward(x); };
   return chain_window_odometry(
@@ -95,10 +95,9 @@ SequenceValidation validate_sequence(DepthNet& depth, PoseNet& pose, const Kitti
   SequenceValidation v;
   v.sequence = seq.name();
   const auto est = pose_net_trajectory(pose, seq, in);
-  std::vector<Pose> gt(seq.poses().begin(), seq.poses().begin() + static_cast<std::ptrdiff_t>(est.size()));
-  // Express the ground truth relative to its first frame, as the estimate starts at identity.
-  const Pose first_inv = gt.front().inverse();
-  for (Pose& T : gt) T = first_inv * T;
+  // The ground truth relative to its first frame, as the estimate starts at identity.
+  const std::vector<Pose> gt =
+      se3::relative_to_first({seq.poses().begin(), seq.poses().begin() + static_cast<std::ptrdiff_t>(est.size())});
   v.raw = evaluate_odometry(gt, est);
   MetricOptions sim3;
   sim3.align = Alignment::seven_dof;

@@ -59,15 +59,23 @@ LoopDetector::LoopDetector(const Vocabulary& vocabulary, const LoopDetectorConfi
     fail("loop detector: the KL scoring is a divergence and cannot be normalised; use a similarity scoring");
 }
 
+std::vector<float> sample_depth(const cv::Mat& depth, const std::vector<cv::Point2f>& points) {
+  std::vector<float> d;
+  d.reserve(points.size());
+  for (const cv::Point2f& p : points)
+    d.push_back(depth.at<float>(cvRound(std::min<float>(p.y, depth.rows - 1)), cvRound(std::min<float>(p.x, depth.cols - 1))));
+  return d;
+}
+
 FrameDecision LoopDetector::process(int frame, double time, const cv::Mat& image, const cv::Mat& depth) {
   const OrbFeatures features = extractor_.extract(image);
   std::vector<float> kp_depth;
   if (!depth.empty()) {
     if (depth.type() != CV_32F || depth.size() != image.size())
       fail("loop detector: depth must be CV_32F with the image size (frame ", frame, ")");
-    for (const cv::KeyPoint& kp : features.keypoints)
-      kp_depth.push_back(depth.at<float>(cvRound(std::min<float>(kp.pt.y, depth.rows - 1)),
-                                         cvRound(std::min<float>(kp.pt.x, depth.cols - 1))));
+    std::vector<cv::Point2f> points;
+    cv::KeyPoint::convert(features.keypoints, points);
+    kp_depth = sample_depth(depth, points);
   }
   return process(frame, time, features, kp_depth);
 }

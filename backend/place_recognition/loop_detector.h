@@ -60,6 +60,9 @@ struct FrameDecision {
 };
 const char* status_name(FrameDecision::Status s);
 
+// Depth at `points` of a CV_32F depth map, from the pixel each point falls in (clamped to the map).
+std::vector<float> sample_depth(const cv::Mat& depth, const std::vector<cv::Point2f>& points);
+
 // Writes accepted loops atomically, "earlier later score inliers" a line (nb_loops, nb_infer).
 void write_loops(const std::string& path, const std::vector<Loop>& loops);
 

@@ -20,7 +20,6 @@
 #include "infer/online_backend.h"
 #include "infer/window_graph.h"
 #include "nb/app/app.h"
-#include "nb/app/progress_bar.h"
 #include "nb/base/error.h"
 #include "nb/eval/edge_sigmas.h"
 #include "nb/eval/eval_plots.h"
@@ -59,18 +58,6 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), lap_ = start_;
 };
 
-// Every frame at the net's input size (the pose net's windows overlap by N - 1 frames).
-std::vector<torch::Tensor> load_frames(const nb::KittiSequence& seq, size_t n, const nb::ExportedModels& m, int camera) {
-  std::vector<torch::Tensor> frames(n);
-  nb::ProgressBar bar("frames", static_cast<long long>(n));
-  for (size_t t = 0; t < n; ++t) {
-    frames[t] = nb::image_to_tensor(seq.image(camera, t, true, m.width, m.height));
-    bar.update(static_cast<long long>(t + 1));
-  }
-  bar.finish();
-  return frames;
-}
-
 // Loop edges against the ground truth: count and median translation (m) / rotation (deg) error.
 struct LoopEdgeErrors {
   size_t edges = 0;
@@ -95,23 +82,26 @@ LoopEdgeErrors loop_edge_errors(const std::vector<nb::AcceptedLoop>& loops, cons
   return out;
 }
 
-void write_metrics(const std::string& path, const std::vector<nb::Pose>& gt, const std::vector<nb::Pose>& odometry,
-                   const std::vector<nb::Pose>& optimised, size_t accepted, size_t rejected, const LoopEdgeErrors& loop_errors,
+// Odometry and optimised trajectory, without alignment and 7-DoF aligned.
+struct Evaluation {
+  nb::OdometryMetrics odometry, optimised, odometry_7dof, optimised_7dof;
+};
+
+void write_metrics(const std::string& path, const Evaluation& ev, size_t accepted, size_t rejected,
+                   const LoopEdgeErrors& loop_errors,
                    const std::vector<std::pair<std::string, double>>& timing, double frames_per_s,
                    const std::vector<nb::OnlineSolve>& solves) {
   nb::write_file_atomic(path, [&](std::ostream& os) {
     nb::JsonWriter json(os);
     json.begin_object();
-    for (const auto& [name, traj] : {std::pair{"odometry", &odometry}, std::pair{"optimised", &optimised}}) {
+    for (const auto& [name, none, seven] : {std::tuple{"odometry", &ev.odometry, &ev.odometry_7dof},
+                                            std::tuple{"optimised", &ev.optimised, &ev.optimised_7dof}}) {
       json.key(name).begin_object();
-      for (const auto align : {nb::Alignment::none, nb::Alignment::seven_dof}) {
-        nb::MetricOptions mo;
-        mo.align = align;
-        json.key(align == nb::Alignment::none ? "none" : "7dof").begin_object();
-        nb::write_metrics_json(json, nb::evaluate_odometry(gt, *traj, mo));
-        json.end_object();
-      }
-      json.end_object();
+      json.key("none").begin_object();
+      nb::write_metrics_json(json, *none);
+      json.end_object().key("7dof").begin_object();
+      nb::write_metrics_json(json, *seven);
+      json.end_object().end_object();
     }
     json.key("loops").begin_object().field("accepted", accepted).field("rejected", rejected);
     json.field("edges", loop_errors.edges).field("edge_median_trans_err_m", loop_errors.median_trans_m);
@@ -136,7 +126,6 @@ int run(const Options& o) {
   nb::ExportedModels models = nb::load_exported_models(o.model, device);
   const nb::KittiSequence seq(o.data, o.seq);
   const int cam = 2, N = models.window;
-  if (!seq.has_calib()) nb::fail(seq.dir(), ": no calib.txt");
   if (o.frames > seq.size()) nb::fail("--frames ", o.frames, ": sequence ", seq.dir(), " has ", seq.size(), " frames");
   const size_t n = o.frames > 0 ? o.frames : seq.size();
   if (n < static_cast<size_t>(N)) nb::fail(seq.dir(), ": ", n, " frames are fewer than the model's window of ", N);
@@ -178,7 +167,8 @@ int run(const Options& o) {
 
   Stopwatch watch;
   std::vector<std::pair<std::string, double>> timing;
-  const std::vector<torch::Tensor> frames = load_frames(seq, n, models, cam);
+  // Every frame at the net's size once: the windows overlap by N - 1 frames, crossed windows reuse them.
+  const std::vector<torch::Tensor> frames = nb::sequence_tensors(seq, cam, n, models.width, models.height, true);
   timing.emplace_back("load_frames", watch.lap());
   const nb::PoseFunction pose = models.pose_function();
   const std::vector<nb::WindowEdge> edges =
@@ -210,8 +200,7 @@ int run(const Options& o) {
         a.edges = nb::crossed_loop_edges(nb::predict_window_edges(pose, windows, frames, device), loop_info);
       }
       if (source != nb::LoopEdgeSource::crossed) {
-        const auto pnp = nb::pnp_loop_edges({loop}, loop_info);
-        a.edges.insert(a.edges.end(), pnp.begin(), pnp.end());
+        a.edges.push_back(nb::pnp_loop_edge(loop, loop_info));
       }
       accepted.push_back(std::move(a));
     }
@@ -258,23 +247,21 @@ int run(const Options& o) {
   std::cout << "nb_infer: " << n << " frames in " << total_s << " s (" << fps << " frames/s; model load and input "
             << "checks before that)\n";
   if (seq.has_poses()) {
-    std::vector<nb::Pose> gt(seq.poses().begin(), seq.poses().begin() + static_cast<long>(n));
-    const nb::Pose first_inv = gt.front().inverse();
-    for (nb::Pose& T : gt) T = first_inv * T;
+    const std::vector<nb::Pose> gt =
+        nb::se3::relative_to_first({seq.poses().begin(), seq.poses().begin() + static_cast<long>(n)});
+    nb::MetricOptions seven;
+    seven.align = nb::Alignment::seven_dof;
+    const Evaluation ev{nb::evaluate_odometry(gt, odometry), nb::evaluate_odometry(gt, optimised),
+                        nb::evaluate_odometry(gt, odometry, seven), nb::evaluate_odometry(gt, optimised, seven)};
     const LoopEdgeErrors loop_errors = loop_edge_errors(accepted, gt);
     std::cout << "loop edges: " << loop_errors.edges << ", median error " << loop_errors.median_trans_m << " m, "
               << loop_errors.median_rot_deg << " deg against the ground truth\n";
-    write_metrics((out / "metrics.json").string(), gt, odometry, optimised, accepted.size(), rejected, loop_errors,
-                  timing, fps, result.solves);
-    std::vector<std::pair<std::string, nb::OdometryMetrics>> rows;
-    for (const auto align : {nb::Alignment::none, nb::Alignment::seven_dof}) {
-      nb::MetricOptions mo;
-      mo.align = align;
-      const std::string suffix = align == nb::Alignment::none ? "" : "+7dof";
-      rows.emplace_back("odometry" + suffix, nb::evaluate_odometry(gt, odometry, mo));
-      rows.emplace_back("optimised" + suffix, nb::evaluate_odometry(gt, optimised, mo));
-    }
-    nb::print_metrics_table(std::cout, rows);
+    write_metrics((out / "metrics.json").string(), ev, accepted.size(), rejected, loop_errors, timing, fps,
+                  result.solves);
+    nb::print_metrics_table(std::cout, {{"odometry", ev.odometry},
+                                        {"optimised", ev.optimised},
+                                        {"odometry+7dof", ev.odometry_7dof},
+                                        {"optimised+7dof", ev.optimised_7dof}});
     std::vector<std::pair<int, int>> links;
     for (const auto& a : accepted)
       for (const auto& e : a.edges) links.emplace_back(e.from, e.to);
@@ -285,7 +272,7 @@ int run(const Options& o) {
     };
     char caption[160];
     std::snprintf(caption, sizeof(caption), "t_err %.2f %% -> %.2f %%, ATE %.2f m -> %.2f m (no alignment)",
-                  rows[0].second.t_err_pct, rows[1].second.t_err_pct, rows[0].second.ate_m, rows[1].second.ate_m);
+                  ev.odometry.t_err_pct, ev.optimised.t_err_pct, ev.odometry.ate_m, ev.optimised.ate_m);
     nb::plot_top_view((out / "top_view.png").string(),
                       {{"ground truth", positions(gt)}, {"odometry", positions(odometry)}, {"optimised", positions(optimised)}},
                       links, "sequence " + seq.name() + ": " + std::to_string(accepted.size()) + " loops", caption);

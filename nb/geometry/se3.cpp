@@ -37,4 +37,11 @@ Mat6 adjoint(const Pose& T) {
   return A;
 }
 
+std::vector<Pose> relative_to_first(std::vector<Pose> T_world_cam) {
+  if (T_world_cam.empty()) return T_world_cam;
+  const Pose T_first_world = T_world_cam.front().inverse();
+  for (Pose& T : T_world_cam) T = T_first_world * T;
+  return T_world_cam;
+}
+
 }  // namespace nb::se3

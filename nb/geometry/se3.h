@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <vector>
 
 namespace nb {
 
@@ -22,6 +23,8 @@ Pose from_matrix(const Eigen::Matrix4d& M);
 Mat6 adjoint(const Pose& T);
 // Relative pose T_a_b = T_world_a^-1 T_world_b.
 inline Pose between(const Pose& T_world_a, const Pose& T_world_b) { return T_world_a.inverse() * T_world_b; }
+// A trajectory T_world_cam re-expressed in its first camera's frame (the first pose becomes the identity).
+std::vector<Pose> relative_to_first(std::vector<Pose> T_world_cam);
 
 }  // namespace se3
 }  // namespace nb

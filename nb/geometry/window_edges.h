@@ -22,6 +22,9 @@ struct WindowEdge {
 // <a, b-1, ..., b-N+1> and <b, a-1, ..., a-N+1>; a window that would need a frame before 0 is left out.
 std::vector<std::vector<int>> crossed_windows(int a, int b, int N);
 
+// Whether an edge of a crossed window joins the two places: exactly one end is the window's first frame.
+inline bool joins_crossed_places(const WindowEdge& e) { return (e.from == e.window) != (e.to == e.window); }
+
 // Odometry T_world_cam (frame 0 = identity) chained from each window's edge (1, 0), T_t_{t+1}.
 // Covers frames 0 .. windows (the last N - 2 frames have no window starting at them).
 std::vector<Pose> chain_window_odometry(const std::vector<WindowEdge>& edges, int window);

@@ -40,13 +40,7 @@ SynthScene::SynthScene(const SynthOptions& options)
       world_(world_around(options.seed, T_map_left_)),
       rig_(StereoRig::kitti_like(options.width, options.height)) {}
 
-std::vector<Pose> SynthScene::kitti_poses() const {
-  const Pose T_first_map = T_map_left_.front().inverse();
-  std::vector<Pose> out;
-  out.reserve(T_map_left_.size());
-  for (const Pose& T : T_map_left_) out.push_back(T_first_map * T);
-  return out;
-}
+std::vector<Pose> SynthScene::kitti_poses() const { return se3::relative_to_first(T_map_left_); }
 
 // Cars driving along the streets of the route's area in their right-hand lanes, wrapping around at
 // the ends; a car that would swallow the camera is left out of that frame.

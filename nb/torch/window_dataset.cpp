@@ -7,6 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "nb/app/progress_bar.h"
 #include "nb/base/error.h"
 
 namespace nb {
@@ -35,6 +36,18 @@ torch::Tensor image_to_tensor(const cv::Mat& bgr) {
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
   const auto t = torch::from_blob(rgb.data, {rgb.rows, rgb.cols, 3}, torch::kUInt8);
   return t.permute({2, 0, 1}).to(torch::kFloat32).div(255.0).contiguous();
+}
+
+std::vector<torch::Tensor> sequence_tensors(const KittiSequence& seq, int camera, size_t n, int width, int height,
+                                            bool progress) {
+  std::vector<torch::Tensor> frames(n);
+  ProgressBar bar("frames", static_cast<long long>(n), 0, progress);
+  for (size_t t = 0; t < n; ++t) {
+    frames[t] = image_to_tensor(seq.image(camera, t, true, width, height));
+    bar.update(static_cast<long long>(t + 1));
+  }
+  bar.finish();
+  return frames;
 }
 
 torch::Tensor intrinsics_tensor(const Eigen::Matrix3d& K) {

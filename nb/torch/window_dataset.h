@@ -61,6 +61,10 @@ torch::Tensor intrinsics_tensor(const Eigen::Matrix3d& K);
 
 // BGR 8-bit image -> [3, H, W] float RGB in [0, 1].
 torch::Tensor image_to_tensor(const cv::Mat& bgr);
+// Frames 0..n-1 of `camera` resized to (width, height), each as image_to_tensor gives it (the nets'
+// inputs for a whole sequence); with `progress` a progress bar on stderr.
+std::vector<torch::Tensor> sequence_tensors(const KittiSequence& seq, int camera, size_t n, int width, int height,
+                                            bool progress = false);
 // Random brightness, contrast, saturation and hue change drawn from `seed`, the same for every image of
 // one window ([..., 3, H, W] in [0, 1]), clamped to [0, 1].
 torch::Tensor colour_jitter(const torch::Tensor& images, const ColourJitter& jitter, uint64_t seed);

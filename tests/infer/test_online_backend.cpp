@@ -23,8 +23,7 @@ Drive drifting_drive(size_t frames) {
   d.gt = nb::read_kitti_poses(nb::test::shared_data("kitti/poses/07.txt"));
   d.gt.resize(frames);
   for (auto& p : d.gt) p.linear() = nb::so3::project_to_rotation(p.linear());
-  const nb::Pose first_inv = d.gt.front().inverse();
-  for (auto& p : d.gt) p = first_inv * p;
+  d.gt = nb::se3::relative_to_first(d.gt);
   const nb::Pose bias = nb::se3::exp((nb::Vec6() << 0, 0, 0.01, 0, 2e-4, 0).finished());
   std::vector<nb::Pose> drifting{d.gt[0]};
   for (size_t k = 1; k < d.gt.size(); ++k) drifting.push_back(drifting.back() * d.gt[k - 1].inverse() * d.gt[k] * bias);

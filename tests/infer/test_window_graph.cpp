@@ -25,9 +25,7 @@ std::vector<nb::WindowEdge> perfect_window_edges(const std::vector<nb::Pose>& T_
 // rigid inverses of a chain would accumulate).
 std::vector<nb::Pose> relative_to_first(std::vector<nb::Pose> T) {
   for (auto& p : T) p.linear() = nb::so3::project_to_rotation(p.linear());
-  const nb::Pose first_inv = T.front().inverse();
-  for (auto& p : T) p = first_inv * p;
-  return T;
+  return nb::se3::relative_to_first(T);
 }
 
 TEST(WindowGraph, PerfectEdgesReproduceTheTrajectoryWithZeroError) {
@@ -66,8 +64,7 @@ TEST(WindowGraph, LoopEdgeCorrectsDriftedOdometry) {
   loop.later = 1095;
   loop.T_earlier_later = gt[0].inverse() * gt[1095];
   loop.metric = true;
-  const auto loop_edges = nb::pnp_loop_edges({loop}, nb::EdgeNoise{0.05, 0.002}.information());
-  g.edges.insert(g.edges.end(), loop_edges.begin(), loop_edges.end());
+  g.edges.push_back(nb::pnp_loop_edge(loop, nb::EdgeNoise{0.05, 0.002}.information()));
   ASSERT_EQ(g.edges.back().kind, nb::posegraph::EdgeKind::loop);
   nb::posegraph::OptimiserOptions o;
   nb::posegraph::optimise(g, o);
