@@ -12,6 +12,7 @@
 #include "nb/app/app.h"
 #include "nb/base/error.h"
 #include "nb/config/config_reader.h"
+#include "nb/eval/motion_probe.h"
 #include "nb/geometry/euler.h"
 #include "nb/losses/window_loss.h"
 #include "nb/models/depth_net.h"
@@ -20,17 +21,6 @@
 #include "nb/torch/window_loader.h"
 #include "train/checkpoint.h"
 #include "train/train_config.h"
-
-namespace {
-
-struct Fit {
-  double sxy = 0, sxx = 0, syy = 0;
-  void add(double truth, double predicted) { sxy += truth * predicted, sxx += truth * truth, syy += predicted * predicted; }
-  double slope() const { return sxx > 0 ? sxy / sxx : 0; }
-  double corr() const { return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0; }
-};
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App cli("Pose-net learning probe: the pose net alone against a fixed depth source");
@@ -113,7 +103,7 @@ int main(int argc, char** argv) {
 
     const auto evaluate = [&] {
       torch::NoGradGuard no_grad;
-      Fit yaw, forward;
+      nb::LinearFit yaw, forward;
       for (size_t w = 0; w < windows.size(); w += 3) {
         const size_t f = windows.first_frame(w);
         const nb::Pose T_1_0 = sequence.poses()[f + 1].inverse() * sequence.poses()[f];
@@ -126,7 +116,8 @@ int main(int argc, char** argv) {
     std::printf("| step | temporal loss | yaw slope | yaw corr | tz slope | tz corr |\n|---|---|---|---|---|---|\n");
     const auto row = [&](int step, double loss) {
       const auto [yaw, forward] = evaluate();
-      std::printf("| %d | %.4f | %.3f | %.3f | %.3f | %.3f |\n", step, loss, yaw.slope(), yaw.corr(), forward.slope(), forward.corr());
+      std::printf("| %d | %.4f | %.3f | %.3f | %.3f | %.3f |\n", step, loss, yaw.slope_through_origin(), yaw.correlation_through_origin(),
+                  forward.slope_through_origin(), forward.correlation_through_origin());
       std::fflush(stdout);
     };
     row(0, 0);

@@ -16,7 +16,7 @@ function(nb_test_group group)
 endfunction()
 
 nb_test_group(core LIBS nb_core SOURCES
-  test_config.cpp test_geometry.cpp test_kitti_sequence.cpp test_odometry_metrics.cpp test_pose_io.cpp)
+  test_config.cpp test_geometry.cpp test_kitti_sequence.cpp test_motion_probe.cpp test_odometry_metrics.cpp test_pose_io.cpp)
 nb_test_group(posegraph LIBS nb_posegraph nb_test_support GTest::gmock SOURCES
   test_chordal_init.cpp test_g2o_io.cpp test_information.cpp test_nb_posegraph_app.cpp test_optimiser.cpp
   test_optimiser_config.cpp test_relative_pose_error.cpp test_robust.cpp test_se3_jacobian.cpp test_se3_manifold.cpp
@@ -29,11 +29,27 @@ nb_test_group(synth LIBS nb_synth_lib SOURCES
   test_synth_consistency.cpp test_synth_effects.cpp test_synth_geometry.cpp test_synth_sequence.cpp)
 if(NB_WITH_TORCH)
   nb_test_group(torch LIBS nb_torch nb_synth_lib nb_train_lib nb_infer_lib SOURCES
-    test_losses.cpp test_model_export.cpp test_nets_training.cpp test_torch_geometry.cpp test_train_config.cpp)
+    test_checkpoint_faults.cpp test_frame_cache.cpp test_losses.cpp test_model_export.cpp test_nets_training.cpp test_torch_geometry.cpp test_train_config.cpp)
+  nb_test_group(dist LIBS nb_train_lib nb_synth_lib SOURCES test_distributed.cpp)
   nb_test_group(infer LIBS nb_infer_lib SOURCES
     test_crossed_windows.cpp test_nb_infer_app.cpp test_online_backend.cpp test_window_graph.cpp)
   target_compile_definitions(nb_tests_infer PRIVATE NB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# Bad input fed to the built apps (message and exit code) and seeded fuzzing of the readers; the apps
+# are dependencies so that the tests never run stale binaries. nb_infer / nb_train only with torch.
+set(badinput_sources fixtures.cpp test_eval_inputs.cpp test_fuzz_parsers.cpp test_place_inputs.cpp
+  test_posegraph_inputs.cpp)
+set(badinput_libs nb_posegraph nb_place)
+set(badinput_apps nb_eval nb_posegraph_app nb_vocab nb_loops)
+if(NB_WITH_TORCH)
+  list(APPEND badinput_sources test_infer_inputs.cpp)
+  list(APPEND badinput_libs nb_torch)
+  list(APPEND badinput_apps nb_infer)
+endif()
+nb_test_group(badinput LIBS ${badinput_libs} SOURCES ${badinput_sources})
+target_compile_definitions(nb_tests_badinput PRIVATE NB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(nb_tests_badinput ${badinput_apps})
 
 # Cross-check of nb_eval against an independent numpy implementation (Debian's python3 with numpy).
 if(TARGET nb_eval)

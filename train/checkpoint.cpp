@@ -4,18 +4,136 @@
 #include <torch/serialize/input-archive.h>
 #include <torch/serialize/output-archive.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <sstream>
+#include <vector>
 
 #include "nb/base/error.h"
+#include "nb/config/config_reader.h"
 #include "nb/io/atomic_file.h"
+#include "nb/io/sink_file.h"
 
 namespace nb {
+namespace {
+namespace fs = std::filesystem;
 
-std::string checkpoint_path(const std::string& dir) { return (std::filesystem::path(dir) / "checkpoint.pt").string(); }
+std::string config_yaml_path(const std::string& dir) { return (fs::path(dir) / "config.yaml").string(); }
+
+std::string config_file_text(long long step, const std::string& config) {
+  return "# resolved nb_train config of the checkpoint beside it (step " + std::to_string(step) +
+         "; a copy of the one stored in checkpoint.pt)\n" + config + "\n";
+}
+
+// A NaN/Inf weight would make the checkpoint useless; refusing to save keeps the previous one.
+void require_finite(torch::nn::Module& net, const char* which, const std::string& path, long long step) {
+  const auto check = [&](const std::string& name, const torch::Tensor& t) {
+    if (!torch::isfinite(t).all().item<bool>())
+      fail("not saving ", path, " at step ", step, ": ", which, " tensor ", name,
+           " is not finite; the previous checkpoint stays (try a lower optim.lr)");
+  };
+  for (const auto& p : net.named_parameters()) check(p.key(), p.value());
+  for (const auto& b : net.named_buffers()) check(b.key(), b.value());
+}
+
+// torch's own file writer aborts the process on a full disk; write_through_sink reports it instead.
+void save_archive(torch::serialize::OutputArchive& archive, const std::string& tmp, const std::string& path) {
+  try {
+    write_through_sink(tmp, "checkpoint " + path, [&](const ByteSink& sink) { archive.save_to(sink); });
+  } catch (const c10::Error& e) {
+    fail("cannot write checkpoint ", path, ": ", e.what_without_backtrace());
+  }
+}
+
+// What an archive holds besides the nets (config: none in archives older than the stored config).
+struct StoredState {
+  long long step = 0;
+  std::optional<std::string> config;
+};
+
+torch::serialize::InputArchive open_archive(const std::string& path) {
+  if (!fs::exists(path)) fail("checkpoint not found: ", path);
+  torch::serialize::InputArchive root;
+  try {
+    root.load_from(path);
+  } catch (const c10::Error& e) {
+    fail("cannot load checkpoint ", path, ": ", e.what_without_backtrace());
+  }
+  return root;
+}
+
+StoredState read_stored_state(const std::string& dir) {
+  const std::string path = checkpoint_path(dir);
+  torch::serialize::InputArchive root = open_archive(path);
+  StoredState s;
+  try {
+    torch::Tensor step;
+    root.read("step", step);
+    s.step = step.item<int64_t>();
+    c10::IValue config;
+    if (root.try_read("config", config)) s.config = config.toStringRef();
+  } catch (const c10::Error& e) {
+    fail("cannot load checkpoint ", path, ": ", e.what_without_backtrace());
+  }
+  return s;
+}
+
+YAML::Node stored_config(const std::string& dir, const StoredState& s) {
+  if (!s.config) return load_yaml_file(config_yaml_path(dir));
+  try {
+    return YAML::Load(*s.config);
+  } catch (const YAML::Exception& e) {
+    fail(checkpoint_path(dir), ": stored config: ", e.msg);
+  }
+}
+
+// The value of "section.key" in flow style, "(missing)" when absent.
+std::string setting(const YAML::Node& root, const std::string& key) {
+  const auto dot = key.find('.');
+  const YAML::Node section = root[key.substr(0, dot)];
+  if (!section.IsMap()) return "(missing)";
+  const YAML::Node value = section[key.substr(dot + 1)];
+  if (!value.IsDefined()) return "(missing)";
+  YAML::Emitter out;
+  out.SetSeqFormat(YAML::Flow);
+  out.SetMapFormat(YAML::Flow);
+  out << value;
+  return out.c_str();
+}
+
+// The settings that define the nets and what their outputs mean: the window and input size and every
+// model key, except model.initial_depth (it only sets the untrained net's bias).
+std::vector<std::string> network_keys(const YAML::Node& a, const YAML::Node& b) {
+  std::vector<std::string> keys = {"data.window", "data.width", "data.height"};
+  for (const YAML::Node& root : {a, b}) {
+    if (!root["model"].IsMap()) continue;
+    for (const auto& kv : root["model"]) {
+      const std::string key = "model." + kv.first.as<std::string>();
+      if (key != "model.initial_depth" && std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
+    }
+  }
+  return keys;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+std::string checkpoint_path(const std::string& dir) { return (fs::path(dir) / "checkpoint.pt").string(); }
 
 void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimiser,
                      const TrainState& state, const YAML::Node& resolved_config) {
+  const std::string path = checkpoint_path(dir);
+  require_finite(*depth, "depth net", path, state.step);
+  require_finite(*pose, "pose net", path, state.step);
+  const std::string config = YAML::Dump(resolved_config);
   torch::serialize::OutputArchive root, depth_ar, pose_ar, optim_ar;
   depth->save(depth_ar);
   pose->save(pose_ar);
@@ -25,20 +143,18 @@ void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, tor
   root.write("optimiser", optim_ar);
   root.write("step", torch::tensor(static_cast<int64_t>(state.step)));
   root.write("rng", at::detail::getDefaultCPUGenerator().get_state());
-  write_path_atomic(checkpoint_path(dir), [&](const std::string& tmp) { root.save_to(tmp); });
-  write_file_atomic((std::filesystem::path(dir) / "config.yaml").string(), [&](std::ostream& os) {
-    os << "# resolved nb_train config of the checkpoint beside it (step " << state.step << ")\n"
-       << resolved_config << "\n";
-  });
+  // The config travels inside the archive: one rename switches nets, step and config together.
+  root.write("config", c10::IValue(config));
+  write_path_atomic(path, [&](const std::string& tmp) { save_archive(root, tmp, path); });
+  write_file_atomic(config_yaml_path(dir), [&](std::ostream& os) { os << config_file_text(state.step, config); });
 }
 
 TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam* optimiser) {
   const std::string path = checkpoint_path(dir);
-  if (!std::filesystem::exists(path)) fail("checkpoint not found: ", path);
+  torch::serialize::InputArchive root = open_archive(path);
   TrainState state;
   try {
-    torch::serialize::InputArchive root, depth_ar, pose_ar, optim_ar;
-    root.load_from(path);
+    torch::serialize::InputArchive depth_ar, pose_ar, optim_ar;
     root.read("depth_net", depth_ar);
     root.read("pose_net", pose_ar);
     depth->load(depth_ar);
@@ -57,6 +173,25 @@ TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pos
     fail("cannot load checkpoint ", path, " (does it match this config's networks?): ", e.what_without_backtrace());
   }
   return state;
+}
+
+YAML::Node read_checkpoint_config(const std::string& dir) { return stored_config(dir, read_stored_state(dir)); }
+
+void check_resume(const std::string& dir, const YAML::Node& resolved_config, bool repair_config_yaml) {
+  const StoredState s = read_stored_state(dir);
+  const YAML::Node saved = stored_config(dir, s);
+  std::string changed;
+  for (const auto& key : network_keys(resolved_config, saved)) {
+    const std::string now = setting(resolved_config, key), then = setting(saved, key);
+    if (now != then) changed += (changed.empty() ? "" : ", ") + key + " " + now + " (checkpoint: " + then + ")";
+  }
+  if (!changed.empty())
+    fail("cannot resume from ", checkpoint_path(dir), ": this run's networks differ from the checkpoint's: ", changed,
+         "; nothing was written (keep the saved values or use a new out_dir)");
+  if (!s.config || !repair_config_yaml) return;
+  const std::string text = config_file_text(s.step, *s.config);
+  if (read_text(config_yaml_path(dir)) != text)
+    write_file_atomic(config_yaml_path(dir), [&](std::ostream& os) { os << text; });
 }
 
 }  // namespace nb

@@ -1,5 +1,5 @@
-// Training checkpoints: depth net, pose net, Adam state, step and the torch RNG state in one archive,
-// written atomically; the resolved config is written beside it as config.yaml.
+// Training checkpoints: depth net, pose net, Adam state, step, torch RNG state and the resolved config in
+// one archive, written atomically; config.yaml beside it is a readable copy, the archive is authoritative.
 #pragma once
 #include <yaml-cpp/yaml.h>
 
@@ -16,11 +16,18 @@ struct TrainState {
   long long step = 0;  // optimiser steps done
 };
 
-// Writes <dir>/checkpoint.pt and <dir>/config.yaml (both atomically).
+// Writes <dir>/checkpoint.pt, then its copy <dir>/config.yaml (both atomically). A write error (full
+// disk) or a non-finite parameter is an nb::Error naming the path; the previous checkpoint then stays.
 void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimiser,
                      const TrainState& state, const YAML::Node& resolved_config);
 // Restores what save_checkpoint wrote from <dir>/checkpoint.pt. Missing or unreadable: nb::Error with the path.
 TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam* optimiser);
+// The resolved config stored in <dir>/checkpoint.pt (config.yaml for archives older than that).
+YAML::Node read_checkpoint_config(const std::string& dir);
+// Before a resume writes anything: refuses (nb::Error naming the keys) a config whose networks differ
+// from the checkpoint's; then, with repair_config_yaml (the rank that saves), rewrites config.yaml from
+// the checkpoint if a kill between the two renames left it stale.
+void check_resume(const std::string& dir, const YAML::Node& resolved_config, bool repair_config_yaml);
 std::string checkpoint_path(const std::string& dir);
 
 }  // namespace nb

@@ -2,6 +2,7 @@
 
 #include <torch/csrc/jit/api/module.h>
 #include <torch/csrc/jit/frontend/tracer.h>
+#include <torch/csrc/jit/serialization/export.h>
 #include <torch/torch.h>
 
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "nb/base/error.h"
 #include "nb/geometry/window_edges.h"
 #include "nb/io/atomic_file.h"
+#include "nb/io/sink_file.h"
 #include "nb/models/eval_mode.h"
 
 namespace nb {
@@ -104,8 +106,17 @@ void export_models(DepthNet& depth, PoseNet& pose, const ExportShape& shape, con
       [&](const torch::Tensor& x) { return disp_to_depth(depth->forward(x).front(), o.min_depth, o.max_depth); });
   for (auto* m : {&pose_module, &depth_module}) add_attributes(*m, shape, N, o, metadata);
   const std::filesystem::path dir(out_dir);
-  write_path_atomic((dir / "pose_net.pt").string(), [&](const std::string& tmp) { pose_module.save(tmp); });
-  write_path_atomic((dir / "depth_net.pt").string(), [&](const std::string& tmp) { depth_module.save(tmp); });
+  // Through a sink: Module::save(file) aborts the process on a full disk.
+  for (const auto& [name, module] : {std::pair{"pose_net.pt", &pose_module}, std::pair{"depth_net.pt", &depth_module}}) {
+    const std::string path = (dir / name).string();
+    write_path_atomic(path, [&](const std::string& tmp) {
+      try {
+        write_through_sink(tmp, path, [&](const ByteSink& sink) { torch::jit::ExportModule(*module, sink); });
+      } catch (const c10::Error& e) {
+        fail("cannot write ", path, ": ", e.what_without_backtrace());
+      }
+    });
+  }
 }
 
 }  // namespace nb

@@ -5,7 +5,6 @@
 #include <memory>
 
 #include "nb/app/app.h"
-#include "nb/config/config_reader.h"
 #include "nb/torch/runtime.h"
 #include "nb/models/eval_mode.h"
 #include "train/checkpoint.h"
@@ -18,16 +17,16 @@ int main(int argc, char** argv) {
   std::string checkpoint, out;
   bool calibrate = false;
   nb::CalibrationInput calibration;
-  cli.add_option("--checkpoint", checkpoint, "Training output folder (checkpoint.pt + config.yaml)")->required();
+  cli.add_option("--checkpoint", checkpoint, "Training output folder (its checkpoint.pt)")->required();
   cli.add_option("--out", out, "Model folder to write pose_net.pt and depth_net.pt into")->required();
   cli.add_flag("--calibrate", calibrate,
                "Also write edge_sigmas.json: the pose net's residuals on the training sequences (ground truth)");
   cli.add_option("--calibration-frames", calibration.max_frames, "Frames per training sequence for --calibrate")
       ->check(CLI::PositiveNumber);
   return nb::run_app(cli, argc, argv, [&] {
-    const std::string config_path = (std::filesystem::path(checkpoint) / "config.yaml").string();
-    const YAML::Node resolved = nb::load_yaml_file(config_path);
-    const nb::TrainConfig cfg = nb::read_train_config(resolved, config_path);
+    // The config stored in the checkpoint, not config.yaml: a kill between their renames leaves that stale.
+    const YAML::Node resolved = nb::read_checkpoint_config(checkpoint);
+    const nb::TrainConfig cfg = nb::read_train_config(resolved, nb::checkpoint_path(checkpoint));
     nb::DepthNet depth(cfg.depth);
     nb::PoseNet pose(cfg.pose);
     const nb::TrainState state = nb::load_checkpoint(checkpoint, depth, pose, nullptr);

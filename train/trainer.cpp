@@ -11,14 +11,18 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "nb/base/error.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/json_writer.h"
+#include "nb/io/path_checks.h"
 #include "nb/io/pose_io.h"
 #include "nb/torch/runtime.h"
 #include "train/checkpoint.h"
+#include "train/communicator.h"
+#include "train/gradient_buckets.h"
 #include "nb/app/progress_bar.h"
 #include "train/validation.h"
 
@@ -88,6 +92,11 @@ void log_validation(JsonWriter& json, long long step, size_t epoch, const Sequen
       .field("depth_rmse_m", v.depth.rmse)
       .field("depth_a1", v.depth.a1)
       .field("depth_median_ratio", v.depth.median_ratio)
+      .field("forward_slope", v.motion.forward.slope())
+      .field("forward_corr", v.motion.forward.correlation())
+      .field("forward_mean_ratio", v.motion.forward.mean_ratio())
+      .field("yaw_slope", v.motion.yaw.slope_through_origin())
+      .field("yaw_corr", v.motion.yaw.correlation_through_origin())
       .end_object();
 }
 
@@ -98,6 +107,13 @@ void print_validation(const SequenceValidation& v) {
                 "scale %.3f | zero-motion t_err %.2f%%, const-velocity t_err %.2f%%",
                 v.sequence.c_str(), v.raw.frames, v.raw.t_err_pct, v.raw.r_err_deg_per_100m, v.raw.ate_m,
                 v.sim3.t_err_pct, v.sim3.ate_m, v.sim3.scale, v.zero_motion.t_err_pct, v.constant_velocity.t_err_pct);
+  std::cerr << buf << '\n';
+  std::snprintf(buf, sizeof buf,
+                "val %s motion per frame, predicted vs true: forward slope %.2f corr %.2f mean ratio %.2f | "
+                "yaw slope %.2f corr %.2f",
+                v.sequence.c_str(), v.motion.forward.slope(), v.motion.forward.correlation(),
+                v.motion.forward.mean_ratio(), v.motion.yaw.slope_through_origin(),
+                v.motion.yaw.correlation_through_origin());
   std::cerr << buf << '\n';
   if (v.depth.frames > 0) {
     std::snprintf(buf, sizeof buf, "val %s depth (%zu frames): abs_rel %.3f rmse %.2f m a1 %.3f median gt/pred %.3f",
@@ -121,6 +137,7 @@ ValidationInput validation_input(const TrainConfig& c, const c10::Device& device
 }  // namespace
 
 std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& c) {
+  check_resume(c.out_dir, train_config_to_yaml(c), false);  // other nets than the checkpoint's: named keys
   const c10::Device device = select_device(c.device);
   DepthNet depth(c.depth);
   PoseNet pose(c.pose);
@@ -160,6 +177,16 @@ struct Model {
       : depth(c.depth), pose(c.pose), optimiser(parameters(depth, pose, device), torch::optim::AdamOptions(c.lr).betas({c.beta1, c.beta2})) {
     if (resume) state = load_checkpoint(c.out_dir, depth, pose, &optimiser);
   }
+  std::vector<torch::Tensor> parameters() const {
+    std::vector<torch::Tensor> params = depth->parameters();
+    for (const auto& p : pose->parameters()) params.push_back(p);
+    return params;
+  }
+  std::vector<torch::Tensor> buffers() const {
+    std::vector<torch::Tensor> b = depth->buffers();
+    for (const auto& t : pose->buffers()) b.push_back(t);
+    return b;
+  }
   static std::vector<torch::Tensor> parameters(DepthNet& depth, PoseNet& pose, const c10::Device& device) {
     depth->to(device);
     pose->to(device);
@@ -174,10 +201,34 @@ struct StepResult {
   double lr = 0;
 };
 
+// Replaces `total` and `terms` by their means over the ranks (one all-reduce), so every rank logs and
+// guards the same figures.
+void mean_over_ranks(Communicator& comm, double& total, std::map<std::string, double>& terms) {
+  std::vector<double> values{total};
+  for (const auto& [k, v] : terms) values.push_back(v);
+  auto t = torch::tensor(values, torch::kFloat64).to(comm.device());
+  comm.all_reduce_sum(t, "the loss all-reduce");
+  t = t.cpu() / comm.world_size();
+  total = t[0].item<double>();
+  size_t i = 1;
+  for (auto& [k, v] : terms) v = t[static_cast<int64_t>(i++)].item<double>();
+}
+
+// Data-parallel state of a distributed run: the communicator and the gradient buckets on the model.
+struct DataParallel {
+  std::unique_ptr<Communicator> comm;
+  std::unique_ptr<GradientBuckets> buckets;
+};
+
 // One optimiser step on `batch` at the scheduled lr and pyramid level. A non-finite loss stops training
-// before the update (the last checkpoint stays).
-StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch,
-                                         const c10::Device& device, long long total) {
+// before the update (the last checkpoint stays). Distributed: batch-norm buffers come from rank 0 first
+// (DDP's broadcast_buffers; the statistics of a step are per rank), the gradients are averaged over ranks.
+StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch, const c10::Device& device,
+                      long long total, DataParallel& dp) {
+  if (dp.comm) {
+    auto buffers = m.buffers();
+    dp.comm->broadcast(buffers, "the batch-norm buffer broadcast");
+  }
   const double lr = scheduled_lr(c, m.state.step, total);
   for (auto& group : m.optimiser.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
   WindowBatch data = batch.data;
@@ -194,7 +245,8 @@ StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch,
   WindowLossOptions loss_options = c.loss;
   loss_options.temporal_level = scheduled_temporal_level(c, m.state.step, total);
   WindowLoss loss = window_loss(data, disps, poses, loss_options);
-  const double total_loss = loss.total.item<double>();
+  double total_loss = loss.total.item<double>();
+  if (dp.comm) mean_over_ranks(*dp.comm, total_loss, loss.terms);
   if (!std::isfinite(total_loss)) {
     std::ostringstream terms;
     for (const auto& [k, v] : loss.terms) terms << ' ' << k << '=' << v;
@@ -202,7 +254,9 @@ StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch,
          "); stopped; the last good checkpoint is ", checkpoint_path(c.out_dir), " (try a lower optim.lr)");
   }
   m.optimiser.zero_grad();
+  if (dp.buckets) dp.buckets->begin_step();
   loss.total.backward();
+  if (dp.buckets) dp.buckets->finish();
   m.optimiser.step();
   ++m.state.step;
   StepResult r{loss.terms, lr};
@@ -250,42 +304,119 @@ class RunLog {
   std::ofstream file_;
 };
 
+// FNV-1a over bytes: a digest that is the same on every machine (std::hash is not).
+uint64_t fnv1a(const void* data, size_t n, uint64_t h = 1469598103934665603ull) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+std::string hex(uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+// What every rank must agree on: the resolved config without the keys that may differ per machine.
+std::string config_fingerprint(const YAML::Node& resolved) {
+  YAML::Node f = YAML::Clone(resolved);
+  f.remove("out_dir");
+  f.remove("threads");
+  if (f["data"]) f["data"].remove("root");
+  YAML::Emitter out;
+  out << f;
+  return hex(fnv1a(out.c_str(), out.size()));
+}
+
+// Digest of every parameter's bytes: equal on all ranks when they hold the same weights. (Buffers are
+// not: each rank's last forward updated the batch-norm statistics from its own batch.)
+std::string parameter_checksum(const Model& m) {
+  uint64_t h = 1469598103934665603ull;
+  for (const auto& t : m.parameters()) {
+    const auto c = t.detach().cpu().contiguous();
+    h = fnv1a(c.data_ptr(), static_cast<size_t>(c.numel()) * c.element_size(), h);
+  }
+  return hex(h);
+}
+
+// Every rank starts from rank 0's parameters and buffers (as DDP does) at the same step, then hooks the
+// gradient buckets onto the parameters.
+void start_data_parallel(DataParallel& dp, Model& m) {
+  auto& comm = *dp.comm;
+  auto params = m.parameters();
+  auto all = params;
+  for (const auto& b : m.buffers()) all.push_back(b);
+  comm.broadcast(all, "the start-up parameter broadcast");
+  std::vector<torch::Tensor> step{torch::tensor({static_cast<double>(m.state.step)}, torch::kFloat64).to(comm.device())};
+  comm.broadcast(step, "the start-up step broadcast");
+  const long long step0 = static_cast<long long>(step[0].item<double>());
+  if (any_rank(&comm, step0 != m.state.step, "the start-up step check"))
+    fail("the ranks resumed at different steps (rank ", comm.rank(), ": ", m.state.step, ", rank 0: ", step0,
+         "): every rank needs the same checkpoint (a shared out_dir)");
+  dp.buckets = std::make_unique<GradientBuckets>(params, comm);
+}
+
 }  // namespace
 
-TrainResult train(const TrainConfig& c, bool resume) {
+TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& dist) {
   namespace fs = std::filesystem;
   if (c.threads > 0) set_torch_threads(c.threads);
-  const c10::Device device = select_device(c.device);
+  c10::Device device = select_device(c.device);
+  if (device.is_cuda() && dist.enabled()) device = c10::Device(c10::kCUDA, static_cast<c10::DeviceIndex>(dist.local_rank));
   torch::manual_seed(c.seed);
   const YAML::Node resolved = train_config_to_yaml(c);
+
+  DataParallel dp;
+  if (dist.enabled()) dp.comm = Communicator::connect(dist, device, config_fingerprint(resolved));
+  const int rank = dp.comm ? dp.comm->rank() : 0, world = dp.comm ? dp.comm->world_size() : 1;
+  const bool lead = rank == 0;  // checkpoints, logs and validation come from rank 0 only
+  if (resume) check_resume(c.out_dir, resolved, lead);  // a changed net is refused before anything is written
 
   WindowDatasetOptions data = c.data;
   data.sequences = c.train_sequences;
   const WindowDataset dataset(data);
-  WindowLoader loader(dataset, c.loader);
+  LoaderOptions loader_options = c.loader;
+  loader_options.rank = rank;
+  loader_options.world_size = world;
+  WindowLoader loader(dataset, loader_options);
   const long long per_epoch = static_cast<long long>(loader.batches_per_epoch());
   const long long total = c.max_steps > 0 ? c.max_steps : per_epoch * c.epochs;
   std::vector<std::unique_ptr<KittiSequence>> val_seqs;
-  for (const auto& s : c.val_sequences) val_seqs.push_back(std::make_unique<KittiSequence>(c.data.root, s));
+  if (lead)
+    for (const auto& s : c.val_sequences) val_seqs.push_back(std::make_unique<KittiSequence>(c.data.root, s));
 
   Model m(c, device, resume);
   TrainState& state = m.state;
-  fs::create_directories(c.out_dir);
-  remove_stale_temporaries(c.out_dir);
+  if (dp.comm) start_data_parallel(dp, m);
   const std::string log_path = (fs::path(c.out_dir) / "log.jsonl").string();
-  if (resume) truncate_log(log_path, state.step);
+  if (lead) {
+    create_output_dir(c.out_dir);
+    remove_stale_temporaries(c.out_dir);
+    if (resume) truncate_log(log_path, state.step);
+  }
 
   const auto [rss0, peak0] = process_memory_mib();
-  std::cerr << "nb_train: device " << describe_device(device) << ", " << dataset.size() << " training windows, "
-            << per_epoch << " steps/epoch, " << total << " steps" << (resume ? ", resuming at step " : "")
-            << (resume ? std::to_string(state.step) : std::string()) << "\n"
-            << "nb_train: depth net ResNet-" << c.depth.encoder_depth << " " << parameter_count(*m.depth)
-            << " parameters, pose net " << parameter_count(*m.pose) << " parameters ("
-            << 4.0 * static_cast<double>(parameter_count(*m.depth) + parameter_count(*m.pose)) / (1 << 20)
-            << " MiB fp32); process memory " << rss0 << " MiB\n";
+  const std::string who = dp.comm ? "nb_train: rank " + std::to_string(rank) + " of " + std::to_string(world) + ": " : "nb_train: ";
+  std::cerr << who << "device " << describe_device(device) << (dp.comm ? ", " + dp.comm->backend() : "") << ", "
+            << loader.shard_size() << " training windows" << (dp.comm ? " (its shard of " + std::to_string(dataset.size()) + ")" : "")
+            << ", " << per_epoch << " steps/epoch, " << total << " steps" << (resume ? ", resuming at step " : "")
+            << (resume ? std::to_string(state.step) : std::string()) << "\n";
+  if (lead)
+    std::cerr << "nb_train: depth net ResNet-" << c.depth.encoder_depth << " " << parameter_count(*m.depth)
+              << " parameters, pose net " << parameter_count(*m.pose) << " parameters ("
+              << 4.0 * static_cast<double>(parameter_count(*m.depth) + parameter_count(*m.pose)) / (1 << 20)
+              << " MiB fp32); process memory " << rss0 << " MiB"
+              << (dp.comm ? "; effective batch " + std::to_string(world * c.loader.batch_size) + " over " +
+                                std::to_string(world) + " ranks, " + std::to_string(dp.buckets->bucket_count()) +
+                                " gradient buckets"
+                          : std::string())
+              << "\n";
 
-  RunLog log(log_path);
-  const auto save = [&] { save_checkpoint(c.out_dir, m.depth, m.pose, m.optimiser, state, resolved); };
+  std::optional<RunLog> log;
+  if (lead) log.emplace(log_path);
+  const auto save = [&] {
+    if (lead) save_checkpoint(c.out_dir, m.depth, m.pose, m.optimiser, state, resolved);
+  };
   TrainResult result;
   const auto validate = [&](size_t epoch) {
     result.validation.clear();
@@ -293,22 +424,28 @@ TrainResult train(const TrainConfig& c, bool resume) {
       const auto v = validate_sequence(m.depth, m.pose, *seq, validation_input(c, device));
       print_validation(v);
       write_kitti_poses((fs::path(c.out_dir) / ("val_" + v.sequence + ".txt")).string(), v.trajectory);
-      log.line([&](JsonWriter& j) { log_validation(j, state.step, epoch, v); });
+      log->line([&](JsonWriter& j) { log_validation(j, state.step, epoch, v); });
       result.validation.push_back(v);
     }
+    if (dp.comm) dp.comm->barrier("waiting for rank 0's validation");
   };
+  const bool validating = !c.val_sequences.empty();
 
   const StopSignals stop;
   const auto start_time = std::chrono::steady_clock::now();
   const auto minutes = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count() / 60.0;
   };
-  ProgressBar bar("train", total, state.step);
+  std::optional<ProgressBar> bar;
+  if (lead) bar.emplace("train", total, state.step);
+  const auto break_line = [&] {
+    if (bar) bar->break_line();
+  };
   std::map<std::string, double> sums;
   int in_interval = 0;
-  bool budget_spent = false, validated_last = false;
+  bool stopping = false, budget_spent = false, validated_last = false;
 
-  while (state.step < total && !stop.received() && !budget_spent) {
+  while (state.step < total && !stopping && !budget_spent) {
     const size_t epoch = static_cast<size_t>(state.step / per_epoch);
     loader.start_epoch(epoch, static_cast<size_t>(state.step % per_epoch));
     while (state.step < total) {
@@ -316,9 +453,9 @@ TrainResult train(const TrainConfig& c, bool resume) {
       if (!batch) break;
       StepResult step;
       try {
-        step = train_step(c, m, *batch, device, total);
+        step = train_step(c, m, *batch, device, total, dp);
       } catch (const Error&) {
-        bar.break_line();
+        break_line();
         throw;
       }
       validated_last = false;
@@ -328,42 +465,48 @@ TrainResult train(const TrainConfig& c, bool resume) {
       if (state.step % c.log_every == 0 || state.step == total) {
         std::map<std::string, double> means;
         for (const auto& [k, v] : sums) means[k] = v / in_interval;
-        bar.update(state.step, means);
         result.losses.push_back(means["loss"]);
-        log.line([&](JsonWriter& j) {
-          j.begin_object().field("type", "train").field("step", state.step).field("epoch", epoch).field("lr", lr);
-          for (const auto& [k, v] : means) j.field(k, v);
-          j.field("it_per_s", bar.rate_per_second()).field("minutes", minutes()).end_object();
-        });
+        if (lead) {
+          bar->update(state.step, means);
+          log->line([&](JsonWriter& j) {
+            j.begin_object().field("type", "train").field("step", state.step).field("epoch", epoch).field("lr", lr);
+            for (const auto& [k, v] : means) j.field(k, v);
+            j.field("it_per_s", bar->rate_per_second()).field("minutes", minutes()).end_object();
+          });
+        }
         sums.clear();
         in_interval = 0;
       }
       if (state.step % c.checkpoint_every == 0) save();
-      if (c.validate_every > 0 && state.step % c.validate_every == 0 && !val_seqs.empty()) {
-        bar.break_line();
+      if (c.validate_every > 0 && state.step % c.validate_every == 0 && validating) {
+        break_line();
         validate(epoch);
         validated_last = true;
       }
-      if (stop.received()) break;
-      if (c.max_minutes > 0 && minutes() >= c.max_minutes) {
+      // Every rank stops at the same step: a signal on any rank, or any rank's clock past the budget.
+      stopping = any_rank(dp.comm.get(), stop.received() != 0, "the stop-signal check");
+      if (stopping) break;
+      if (any_rank(dp.comm.get(), c.max_minutes > 0 && minutes() >= c.max_minutes, "the time-budget check")) {
         budget_spent = true;
         break;
       }
     }
-    if (c.validate_every == 0 && !val_seqs.empty() && !stop.received() && !validated_last) {
-      bar.break_line();
+    if (c.validate_every == 0 && validating && !stopping && !validated_last) {
+      break_line();
       validate(epoch);
       validated_last = true;
     }
   }
-  bar.break_line();
+  break_line();
   save();
-  if (!validated_last && !stop.received() && !val_seqs.empty()) validate(static_cast<size_t>(state.step / per_epoch));
+  if (!validated_last && !stopping && validating) validate(static_cast<size_t>(state.step / per_epoch));
   const auto [rss, peak] = process_memory_mib();
-  const int signal = stop.received();
-  std::cerr << "nb_train: " << (signal == SIGTERM ? "terminated" : signal ? "interrupted" : budget_spent ? "time budget spent" : "done")
-            << " at step " << state.step << " after " << minutes() << " min; checkpoint " << checkpoint_path(c.out_dir)
-            << "; peak memory " << peak << " MiB\n";
+  // A rank stopped by a peer's signal reports SIGTERM: it was told to stop.
+  const int signal = stopping ? (stop.received() ? stop.received() : SIGTERM) : 0;
+  std::cerr << who << (signal == SIGTERM ? "terminated" : signal ? "interrupted" : budget_spent ? "time budget spent" : "done")
+            << " at step " << state.step << " after " << minutes() << " min"
+            << (lead ? "; checkpoint " + checkpoint_path(c.out_dir) : std::string()) << "; peak memory " << peak << " MiB"
+            << (dp.comm ? "; parameter checksum " + parameter_checksum(m) : std::string()) << "\n";
   result.steps = state.step;
   result.interrupted = signal != 0;
   result.stop_signal = signal;

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "train/communicator.h"
 #include "train/train_config.h"
 #include "train/validation.h"
 
@@ -19,7 +20,9 @@ struct TrainResult {
 
 // Runs training as configured. resume: continue from <out_dir>/checkpoint.pt (must exist).
 // Throws nb::Error on bad data, a missing checkpoint or a non-finite loss (the last checkpoint stays).
-TrainResult train(const TrainConfig& config, bool resume);
+// With dist.world_size > 1 this process is one rank of a data-parallel run (see README "Distributed
+// training"): each rank trains on its shard with batch loader.batch_size, gradients averaged over ranks.
+TrainResult train(const TrainConfig& config, bool resume, const DistributedOptions& dist = {});
 
 // Scores the checkpoint in <out_dir> on the val sequences (prints and returns the results).
 std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& config);

@@ -105,6 +105,7 @@ SequenceValidation validate_sequence(DepthNet& depth, PoseNet& pose, const Kitti
   v.zero_motion = evaluate_odometry(gt, zero_motion_trajectory(gt.size()));
   v.constant_velocity = evaluate_odometry(gt, constant_velocity_trajectory(gt));
   v.depth = depth_errors(depth, seq, in);
+  v.motion = motion_probe(gt, est);
   v.trajectory = est;
   return v;
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "nb/data/kitti_sequence.h"
+#include "nb/eval/motion_probe.h"
 #include "nb/eval/odometry_metrics.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
@@ -32,6 +33,7 @@ struct SequenceValidation {
   OdometryMetrics raw, sim3;                 // no alignment (metric), and 7-DoF aligned
   OdometryMetrics zero_motion, constant_velocity;  // baselines, no alignment
   DepthErrors depth;
+  MotionProbe motion;                        // predicted vs true forward motion and yaw per frame
   std::vector<Pose> trajectory;              // the pose net's T_world_cam, first frame = identity
 };
 

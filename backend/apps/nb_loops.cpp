@@ -16,7 +16,7 @@
 #include "nb/app/app.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
-
+#include "nb/io/path_checks.h"
 
 int main(int argc, char** argv) {
   CLI::App cli("Loop detection on one sequence with an ORB vocabulary (DBoW2-style)");
@@ -25,9 +25,8 @@ int main(int argc, char** argv) {
   int camera = 2, width = 0, height = 0;
   bool use_depth = false, quiet = false, evaluate = false;
   cli.add_option("--sequence", sequence, "Sequence folder .../sequences/XX (times.txt, calib.txt, image_<camera>/)")
-      ->required()->check(CLI::ExistingDirectory);
-  cli.add_option("--vocab", vocab_path, "Vocabulary (nb_vocab binary or DBoW2/ORB-SLAM2 text)")->required()
-      ->check(CLI::ExistingFile);
+      ->required();
+  cli.add_option("--vocab", vocab_path, "Vocabulary (nb_vocab binary or DBoW2/ORB-SLAM2 text)")->required();
   cli.add_option("--config", config, "Loop detector YAML (see configs/loops.yaml); built-in defaults otherwise");
   cli.add_option("--set", overrides, "Override a config key, e.g. --set min_consecutive=3");
   cli.add_option("--out", out, "Accepted loops, 'i j score inliers' a line")->required();
@@ -43,15 +42,31 @@ int main(int argc, char** argv) {
     namespace fs = std::filesystem;
     const fs::path dir = fs::weakly_canonical(fs::path(sequence));
     if (dir.parent_path().filename() != "sequences") nb::fail(sequence, ": expected a folder .../sequences/XX");
-    const nb::KittiSequence seq(dir.parent_path().parent_path().string(), dir.filename().string());
+    const std::string root = dir.parent_path().parent_path().string();
+    const nb::KittiSequence seq(root, dir.filename().string());
+    const std::vector<size_t> frames = seq.available_frames(camera);
+    if (frames.empty()) nb::fail(seq.dir(), ": no images for camera ", camera);
+    if (frames.back() >= seq.size())
+      nb::fail(seq.image_path(camera, frames.back()), ": no timestamp (times.txt has ", seq.size(), " lines)");
+    const std::string loops_dir = root + "/loops/" + seq.name();
+    std::vector<nb::NamedPath> inputs{{"--vocab", vocab_path},
+                                      {"--config", config},
+                                      {"the sequence's times", seq.dir() + "/times.txt"},
+                                      {"the sequence's calibration", seq.dir() + "/calib.txt"},
+                                      {"the ground truth", nb::kitti_pose_path(root, seq.name())},
+                                      {"the loop truth", loops_dir + ".txt"},
+                                      {"the loop truth", loops_dir + "_opposite.txt"}};
+    for (const size_t f : frames) {
+      inputs.push_back({"an image of --sequence", seq.image_path(camera, f)});
+      if (use_depth) inputs.push_back({"a depth map of --sequence", seq.depth_path(camera, f)});
+    }
+    nb::check_outputs(inputs, {{"--out", out}, {"--decisions", decisions_path}});
     nb::place::LoopDetectorConfig cfg;
     if (!config.empty()) cfg = nb::place::load_loop_detector_config(config, overrides);
     else if (!overrides.empty()) nb::fail("--set needs --config");
     const nb::place::Vocabulary vocabulary = nb::place::load_vocabulary(vocab_path);
     nb::place::LoopDetector detector(vocabulary, cfg, seq.camera(camera, width, height));
 
-    const std::vector<size_t> frames = seq.available_frames(camera);
-    if (frames.empty()) nb::fail(seq.dir(), ": no images for camera ", camera);
     std::vector<nb::place::Loop> loops;
     std::ostringstream decisions;
     nb::ProgressBar bar("loops", static_cast<long long>(frames.size()), 0, !quiet);
@@ -73,9 +88,7 @@ int main(int argc, char** argv) {
     std::cout << frames.size() << " frames, " << loops.size() << " loops accepted, "
               << 1000 * seconds / frames.size() << " ms/frame (including image reading) -> " << out << "\n";
     if (evaluate) {
-      if (!seq.has_poses()) nb::fail(nb::kitti_pose_path(dir.parent_path().parent_path().string(), seq.name()),
-                                     ": --evaluate needs ground-truth poses");
-      const std::string loops_dir = dir.parent_path().parent_path().string() + "/loops/" + seq.name();
+      if (!seq.has_poses()) nb::fail(nb::kitti_pose_path(root, seq.name()), ": --evaluate needs ground-truth poses");
       const nb::LoopCriteria truth = nb::LoopCriteria::same_place();
       const nb::place::LoopScores sc =
           nb::place::evaluate_loops(loops, seq.poses(), nb::read_loop_pairs(loops_dir + ".txt"),

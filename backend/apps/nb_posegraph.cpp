@@ -3,11 +3,14 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
+#include <set>
 
 #include "backend/pose_graph/g2o_io.h"
 #include "backend/pose_graph/optimiser.h"
+#include "backend/pose_graph/relative_pose_error.h"
 #include "backend/pose_graph/report_json.h"
 #include "nb/app/app.h"
+#include "nb/io/path_checks.h"
 #include "nb/io/pose_io.h"
 
 namespace {
@@ -41,23 +44,47 @@ nb::posegraph::OptimiserOptions optimiser_options(const Options& o, const CLI::A
   return opt;
 }
 
+// No edge touches a free node (no edges, one vertex, every vertex fixed): nothing can move, and Ceres
+// would report a meaningless iteration count.
+bool nothing_to_optimise(const nb::posegraph::PoseGraph& graph) {
+  const std::set<int> gauge = graph.gauge();
+  for (const nb::posegraph::Edge& e : graph.edges)
+    if (!gauge.count(e.from) || !gauge.count(e.to)) return false;
+  return true;
+}
+
 int run(const Options& o, const CLI::App& cli) {
   using namespace nb::posegraph;
+  nb::check_outputs({{"--input", o.input}, {"--config", o.config}},
+                    {{"--output", o.output}, {"--kitti", o.kitti}, {"--json", o.json}});
   G2oReadResult in = read_g2o(o.input, o.local_window);
   for (const auto& [tag, count] : in.skipped)
     std::cerr << "nb_posegraph: warning: " << o.input << ": skipped " << count << " '" << tag << "' line(s)\n";
   PoseGraph& graph = in.graph;
 
   const OptimiserOptions opt = optimiser_options(o, cli);
-  const OptimiserReport report = optimise(graph, opt);
+  OptimiserReport report;
+  if (nothing_to_optimise(graph)) {
+    report.nodes = graph.nodes.size(), report.edges = graph.edges.size();
+    report.initial_chi2 = report.init_chi2 = report.final_chi2 = graph_chi2(graph);
+    report.termination = "nothing_to_optimise";
+    std::printf("nothing to optimise: %zu nodes, %zu edges, %zu fixed; no edge moves a free node, so the outputs "
+                "are the input unchanged\n",
+                graph.nodes.size(), graph.edges.size(), graph.gauge().size());
+  } else {
+    report = optimise(graph, opt);
+  }
   if (report.projected_information > 0)
     std::cerr << "nb_posegraph: warning: " << report.projected_information
               << " information matrices were not positive semi-definite; projected to the PSD cone\n";
 
   size_t loops = 0;
   for (const Edge& e : graph.edges) loops += e.kind == EdgeKind::loop;
+  const std::string init = opt.init == Initialisation::automatic && report.termination != "nothing_to_optimise"
+                               ? "auto -> " + initialisation_name(report.init)
+                               : initialisation_name(opt.init);
   std::printf("%zu nodes, %zu edges (%zu loops, local window %d), init %s\n", report.nodes, report.edges, loops,
-              o.local_window, initialisation_name(opt.init).c_str());
+              o.local_window, init.c_str());
   std::printf("chi2 %.6g -> %.6g in %d iterations (%d solves), %.3f s, %s\n", report.initial_chi2,
               report.final_chi2, report.iterations, report.solves, report.time_s, report.termination.c_str());
   for (const RejectedLoop& l : report.rejected_loops)
@@ -83,12 +110,11 @@ int run(const Options& o, const CLI::App& cli) {
 int main(int argc, char** argv) {
   CLI::App cli{"Optimise an SE(3) pose graph (g2o VERTEX_SE3:QUAT / EDGE_SE3:QUAT / FIX) with Ceres", "nb_posegraph"};
   Options o;
-  cli.add_option("--input", o.input, "Input g2o file")->required()->check(CLI::ExistingFile);
+  cli.add_option("--input", o.input, "Input g2o file")->required();
   cli.add_option("--output", o.output, "Optimised g2o file (rejected loops left out)");
-  cli.add_option("--config", o.config, "Optimiser settings (YAML, as configs/posegraph.yaml); the flags below override")
-      ->check(CLI::ExistingFile);
-  cli.add_option("--init", o.init, "Initial poses: odometry (as in the file) | chordal")
-      ->check(CLI::IsMember({"odometry", "chordal"}));
+  cli.add_option("--config", o.config, "Optimiser settings (YAML, as configs/posegraph.yaml); the flags below override");
+  cli.add_option("--init", o.init, "Initial poses: auto (chordal where the graph has loops, unless the given poses fit better) | odometry (as in the file) | chordal")
+      ->check(CLI::IsMember({"auto", "odometry", "chordal"}));
   cli.add_option("--robust", o.robust, "Robust kernel: none | huber | cauchy")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   cli.add_option("--robust-scale", o.robust_scale, "Kernel scale in units of |L^T e| = sqrt(edge chi2)")

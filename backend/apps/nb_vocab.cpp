@@ -10,6 +10,7 @@
 #include "nb/app/progress_bar.h"
 #include "backend/place_recognition/vocabulary_io.h"
 #include "nb/app/app.h"
+#include "nb/io/path_checks.h"
 
 int main(int argc, char** argv) {
   CLI::App cli("Train an ORB bag-of-words vocabulary (DBoW2-style k-majority tree) from image sequences");
@@ -20,7 +21,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   nb::place::VocabularyParams params;
   cli.add_option("--sequences", sequences, "Sequence folders (.../sequences/XX with image_<camera>/) or image folders")
-      ->required()->check(CLI::ExistingDirectory);
+      ->required();
   cli.add_option("--out", out, "Output vocabulary: .txt = DBoW2 text format, anything else = binary")->required();
   cli.add_option("--k", params.k, "Branching factor")->check(CLI::Range(2, 20));
   cli.add_option("--L", params.L, "Depth (at most k^L words)")->check(CLI::Range(1, 10));
@@ -46,10 +47,13 @@ int main(int argc, char** argv) {
     else if (!overrides.empty()) nb::fail("--set needs --config");
 
     std::vector<std::string> paths;
+    std::vector<nb::NamedPath> inputs{{"--config", config}};  // every image, also those --stride skips
     for (const std::string& dir : sequences) {
       const std::vector<std::string> images = nb::place::list_sequence_images(dir, camera);
       for (size_t i = 0; i < images.size(); i += static_cast<size_t>(stride)) paths.push_back(images[i]);
+      for (const std::string& p : images) inputs.push_back({"an image of --sequences", p});
     }
+    nb::check_outputs(inputs, {{"--out", out}});
     if (max_images > 0 && paths.size() > max_images) {
       std::vector<std::string> even;
       for (size_t i = 0; i < max_images; ++i) even.push_back(paths[i * paths.size() / max_images]);

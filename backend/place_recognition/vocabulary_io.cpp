@@ -1,14 +1,18 @@
 #include "backend/place_recognition/vocabulary_io.h"
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "nb/base/error.h"
 #include "nb/io/atomic_file.h"
+#include "nb/io/path_checks.h"
 
 namespace nb::place {
 namespace {
@@ -16,6 +20,7 @@ namespace {
 constexpr char kMagic[8] = {'N', 'B', 'V', 'O', 'C', '0', '0', '1'};
 
 std::string read_all(const std::string& path) {
+  require_input_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, ": cannot open vocabulary file");
   std::ostringstream ss;
@@ -106,6 +111,7 @@ Vocabulary load_dbow2_text(const std::string& path) {
       r.descriptor.set_byte(i, static_cast<uint8_t>(b));
     }
     r.weight = c.real("weight");
+    if (!std::isfinite(r.weight)) c.error("weight must be finite");
     c.end_of_line();
     if (r.parent > 0 && records[r.parent - 1].is_leaf) c.error("parent is a leaf");
     records.push_back(r);
@@ -148,6 +154,7 @@ void save_vocabulary_binary(const std::string& path, const Vocabulary& vocabular
 }
 
 Vocabulary load_vocabulary_binary(const std::string& path) {
+  require_input_file(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, ": cannot open vocabulary file");
   char magic[8] = {};
@@ -155,15 +162,32 @@ Vocabulary load_vocabulary_binary(const std::string& path) {
   in.read(magic, sizeof magic);
   in.read(reinterpret_cast<char*>(h), sizeof h);
   if (!in || std::memcmp(magic, kMagic, sizeof kMagic) != 0) fail(path, ": not an NB vocabulary file");
-  if (h[2] > 5 || h[3] > 3 || h[4] < 2 || h[4] > (1u << 28)) fail(path, ": corrupt vocabulary header");
-  const size_t n = h[4];
+  // The same ranges as the text header; a tree of depth L and branching k has at most sum k^l nodes.
+  const uint32_t k = h[0], L = h[1], n = h[4];
+  if (k < 2 || k > 20 || L < 1 || L > 10 || h[2] > 5 || h[3] > 3)
+    fail(path, ": corrupt vocabulary header: k ", k, ", L ", L, ", scoring ", h[2], ", weighting ", h[3],
+         " (k 2-20, L 1-10, scoring 0-5, weighting 0-3)");
+  double max_nodes = 0;
+  for (uint32_t l = 0; l <= L; ++l) max_nodes += std::pow(double(k), double(l));
+  if (n < 2 || n > std::min(max_nodes, double(1u << 28)))
+    fail(path, ": corrupt vocabulary header: ", n, " nodes (k ", k, ", L ", L, " allow 2 to ",
+         std::min(max_nodes, double(1u << 28)), ")");
+  // The size is checked before any allocation: a corrupt count must not make the loader reserve gigabytes.
+  const uintmax_t expected = sizeof magic + sizeof h +
+                             uintmax_t{n} * (sizeof(Descriptor) + sizeof(double) + 4 * sizeof(uint32_t)) +
+                             uintmax_t{n - 1} * sizeof(NodeId);
+  const uintmax_t actual = std::filesystem::file_size(path);
+  if (actual != expected)
+    fail(path, ": vocabulary file is ", actual < expected ? "truncated" : "longer than its header says", ": ", actual,
+         " bytes, the header's ", n, " nodes take ", expected);
   Vocabulary::Layout l;
   read_array(in, l.descriptor, n, path), read_array(in, l.weight, n, path), read_array(in, l.parent, n, path);
   read_array(in, l.first_child, n, path), read_array(in, l.n_children, n, path), read_array(in, l.word, n, path);
   read_array(in, l.file_order, n - 1, path);
-  if (in.peek() != std::char_traits<char>::eof()) fail(path, ": unexpected data after the vocabulary");
+  for (size_t u = 0; u < n; ++u)
+    if (!std::isfinite(l.weight[u])) fail(path, ": node ", u, " has a non-finite weight ", l.weight[u]);
   try {
-    return Vocabulary::from_layout(static_cast<int>(h[0]), static_cast<int>(h[1]), static_cast<Scoring>(h[2]),
+    return Vocabulary::from_layout(static_cast<int>(k), static_cast<int>(L), static_cast<Scoring>(h[2]),
                                    static_cast<Weighting>(h[3]), std::move(l));
   } catch (const Error& e) {
     fail(path, ": ", e.what());

@@ -8,7 +8,8 @@
 namespace nb::place {
 
 // Node ids are line numbers counted from 1 below the header (0 = root), descriptor bytes decimal integers.
-// Malformed input: nb::Error naming path:line.
+// Malformed input: nb::Error naming path:line. Binary files: header ranges as the text format's, the node
+// count within k and L's bound and the file size equal to what the header implies, checked before reading.
 Vocabulary load_dbow2_text(const std::string& path);
 void save_dbow2_text(const std::string& path, const Vocabulary& vocabulary);
 Vocabulary load_vocabulary_binary(const std::string& path);

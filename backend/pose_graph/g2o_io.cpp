@@ -10,6 +10,7 @@
 #include "nb/geometry/quaternion.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/line_reader.h"
+#include "nb/io/pose_checks.h"
 
 namespace nb::posegraph {
 namespace {
@@ -21,15 +22,36 @@ int as_id(const LineReader& in, double v) {
   return static_cast<int>(v);
 }
 
-Pose pose_from(const LineReader& in, const std::vector<double>& v, size_t at) {
+// The pose at v[at..at+6] (x y z qx qy qz qw); `what` names the vertex or edge in messages.
+Pose pose_from(const LineReader& in, const std::vector<double>& v, size_t at, const std::string& what) {
+  const Eigen::Vector3d t(v[at], v[at + 1], v[at + 2]);
+  const Eigen::Vector4d q(v[at + 3], v[at + 4], v[at + 5], v[at + 6]);
+  for (const std::string& problem : {translation_problem(t), quaternion_problem(q)})
+    if (!problem.empty()) in.error(what + ": " + problem);
   Pose T = Pose::Identity();
-  T.translation() = Eigen::Vector3d(v[at], v[at + 1], v[at + 2]);
-  try {
-    T.linear() = quaternion_to_rotation(Eigen::Vector4d(v[at + 3], v[at + 4], v[at + 5], v[at + 6]));
-  } catch (const std::invalid_argument&) {
-    in.error("zero quaternion");
-  }
+  T.translation() = t;
+  T.linear() = quaternion_to_rotation(q);
   return T;
+}
+
+// Information that the optimiser can weigh with: every axis constrained (positive diagonal) and no entry
+// so large that chi2 overflows or the solve cannot move (1e12 = a sigma of 1e-6 m or rad). Indefinite
+// matrices with a positive diagonal are kept: the optimiser projects them to the PSD cone (cubicle.g2o).
+void check_information(const LineReader& in, const Mat6& omega, const std::string& what) {
+  constexpr double kMaxInformation = 1e12;
+  const char* axis[6] = {"x", "y", "z", "qx", "qy", "qz"};
+  for (int r = 0; r < 6; ++r) {
+    if (!(omega(r, r) > 0))
+      in.error(what + ": information diagonal (" + axis[r] + ") = " + std::to_string(omega(r, r)) +
+               " must be positive: the matrix is not positive definite");
+    for (int c = r; c < 6; ++c)
+      if (!(std::fabs(omega(r, c)) <= kMaxInformation)) {
+        std::ostringstream os;
+        os << what << ": information entry (" << axis[r] << ", " << axis[c] << ") = " << omega(r, c)
+           << " is beyond 1e12 (a sigma below 1e-6)";
+        in.error(os.str());
+      }
+  }
 }
 
 void put_pose(std::ostream& os, const Pose& T) {
@@ -61,7 +83,8 @@ G2oReadResult read_g2o(const std::string& path, int local_window) {
       const std::vector<double> v = in.numbers(rest);
       if (v.size() != 8) in.error("VERTEX_SE3:QUAT needs 8 numbers (id x y z qx qy qz qw), got " + std::to_string(v.size()));
       const int id = as_id(in, v[0]);
-      if (!graph.nodes.emplace(id, pose_from(in, v, 1)).second) in.error("duplicate vertex " + std::to_string(id));
+      if (!graph.nodes.emplace(id, pose_from(in, v, 1, "vertex " + std::to_string(id))).second)
+        in.error("duplicate vertex " + std::to_string(id));
     } else if (tag == "EDGE_SE3:QUAT") {
       const std::vector<double> v = in.numbers(rest);
       if (v.size() != 30)
@@ -73,10 +96,12 @@ G2oReadResult read_g2o(const std::string& path, int local_window) {
       if (!graph.nodes.count(e.from) || !graph.nodes.count(e.to))
         in.error("edge " + std::to_string(e.from) + " -> " + std::to_string(e.to) + " names an undeclared vertex");
       if (e.from == e.to) in.error("edge connects vertex " + std::to_string(e.from) + " to itself");
-      e.T_from_to = pose_from(in, v, 2);
+      const std::string what = "edge " + std::to_string(e.from) + " -> " + std::to_string(e.to);
+      e.T_from_to = pose_from(in, v, 2, what);
       size_t k = 9;
       for (int r = 0; r < 6; ++r)
         for (int c = r; c < 6; ++c) e.information(r, c) = e.information(c, r) = v[k++];
+      check_information(in, e.information, what);
       e.kind = edge_kind_by_ids(e.from, e.to, local_window);
       graph.edges.push_back(e);
     } else if (tag == "FIX") {

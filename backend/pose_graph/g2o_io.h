@@ -14,7 +14,9 @@ struct G2oReadResult {
   int skipped_total() const;
 };
 
-// Malformed lines, duplicate vertices and edges to unknown vertices raise nb::Error with file:line.
+// Malformed lines, duplicate vertices, edges to unknown vertices, non-finite or implausible numbers
+// (nb/io/pose_checks.h; information with a non-positive diagonal or an entry beyond 1e12) raise nb::Error
+// with file:line.
 // Edge kinds come from edge_kind_by_ids(i, j, local_window).
 G2oReadResult read_g2o(const std::string& path, int local_window = 1);
 // Written atomically, full double precision, vertices in id order, then edges, then FIX lines.

@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <map>
+#include <numeric>
 #include <unordered_map>
 
 #include "backend/pose_graph/chordal_init.h"
@@ -63,11 +65,6 @@ struct SolverState {
     costs[k]->Evaluate(p, r.data(), nullptr);
     return r.squaredNorm();
   }
-  double chi2_of_all_edges(const PoseGraph& g) const {
-    double sum = 0;
-    for (size_t k = 0; k < costs.size(); ++k) sum += chi2(g, k);
-    return sum;
-  }
   double chi2_of_active_edges(const PoseGraph& g) const {
     double sum = 0;
     for (size_t k = 0; k < blocks.size(); ++k)
@@ -90,20 +87,74 @@ void make_costs(const PoseGraph& graph, const OptimiserOptions& o, SolverState& 
   P.blocks.assign(psd.edges.size(), nullptr);
 }
 
-// Loads the start (chordal or as given) and reports the chi2 before and after that initialisation.
-void initialise(PoseGraph& graph, const OptimiserOptions& o, SolverState& P, OptimiserReport& report) {
-  P.load_poses(graph);
-  report.init_chi2 = P.chi2_of_all_edges(graph);
-  report.initial_chi2 = report.init_chi2;
-  if (o.init == Initialisation::chordal) {
-    chordal_initialisation(graph);
-    P.load_poses(graph);
-    report.initial_chi2 = P.chi2_of_all_edges(graph);
+// e^T Omega e of every edge at the poses in P; a non-finite one is an error (Ceres would stop without a
+// word, and the annealing schedule cannot start from it).
+std::vector<double> edge_chi2s(const PoseGraph& graph, const SolverState& P, const char* where) {
+  std::vector<double> chi2(graph.edges.size());
+  for (size_t k = 0; k < chi2.size(); ++k) {
+    chi2[k] = P.chi2(graph, k);
+    if (!std::isfinite(chi2[k]))
+      fail("edge ", k, " (", graph.edges[k].from, " -> ", graph.edges[k].to, ") has a non-finite residual ", where,
+           " (non-finite poses or information?)");
   }
+  return chi2;
 }
 
-// The Ceres problem: pose blocks on the SE(3) manifold, the gauge fixed, every edge's residual.
-void build_problem(const PoseGraph& graph, const OptimiserOptions& o, SolverState& P) {
+double sum_kept(const std::vector<double>& chi2, const std::vector<bool>& left_out) {
+  double sum = 0;
+  for (size_t k = 0; k < chi2.size(); ++k)
+    if (!left_out[k]) sum += chi2[k];
+  return sum;
+}
+
+// What the start leaves out: per edge, and whether it came from the robust chordal start.
+struct Start {
+  std::vector<bool> left_out;
+  bool robust_chordal = false;
+};
+
+// Loads the start into P (and graph.nodes) and says what it leaves out. Chordal: robust (loops
+// that contradict it left out) when the objective is robust or rejects loops, since one false loop
+// bends a least-squares start everywhere. Auto: chordal when the graph has loops, unless the poses as
+// given fit the edges it keeps better (a warm start). Odometry: the poses as given, nothing left out.
+Start initialise(PoseGraph& graph, const OptimiserOptions& o, SolverState& P, OptimiserReport& report) {
+  P.load_poses(graph);
+  std::vector<double> chi2 = edge_chi2s(graph, P, "at the poses as given");
+  report.init_chi2 = std::accumulate(chi2.begin(), chi2.end(), 0.0);
+  Start start{std::vector<bool>(graph.edges.size(), false)};
+  const bool has_loops =
+      std::any_of(graph.edges.begin(), graph.edges.end(), [](const Edge& e) { return e.kind == EdgeKind::loop; });
+  report.init = o.init == Initialisation::automatic ? (has_loops ? Initialisation::chordal : Initialisation::odometry)
+                                                    : o.init;
+  if (report.init == Initialisation::chordal) {
+    const std::map<int, Pose> given_nodes = graph.nodes;
+    // The chordal start is not the optimum: true loops there sit up to a few times above their chi2 at
+    // the optimum, and leaving those out bends the start more (KITTI-00 windowed: 25 -> 260 in four
+    // rounds at reject_chi2), so only loops ten times above it are left out.
+    start.robust_chordal = o.robust != RobustKernel::none || o.reject_outlier_loops;
+    if (start.robust_chordal)
+      start.left_out = robust_chordal_initialisation(graph, 10 * o.reject_chi2, o.reject_rounds);
+    else
+      chordal_initialisation(graph);
+    P.load_poses(graph);
+    std::vector<double> chordal = edge_chi2s(graph, P, "at the chordal start");
+    if (o.init == Initialisation::automatic && !(sum_kept(chordal, start.left_out) < sum_kept(chi2, start.left_out))) {
+      graph.nodes = given_nodes;
+      P.load_poses(graph);
+      report.init = Initialisation::odometry;
+    } else {
+      chi2 = std::move(chordal);
+    }
+  }
+  report.initial_chi2 = std::accumulate(chi2.begin(), chi2.end(), 0.0);
+  report.left_out_at_start = static_cast<int>(std::count(start.left_out.begin(), start.left_out.end(), true));
+  return start;
+}
+
+// The Ceres problem: pose blocks on the SE(3) manifold, the gauge fixed, every edge's residual but the
+// loops the start left out when they are to be rejected (the rejection rounds take back those that fit).
+void build_problem(const PoseGraph& graph, const OptimiserOptions& o, const std::vector<bool>& left_out,
+                   SolverState& P) {
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -112,7 +163,8 @@ void build_problem(const PoseGraph& graph, const OptimiserOptions& o, SolverStat
   P.problem = std::make_unique<ceres::Problem>(problem_options);
   for (auto& p : P.params) P.problem->AddParameterBlock(p.data(), kPoseAmbientSize, &P.manifold);
   for (int id : graph.gauge()) P.problem->SetParameterBlockConstant(P.pose_of(id));
-  for (size_t k = 0; k < graph.edges.size(); ++k) P.add_edge(graph, k);
+  for (size_t k = 0; k < graph.edges.size(); ++k)
+    if (!(o.reject_outlier_loops && left_out[k])) P.add_edge(graph, k);
 }
 
 ceres::Solver::Options solver_options(const OptimiserOptions& o) {
@@ -138,14 +190,27 @@ void solve(const ceres::Solver::Options& solver, SolverState& P, OptimiserReport
   report.termination = lower(ceres::TerminationTypeToString(summary.termination_type));
 }
 
+// With rejection from the robust chordal start loops get no kernel: the loops it is for are switched
+// off already, and a kernel would stretch true loops past the rejection threshold, where the rejection
+// rounds (no outlier left to compare them with) would switch them off.
+void drop_loop_kernels_for_rejection(const PoseGraph& graph, const OptimiserOptions& o, const Start& start,
+                                     SolverState& P) {
+  if (!(o.reject_outlier_loops && start.robust_chordal)) return;
+  for (size_t k = 0; k < graph.edges.size(); ++k)
+    if (graph.edges[k].kind == EdgeKind::loop) P.robust[k] = false;
+}
+
 // One solve at the kernel's scale, or with annealing one per stage, starting where every robust
-// residual is still quadratic.
-void solve_with_annealing(const PoseGraph& graph, const OptimiserOptions& o, SolverState& P, OptimiserReport& report) {
+// residual the start kept is still quadratic (those it left out are outliers from the start).
+void solve_with_annealing(const PoseGraph& graph, const OptimiserOptions& o, const Start& start, SolverState& P,
+                          OptimiserReport& report) {
+  if (std::none_of(P.robust.begin(), P.robust.end(), [](bool r) { return r; }))
+    return solve(solver_options(o), P, report);
   std::vector<double> scales = {o.robust_scale};
-  if (o.robust != RobustKernel::none && o.anneal) {
+  if (o.anneal) {
     double largest = 0;
     for (size_t k = 0; k < graph.edges.size(); ++k)
-      if (P.robust[k]) largest = std::max(largest, std::sqrt(P.chi2(graph, k)));
+      if (P.robust[k] && !start.left_out[k]) largest = std::max(largest, std::sqrt(P.chi2(graph, k)));
     scales = annealing_scales(largest, o.robust_scale, o.anneal_factor);
   }
   ceres::Solver::Options solver = solver_options(o);
@@ -158,40 +223,31 @@ void solve_with_annealing(const PoseGraph& graph, const OptimiserOptions& o, Sol
   }
 }
 
-// Switches off the worst loops (above reject_chi2 and within a factor 10 of the largest loop chi2:
-// true loops strained by the outliers fall below once those are gone), re-solves, and switches back on
-// the loops that fit again, until the set of active loops stops changing. The re-solves are plain
-// least squares: a kernel would let the true loops stretch past the threshold.
+// Rounds of update_rejected_loops (robust.h) and re-solves until the set of active loops stops
+// changing. The re-solves are plain least squares: a kernel would let the true loops stretch past the
+// threshold. Loops the start left out begin switched off.
 void reject_outlier_loops(const PoseGraph& graph, const OptimiserOptions& o, SolverState& P, OptimiserReport& report) {
   P.loss.Reset(nullptr, ceres::TAKE_OWNERSHIP);
   const ceres::Solver::Options solver = solver_options(o);
   const size_t n = graph.edges.size();
   std::vector<double> off_chi2(n, 0.0), chi2(n, 0.0);
+  std::vector<bool> off(n);
+  for (size_t k = 0; k < n; ++k) off[k] = !P.blocks[k];
   for (int round = 0; round < o.reject_rounds; ++round) {
-    double worst = 0;
     for (size_t k = 0; k < n; ++k)
-      if (graph.edges[k].kind == EdgeKind::loop) {
-        chi2[k] = P.chi2(graph, k);
-        if (P.blocks[k]) worst = std::max(worst, chi2[k]);
-      }
-    bool changed = false;
+      if (graph.edges[k].kind == EdgeKind::loop) chi2[k] = P.chi2(graph, k);
+    const std::vector<bool> before = off;
+    const bool changed = update_rejected_loops(graph.edges, chi2, o.reject_chi2, off);
     for (size_t k = 0; k < n; ++k) {
-      if (graph.edges[k].kind != EdgeKind::loop) continue;
-      const double c = chi2[k];
-      if (P.blocks[k] && c > o.reject_chi2 && c >= 0.1 * worst) {
-        P.remove_edge(k);
-        off_chi2[k] = c;
-        changed = true;
-      } else if (!P.blocks[k] && c <= o.reject_chi2) {
-        P.add_edge(graph, k);
-        changed = true;
-      }
+      if (off[k] && (!before[k] || round == 0)) off_chi2[k] = chi2[k];
+      if (off[k] && !before[k]) P.remove_edge(k);
+      if (!off[k] && before[k]) P.add_edge(graph, k);
     }
     if (!changed) break;
     solve(solver, P, report);
   }
   for (size_t k = 0; k < n; ++k)
-    if (!P.blocks[k]) report.rejected_loops.push_back({k, graph.edges[k].from, graph.edges[k].to, off_chi2[k]});
+    if (off[k]) report.rejected_loops.push_back({k, graph.edges[k].from, graph.edges[k].to, off_chi2[k]});
 }
 
 }  // namespace
@@ -205,9 +261,10 @@ OptimiserReport optimise(PoseGraph& graph, const OptimiserOptions& o) {
 
   SolverState P;
   make_costs(graph, o, P, report);
-  initialise(graph, o, P, report);
-  build_problem(graph, o, P);
-  solve_with_annealing(graph, o, P, report);
+  const Start start = initialise(graph, o, P, report);
+  drop_loop_kernels_for_rejection(graph, o, start, P);
+  build_problem(graph, o, start.left_out, P);
+  solve_with_annealing(graph, o, start, P, report);
   if (o.reject_outlier_loops) reject_outlier_loops(graph, o, P, report);
 
   for (auto& [id, T] : graph.nodes) T = parameters_to_pose(P.pose_of(id));

@@ -1,6 +1,6 @@
 // Global SE(3) pose-graph optimisation with Ceres: analytic whitened relative-pose costs on an SE(3)
-// manifold, gauge nodes fixed, sparse normal Cholesky (SuiteSparse), optional robust kernels with
-// scale annealing, and switching off loop edges that stay outliers.
+// manifold, gauge nodes fixed, sparse normal Cholesky (SuiteSparse), a chordal or odometry start,
+// optional robust kernels with scale annealing, and switching off loop edges that stay outliers.
 #pragma once
 #include <string>
 #include <vector>
@@ -21,6 +21,8 @@ struct OptimiserReport {
   int projected_information = 0;  // non-PSD information matrices projected to the PSD cone
   double initial_chi2 = 0;        // sum e^T Omega e over all edges at the start (after initialisation)
   double init_chi2 = 0;           // the same before initialisation (= initial_chi2 for odometry)
+  Initialisation init = Initialisation::odometry;  // the start used (auto resolved)
+  int left_out_at_start = 0;      // loops the robust chordal start left out
   double final_chi2 = 0;          // over the edges still active (rejected loops left out)
   int iterations = 0;             // Ceres iterations over all solves
   int solves = 0;                 // annealing stages + re-solves after rejection

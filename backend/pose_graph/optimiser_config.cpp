@@ -8,10 +8,17 @@ namespace nb::posegraph {
 Initialisation parse_initialisation(const std::string& name) {
   if (name == "odometry") return Initialisation::odometry;
   if (name == "chordal") return Initialisation::chordal;
-  fail("unknown initialisation '", name, "' (odometry, chordal)");
+  if (name == "auto") return Initialisation::automatic;
+  fail("unknown initialisation '", name, "' (odometry, chordal, auto)");
 }
 
-std::string initialisation_name(Initialisation init) { return init == Initialisation::chordal ? "chordal" : "odometry"; }
+std::string initialisation_name(Initialisation init) {
+  switch (init) {
+    case Initialisation::chordal: return "chordal";
+    case Initialisation::automatic: return "auto";
+    default: return "odometry";
+  }
+}
 
 TrustRegion parse_trust_region(const std::string& name) {
   if (name == "lm") return TrustRegion::levenberg_marquardt;

@@ -11,14 +11,17 @@ class ConfigReader;
 
 namespace nb::posegraph {
 
-enum class Initialisation { odometry, chordal };  // odometry = the poses as given (chained odometry)
+// odometry: the poses as given (chained odometry); chordal: Carlone et al.'s start, robust when the
+// objective is (optimiser.cpp); automatic ("auto"): chordal for graphs with loops unless the poses as
+// given fit better, else odometry. From odometry, graphs with large rotation errors stop in local minima.
+enum class Initialisation { odometry, chordal, automatic };
 enum class TrustRegion { levenberg_marquardt, dogleg };
-Initialisation parse_initialisation(const std::string& name);  // "odometry", "chordal"
+Initialisation parse_initialisation(const std::string& name);  // "odometry", "chordal", "auto"
 std::string initialisation_name(Initialisation init);
 TrustRegion parse_trust_region(const std::string& name);       // "lm", "dogleg"
 
 struct OptimiserOptions {
-  Initialisation init = Initialisation::odometry;
+  Initialisation init = Initialisation::automatic;
   TrustRegion trust_region = TrustRegion::levenberg_marquardt;
   RobustKernel robust = RobustKernel::none;
   double robust_scale = 3.5;   // in units of |L^T e|; 3.5^2 ~ the 95% quantile of chi2 with 6 dof
@@ -28,7 +31,9 @@ struct OptimiserOptions {
   int anneal_stage_iterations = 5;  // Ceres iterations of each stage but the last
   // After optimising, the worst loop edges with e^T Omega e above reject_chi2 (99.9% of chi2 with
   // 6 dof) are switched off and the graph re-optimised; switched-off loops that fit again are
-  // switched back on; up to reject_rounds re-solves, without the kernel.
+  // switched back on; up to reject_rounds re-solves, without the kernel. From the chordal start (and
+  // auto) the loops 10x above reject_chi2 there start switched off and loops get no kernel at all: it
+  // is not needed then, and it would stretch true loops past reject_chi2.
   bool reject_outlier_loops = false;
   double reject_chi2 = 22.46;
   int reject_rounds = 8;

@@ -27,6 +27,7 @@
 #include "nb/geometry/so3.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/json_writer.h"
+#include "nb/io/path_checks.h"
 #include "nb/io/pose_io.h"
 #include "nb/torch/runtime.h"
 #include "nb/torch/window_dataset.h"
@@ -126,16 +127,40 @@ int run(const Options& o) {
   nb::ExportedModels models = nb::load_exported_models(o.model, device);
   const nb::KittiSequence seq(o.data, o.seq);
   const int cam = 2, N = models.window;
-  if (o.frames > seq.size()) nb::fail("--frames ", o.frames, ": sequence ", seq.dir(), " has ", seq.size(), " frames");
+  const std::string pose_path = (fs::path(o.model) / "pose_net.pt").string();
+  const std::string depth_path = (fs::path(o.model) / "depth_net.pt").string();
+  if (models.depth.attr("window").toInt() != N)
+    nb::fail(depth_path, ": window ", models.depth.attr("window").toInt(), " differs from ", pose_path, "'s ", N,
+             " (the two files come from different exports)");
+  if (models.width <= 0 || models.height <= 0 || models.width % 32 || models.height % 32)
+    nb::fail(pose_path, ": input size ", models.width, "x", models.height, " is not a positive multiple of 32 (nb_export)");
+  if (o.frames > seq.size())
+    nb::fail("--frames ", o.frames, ": sequence ", seq.dir(), " has only ", seq.size(), " frames (times.txt)");
   const size_t n = o.frames > 0 ? o.frames : seq.size();
   if (n < static_cast<size_t>(N)) nb::fail(seq.dir(), ": ", n, " frames are fewer than the model's window of ", N);
-  for (const size_t t : {size_t{0}, n - 1})
-    if (!fs::is_regular_file(seq.image_path(cam, t))) nb::fail(seq.image_path(cam, t), ": image not found");
+  const std::string sigmas_path = (fs::path(o.model) / "edge_sigmas.json").string();
+  std::vector<nb::NamedPath> inputs{{"--model", pose_path},
+                                    {"--model", depth_path},
+                                    {"--model", sigmas_path},
+                                    {"--vocab", o.vocab},
+                                    {"--loops-config", o.loops_config},
+                                    {"--posegraph-config", o.posegraph_config},
+                                    {"the sequence's times", seq.dir() + "/times.txt"},
+                                    {"the sequence's calibration", seq.dir() + "/calib.txt"},
+                                    {"the ground truth", nb::kitti_pose_path(o.data, o.seq)}};
+  for (size_t t = 0; t < n; ++t) {
+    const std::string image = seq.image_path(cam, t);
+    if (!fs::is_regular_file(image)) nb::fail(image, ": image not found (frame ", t, " of ", n, ")");
+    inputs.push_back({"an image of the sequence", image});
+  }
+  const fs::path out(o.out);
+  std::vector<nb::NamedPath> outputs;
+  for (const char* file : {"odometry.txt", "optimised.txt", "loops.txt", "graph.g2o", "metrics.json", "top_view.png"})
+    outputs.push_back({"--out", (out / file).string()});
   const nb::LoopEdgeSource source = nb::parse_loop_edge_source(o.loop_edges);
   nb::Mat6 local_info = o.local.information(), loop_info = o.loop.information();
   std::string information = o.information == "identity" ? "identity" : "sigmas";
   if (o.information == "identity") local_info = loop_info = nb::Mat6::Identity();
-  const std::string sigmas_path = (fs::path(o.model) / "edge_sigmas.json").string();
   if (o.information == "calibrated" || (o.information == "auto" && fs::exists(sigmas_path))) {
     const nb::EdgeSigmas s = nb::read_edge_sigmas(sigmas_path);
     local_info = s.local_information(), loop_info = s.loop_information();
@@ -160,7 +185,8 @@ int run(const Options& o) {
   if (!o.loops_config.empty()) lc = nb::place::load_loop_detector_config(o.loops_config);
   std::optional<nb::place::Vocabulary> vocabulary;
   if (!o.vocab.empty()) vocabulary = nb::place::load_vocabulary(o.vocab);
-  fs::create_directories(o.out);
+  nb::create_output_dir(o.out);
+  nb::check_outputs(inputs, outputs);
   std::cout << "nb_infer: sequence " << seq.dir() << ", " << n << " frames, model " << o.model << " (window " << N
             << ", input " << models.width << "x" << models.height << "), " << nb::describe_device(device)
             << ", edge information " << information << "\n";
@@ -235,7 +261,6 @@ int run(const Options& o) {
   std::cout << "back-end: chi2 " << result.last.initial_chi2 << " -> " << result.last.final_chi2 << " ("
             << result.last.termination << "), " << rejected << " of " << accepted.size() << " loops rejected\n";
 
-  const fs::path out(o.out);
   nb::write_kitti_poses((out / "odometry.txt").string(), odometry);
   nb::write_kitti_poses((out / "optimised.txt").string(), optimised);
   nb::place::write_loops((out / "loops.txt").string(), found.loops);
@@ -302,8 +327,8 @@ int main(int argc, char** argv) {
                  "Back-end YAML (configs/posegraph.yaml); default: its defaults with robust huber and loop rejection");
   cli.add_option("--robust", o.robust, "Robust kernel on loop edges: none | huber | cauchy (rejection unless none)")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
-  cli.add_option("--init", o.init, "Pose graph initialisation: odometry | chordal")
-      ->check(CLI::IsMember({"odometry", "chordal"}));
+  cli.add_option("--init", o.init, "Pose graph initialisation: auto | odometry | chordal (default: the --posegraph-config's)")
+      ->check(CLI::IsMember({"auto", "odometry", "chordal"}));
   cli.add_option("--information", o.information,
                  "Edge information: calibrated (MODEL/edge_sigmas.json from nb_export --calibrate) | sigmas "
                  "(diagonal from the --*-sigma-* options) | identity (the paper) | auto (calibrated when the file "

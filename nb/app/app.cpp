@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
+#include <filesystem>
 #include <iostream>
 #include <opencv2/core.hpp>
 #include <thread>
@@ -41,6 +42,8 @@ int run_app(CLI::App& cli, int argc, char** argv, const std::function<int()>& bo
   try {
     return body();
   } catch (const Error& e) {
+    std::cerr << cli.get_name() << ": error: " << e.what() << "\n";
+  } catch (const std::filesystem::filesystem_error& e) {  // names the path and the system's reason
     std::cerr << cli.get_name() << ": error: " << e.what() << "\n";
   } catch (const std::exception& e) {
     std::cerr << cli.get_name() << ": internal error: " << e.what() << "\n";

@@ -88,6 +88,7 @@ YAML::Node load_chain(const std::string& path, std::vector<fs::path>& chain) {
 
 YAML::Node load_yaml_file(const std::string& path) {
   if (!fs::exists(path)) fail("config file not found: ", path);
+  if (fs::is_directory(path)) fail(path, ": is a folder, expected a YAML file");  // yaml-cpp reads it as empty
   std::vector<fs::path> chain;
   return load_chain(path, chain);
 }

@@ -24,7 +24,8 @@ struct KittiCalib {
 };
 
 // Reads P0..P3 (other lines such as Tr are ignored). The image size is not in the file: pass it.
-// Errors name the file and line.
+// Each P must be finite and of the form K [I | t] with fx, fy > 0; errors (also a P given twice) name
+// the file and line.
 KittiCalib read_kitti_calib(const std::string& path, int width, int height);
 // Writes P0..P3 in KITTI's format, atomically.
 void write_kitti_calib(const std::string& path, const KittiCalib& calib);

@@ -13,6 +13,29 @@
 namespace nb {
 namespace fs = std::filesystem;
 
+namespace {
+
+std::string frame_file(size_t frame, const std::string& ext) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06zu", frame);
+  return name + ext;
+}
+
+// ".pnm" where the first image file found is binary PNM (nb_prepare's frame cache), else KITTI's ".png".
+std::string image_extension(const fs::path& dir) {
+  for (int cam : {2, 0, 3, 1}) {
+    const fs::path folder = dir / ("image_" + std::to_string(cam));
+    if (!fs::is_directory(folder)) continue;
+    for (const auto& entry : fs::directory_iterator(folder)) {
+      const std::string ext = entry.path().extension().string();
+      if (ext == ".png" || ext == ".pnm") return ext;
+    }
+  }
+  return ".png";
+}
+
+}  // namespace
+
 std::string kitti_sequence_dir(const std::string& root, const std::string& seq) {
   return (fs::path(root) / "sequences" / seq).string();
 }
@@ -37,6 +60,7 @@ KittiSequence::KittiSequence(const std::string& root, const std::string& seq, bo
     : root_(root), seq_(seq), dir_(kitti_sequence_dir(root, seq)) {
   if (!fs::is_directory(dir_)) fail("KITTI sequence folder not found: ", dir_);
   times_ = read_kitti_times((fs::path(dir_) / "times.txt").string());
+  image_ext_ = image_extension(dir_);
   // The native size comes from the first image present (cameras 2, then 0).
   for (int cam : {2, 0, 3, 1}) {
     const std::vector<size_t> frames = available_frames(cam);
@@ -69,14 +93,12 @@ const KittiCalib& KittiSequence::calib() const {
 
 std::string KittiSequence::image_path(int camera, size_t frame) const {
   if (camera < 0 || camera > 3) fail("camera index must be 0-3, got ", camera);
-  char name[32];
-  std::snprintf(name, sizeof(name), "%06zu.png", frame);
-  return (fs::path(dir_) / ("image_" + std::to_string(camera)) / name).string();
+  return (fs::path(dir_) / ("image_" + std::to_string(camera)) / frame_file(frame, image_ext_)).string();
 }
 
 std::string KittiSequence::depth_path(int camera, size_t frame) const {
-  const fs::path image(image_path(camera, frame));
-  return (image.parent_path().parent_path() / ("depth_" + std::to_string(camera)) / image.filename()).string();
+  if (camera < 0 || camera > 3) fail("camera index must be 0-3, got ", camera);
+  return (fs::path(dir_) / ("depth_" + std::to_string(camera)) / frame_file(frame, ".png")).string();
 }
 
 bool KittiSequence::has_depth(int camera, size_t frame) const { return fs::exists(depth_path(camera, frame)); }

@@ -1,5 +1,6 @@
 // Reader of one KITTI odometry sequence: <root>/sequences/XX/{image_0..3, calib.txt, times.txt} and
-// <root>/poses/XX.txt (ground truth, optional). The synthetic world (nb_synth) writes the same layout.
+// <root>/poses/XX.txt (ground truth, optional). The synthetic world (nb_synth) writes the same layout;
+// images are NNNNNN.png, or NNNNNN.pnm (binary PNM, fast to decode) in nb_prepare's frame caches.
 #pragma once
 #include <optional>
 #include <string>
@@ -48,6 +49,7 @@ class KittiSequence {
 
  private:
   std::string root_, seq_, dir_;
+  std::string image_ext_;  // ".png" or ".pnm", from the files present
   std::vector<double> times_;
   std::optional<KittiCalib> calib_;
   std::vector<Pose> poses_;

@@ -26,20 +26,36 @@ double rotation_error(const Pose& E) {
   return std::acos(std::max(std::min(d, 1.0), -1.0));
 }
 
-// The devkit's trajectoryDistances, in float as there (it decides which frame ends a segment).
-std::vector<float> trajectory_distances(const std::vector<Pose>& poses) {
-  std::vector<float> dist(poses.size(), 0.0f);
+// Cumulative path distances along `poses` (the devkit's trajectoryDistances) in Real: float for the
+// devkit, double for kitti-odom-eval (see MetricOptions). They decide which frame ends a segment.
+template <typename Real>
+std::vector<Real> trajectory_distances(const std::vector<Pose>& poses) {
+  std::vector<Real> dist(poses.size(), Real(0));
   for (size_t i = 1; i < poses.size(); ++i) {
     const Eigen::Vector3d d = poses[i - 1].translation() - poses[i].translation();
-    dist[i] = dist[i - 1] + static_cast<float>(d.norm());
+    dist[i] = dist[i - 1] + static_cast<Real>(d.norm());
   }
   return dist;
 }
 
-long last_frame_from_segment_length(const std::vector<float>& dist, size_t first, float len) {
+template <typename Real>
+long last_frame_from_segment_length(const std::vector<Real>& dist, size_t first, Real len) {
   for (size_t i = first; i < dist.size(); ++i)
     if (dist[i] > dist[first] + len) return static_cast<long>(i);
   return -1;
+}
+
+// For every segment (first frame, length index): the frame that ends it, -1 where the path is too short.
+template <typename Real>
+std::vector<std::vector<long>> segment_ends(const std::vector<Pose>& gt, const MetricOptions& o) {
+  const std::vector<Real> dist = trajectory_distances<Real>(gt);
+  std::vector<std::vector<long>> ends;
+  for (size_t first = 0; first < gt.size(); first += o.step_size) {
+    ends.emplace_back();
+    for (double len : o.lengths)
+      ends.back().push_back(last_frame_from_segment_length(dist, first, static_cast<Real>(len)));
+  }
+  return ends;
 }
 
 Eigen::Matrix3Xd positions(const std::vector<const Pose*>& poses) {
@@ -115,6 +131,7 @@ std::string alignment_name(Alignment a) {
 OdometryMetrics evaluate_odometry(const std::vector<Pose>& gt_in, const std::vector<Pose>& est_in,
                                   const std::vector<long>& est_frames, const MetricOptions& options) {
   if (est_in.empty()) fail("the estimated trajectory is empty");
+  if (options.step_size < 1) fail("evaluate_odometry: segment step must be >= 1 frame, got ", options.step_size);
   if (est_in.size() != est_frames.size()) fail("evaluate_odometry: ", est_in.size(), " poses but ", est_frames.size(), " frame indices");
   for (size_t k = 0; k < est_frames.size(); ++k) {
     if (est_frames[k] < 0 || static_cast<size_t>(est_frames[k]) >= gt_in.size())
@@ -158,14 +175,15 @@ OdometryMetrics evaluate_odometry(const std::vector<Pose>& gt_in, const std::vec
   // Segment errors (devkit calcSequenceErrors).
   std::vector<long> est_index(gt.size(), -1);
   for (size_t k = 0; k < est_frames.size(); ++k) est_index[est_frames[k]] = static_cast<long>(k);
-  const std::vector<float> dist = trajectory_distances(gt);
+  const std::vector<std::vector<long>> ends = options.align == Alignment::none ? segment_ends<float>(gt, options)
+                                                                              : segment_ends<double>(gt, options);
   const size_t nl = options.lengths.size();
   std::vector<double> t_sum(nl, 0), r_sum(nl, 0);
   std::vector<int> count(nl, 0);
-  for (size_t first = 0; first < gt.size(); first += options.step_size) {
+  for (size_t first = 0, row = 0; first < gt.size(); first += options.step_size, ++row) {
     for (size_t li = 0; li < nl; ++li) {
-      const float len = static_cast<float>(options.lengths[li]);
-      const long last = last_frame_from_segment_length(dist, first, len);
+      const double len = options.lengths[li];
+      const long last = ends[row][li];
       if (last < 0 || est_index[first] < 0 || est_index[last] < 0) continue;
       const Pose delta_gt = inv(gt[first]) * gt[last];
       const Pose delta_est = inv(est[est_index[first]]) * est[est_index[last]];

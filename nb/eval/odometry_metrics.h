@@ -42,6 +42,11 @@ struct OdometryMetrics {
 };
 
 struct MetricOptions {
+  // The path distance that decides which frame ends a segment is cumulated in float with none, as the
+  // devkit does (its figures to the last digit), and in double with scale / 6dof / 7dof, as
+  // kitti-odom-eval, whose alignment modes these are, does. The float sum drifts by millimetres
+  // (4.5 mm over 00's 3.7 km), which ends a few segments one frame apart (2 on 00 and 06, 4 on 02 and
+  // 08): 7dof t_err of a perturbed 06 is 3.38296 % in double, 3.38287 % in float.
   Alignment align = Alignment::none;
   int step_size = 10;  // first frames of segments, every 10 frames as the devkit
   std::vector<double> lengths = {100, 200, 300, 400, 500, 600, 700, 800};

@@ -2,17 +2,27 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "nb/base/error.h"
+#include "nb/io/path_checks.h"
 
 namespace nb {
 namespace fs = std::filesystem;
 
 void write_path_atomic(const std::string& path, const std::function<void(const std::string&)>& write) {
-  const fs::path target(path);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);  // follows symlinks
+  if (fs::is_directory(status)) fail("cannot write ", path, ": is a folder");
+  // Renaming onto a device node or a pipe would replace it (as root, even /dev/full) with a plain file.
+  if (fs::exists(status) && !fs::is_regular_file(status)) return write(path);
+  // Through a symlink the file it names is replaced, so the link stays.
+  const fs::path target = fs::is_symlink(fs::symlink_status(path, ec)) && fs::exists(status) ? fs::canonical(path)
+                                                                                              : fs::path(path);
+  if (target.has_parent_path()) create_output_dir(target.parent_path().string());
   // Keep the extension last: writers such as cv::imwrite pick the format from it.
   const std::string tmp = (target.parent_path() / (".tmp." + std::to_string(::getpid()) + "." +
                                                    target.filename().string()))
@@ -20,25 +30,27 @@ void write_path_atomic(const std::string& path, const std::function<void(const s
   try {
     write(tmp);
   } catch (...) {
-    std::error_code ec;
     fs::remove(tmp, ec);
     throw;
   }
-  std::error_code ec;
   fs::rename(tmp, target, ec);
   if (ec) {
+    const std::string reason = ec.message();
     fs::remove(tmp, ec);
-    fail("cannot write ", path, ": rename failed: ", ec.message());
+    fail("cannot write ", path, ": rename failed: ", reason);
   }
 }
 
 void write_file_atomic(const std::string& path, const std::function<void(std::ostream&)>& write) {
   write_path_atomic(path, [&](const std::string& tmp) {
+    // errno is what the stream's system calls left; cleared first so that a stale value is never reported.
+    const auto reason = [] { return errno ? std::string(": ") + std::strerror(errno) : std::string(); };
+    errno = 0;
     std::ofstream out(tmp);
-    if (!out) fail("cannot open ", tmp, " for writing");
+    if (!out) fail("cannot write ", path, reason());
     write(out);
-    out.flush();
-    if (!out) fail("error while writing ", path);
+    out.close();
+    if (!out) fail("error while writing ", path, reason());
   });
 }
 

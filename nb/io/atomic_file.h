@@ -6,8 +6,10 @@
 
 namespace nb {
 
-// Calls `write` on a stream to "<path>.tmp.<pid>", flushes, checks for errors and renames over `path`.
-// Creates missing parent directories. Throws nb::Error naming the path on failure.
+// Calls `write` on a stream to a temporary file beside `path`, flushes, checks for errors and renames it
+// over `path`. Creates missing parent directories. A target that exists and is not a regular file (a
+// device such as /dev/null, a pipe) is written through, never replaced; a symlink keeps pointing at its
+// file, which is replaced; a folder is an error. Throws nb::Error naming the path and the reason.
 void write_file_atomic(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 // Same for writers that take a file name (cv::imwrite, torch::save): `write(tmp_path)`.

@@ -1,14 +1,18 @@
 #include "nb/io/line_reader.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
 #include "nb/base/error.h"
+#include "nb/io/path_checks.h"
 
 namespace nb {
 
-LineReader::LineReader(std::string path) : path_(std::move(path)), in_(path_) {
+LineReader::LineReader(std::string path) : path_(std::move(path)) {
+  require_input_file(path_);  // an ifstream opens a folder and reads it as an empty file
+  in_.open(path_);
   if (!in_) fail("cannot open ", path_);
 }
 
@@ -36,6 +40,7 @@ std::vector<double> LineReader::numbers(const std::string& line) const {
     errno = 0;
     const double v = std::strtod(token.c_str(), &end);
     if (end == token.c_str() || *end != '\0' || errno == ERANGE) error("not a number: '" + token + "'");
+    if (!std::isfinite(v)) error("not a finite number: '" + token + "'");  // strtod reads "nan" and "inf"
     values.push_back(v);
   }
   return values;

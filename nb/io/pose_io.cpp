@@ -8,6 +8,7 @@
 #include "nb/geometry/quaternion.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/line_reader.h"
+#include "nb/io/pose_checks.h"
 
 namespace nb {
 namespace {
@@ -41,6 +42,12 @@ const char* format_name(PoseFormat f) {
   return "?";
 }
 
+// A pose that the metrics and solvers can use, else an error naming the line and the frame.
+void check_pose(const LineReader& reader, const Pose& T, long frame) {
+  for (const std::string& problem : {rotation_problem(T.linear()), translation_problem(T.translation())})
+    if (!problem.empty()) reader.error("frame " + std::to_string(frame) + ": " + problem);
+}
+
 }  // namespace
 
 PoseFormat parse_pose_format(const std::string& name) {
@@ -67,15 +74,14 @@ Trajectory read_trajectory(const std::string& path, PoseFormat format) {
     if (v.size() != expected_columns(format))
       reader.error("expected " + std::to_string(expected_columns(format)) + " numbers for " +
                    format_name(format) + ", got " + std::to_string(v.size()));
-    for (double x : v)
-      if (!std::isfinite(x)) reader.error("non-finite value");
     switch (format) {
       case PoseFormat::kitti:
         traj.frames.push_back(static_cast<long>(traj.poses.size()));
         traj.poses.push_back(pose_from_row_major(v.data()));
         break;
       case PoseFormat::kitti_indexed: {
-        if (v[0] < 0 || v[0] != std::floor(v[0])) reader.error("frame index must be a non-negative integer");
+        if (!(v[0] >= 0 && v[0] <= 1e9) || v[0] != std::floor(v[0]))
+          reader.error("frame index must be an integer in [0, 1e9]");
         const long frame = static_cast<long>(v[0]);
         if (!traj.frames.empty() && frame <= traj.frames.back())
           reader.error("frame indices must increase (" + std::to_string(frame) + " after " +
@@ -85,13 +91,12 @@ Trajectory read_trajectory(const std::string& path, PoseFormat format) {
         break;
       }
       case PoseFormat::tum: {
+        const Eigen::Vector4d q(v[4], v[5], v[6], v[7]);
+        const std::string problem = quaternion_problem(q);
+        if (!problem.empty()) reader.error("frame " + std::to_string(traj.poses.size()) + ": " + problem);
         Pose T = Pose::Identity();
         T.translation() << v[1], v[2], v[3];
-        try {
-          T.linear() = quaternion_to_rotation(Eigen::Vector4d(v[4], v[5], v[6], v[7]));
-        } catch (const std::invalid_argument& e) {
-          reader.error(e.what());
-        }
+        T.linear() = quaternion_to_rotation(q);
         traj.frames.push_back(static_cast<long>(traj.poses.size()));
         traj.stamps.push_back(v[0]);
         traj.poses.push_back(T);
@@ -99,6 +104,7 @@ Trajectory read_trajectory(const std::string& path, PoseFormat format) {
       }
       case PoseFormat::detect: break;
     }
+    check_pose(reader, traj.poses.back(), traj.frames.back());
   }
   return traj;
 }

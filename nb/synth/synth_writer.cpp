@@ -15,6 +15,7 @@
 #include "nb/base/error.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
+#include "nb/io/path_checks.h"
 #include "nb/io/pose_io.h"
 #include "nb/data/depth_png.h"
 #include "nb/synth/synth_scene.h"
@@ -50,7 +51,7 @@ SequenceInfo generate_sequence(const SynthOptions& options, const std::string& r
   const auto start = std::chrono::steady_clock::now();
   const SynthScene scene(options);
   const fs::path dir = kitti_sequence_dir(root, seq);
-  fs::create_directories(dir / "image_2");
+  create_output_dir((dir / "image_2").string());
 
   write_kitti_calib((dir / "calib.txt").string(), scene.rig().calib());
   write_file_atomic((dir / "times.txt").string(), [&](std::ostream& os) {

@@ -9,6 +9,7 @@
 
 #include "nb/app/progress_bar.h"
 #include "nb/base/error.h"
+#include "nb/data/frame_cache.h"
 
 namespace nb {
 
@@ -16,6 +17,7 @@ WindowDataset::WindowDataset(const WindowDatasetOptions& options) : options_(opt
   if (options.window < 2) fail("window must be >= 2 frames, got ", options.window);
   if (options.width % 32 != 0 || options.height % 32 != 0)
     fail("image size must be a multiple of 32, got ", options.width, "x", options.height);
+  check_frame_cache_size(options.root, options.width, options.height);
   for (const auto& name : options.sequences) {
     auto seq = std::make_unique<KittiSequence>(options.root, name);
     const auto left = seq->available_frames(options.left_camera);

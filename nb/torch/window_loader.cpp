@@ -27,15 +27,20 @@ WindowBatch collate(const std::vector<WindowSample>& samples) {
 WindowLoader::WindowLoader(const WindowDataset& dataset, const LoaderOptions& options)
     : dataset_(dataset), options_(options) {
   if (options.batch_size < 1) fail("batch size must be >= 1, got ", options.batch_size);
-  if (dataset.size() < static_cast<size_t>(options.batch_size))
-    fail("dataset has ", dataset.size(), " windows, fewer than one batch of ", options.batch_size);
+  if (options.world_size < 1 || options.rank < 0 || options.rank >= options.world_size)
+    fail("loader rank ", options.rank, " is not in 0..", options.world_size - 1);
+  if (shard_size() < static_cast<size_t>(options.batch_size))
+    fail("dataset has ", dataset.size(), " windows: ", shard_size(), " per rank of ", options.world_size,
+         ", fewer than one batch of ", options.batch_size);
   options_.workers = std::max(1, options.workers);
   options_.prefetch = std::max(1, options.prefetch);
 }
 
 WindowLoader::~WindowLoader() { stop(); }
 
-size_t WindowLoader::batches_per_epoch() const { return dataset_.size() / static_cast<size_t>(options_.batch_size); }
+size_t WindowLoader::shard_size() const { return dataset_.size() / static_cast<size_t>(options_.world_size); }
+
+size_t WindowLoader::batches_per_epoch() const { return shard_size() / static_cast<size_t>(options_.batch_size); }
 
 void WindowLoader::stop() {
   {
@@ -49,12 +54,15 @@ void WindowLoader::stop() {
 
 void WindowLoader::start_epoch(size_t epoch, size_t first) {
   stop();
-  order_.resize(dataset_.size());
-  for (size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+  std::vector<size_t> all(dataset_.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
   if (options_.shuffle) {
     std::mt19937_64 rng(options_.seed * 1000003u + epoch);
-    std::shuffle(order_.begin(), order_.end(), rng);
+    std::shuffle(all.begin(), all.end(), rng);
   }
+  order_.resize(shard_size());
+  const size_t world = static_cast<size_t>(options_.world_size), rank = static_cast<size_t>(options_.rank);
+  for (size_t i = 0; i < order_.size(); ++i) order_[i] = all[i * world + rank];
   epoch_ = epoch;
   next_to_make_ = next_to_take_ = first;
   end_ = batches_per_epoch();
@@ -67,9 +75,14 @@ void WindowLoader::start_epoch(size_t epoch, size_t first) {
 TrainBatch WindowLoader::make_batch(size_t epoch, size_t batch) const {
   std::vector<WindowSample> samples;
   const size_t B = static_cast<size_t>(options_.batch_size);
+  // Flip and jitter are seeded by the sample's position in the epoch's shuffle of all windows, so they
+  // do not depend on how the epoch is sharded.
+  const auto position = [&](size_t k) {
+    return (batch * B + k) * static_cast<size_t>(options_.world_size) + static_cast<size_t>(options_.rank);
+  };
   for (size_t k = 0; k < B; ++k) {
     samples.push_back(dataset_.get(order_[batch * B + k]));
-    if (options_.flip && std::mt19937_64((options_.seed * 104729u + epoch) * 1000003u + batch * B + k)() % 2)
+    if (options_.flip && std::mt19937_64((options_.seed * 104729u + epoch) * 1000003u + position(k))() % 2)
       samples.back() = mirrored(samples.back());
   }
   TrainBatch out;
@@ -77,7 +90,7 @@ TrainBatch WindowLoader::make_batch(size_t epoch, size_t batch) const {
   if (options_.augment) {
     std::vector<torch::Tensor> jittered;
     for (size_t k = 0; k < B; ++k) {
-      const uint64_t seed = (options_.seed * 7919u + epoch) * 1000003u + batch * B + k;
+      const uint64_t seed = (options_.seed * 7919u + epoch) * 1000003u + position(k);
       jittered.push_back(colour_jitter(samples[k].frames, options_.jitter, seed));
     }
     out.input = torch::stack(jittered);

@@ -1,6 +1,6 @@
 // Batches of WindowDataset samples made by worker threads ahead of the training loop (prefetch), so the
 // net does not wait on PNG decoding. The order is a seeded shuffle per epoch, so a resumed run sees the
-// same batches as an uninterrupted one.
+// same batches as an uninterrupted one; in distributed training each rank takes its own shard of it.
 #pragma once
 #include <condition_variable>
 #include <map>
@@ -23,6 +23,9 @@ struct LoaderOptions {
   bool flip = false;       // mirror half of the windows (seeded), for both the nets and the losses
   ColourJitter jitter;
   uint64_t seed = 0;
+  // Distributed sampling (as torch's DistributedSampler with drop_last): every rank shuffles all windows
+  // with the same seed and epoch, then takes positions rank, rank + world_size, ... of that order.
+  int rank = 0, world_size = 1;
 };
 
 struct TrainBatch {
@@ -37,7 +40,9 @@ class WindowLoader {
   WindowLoader(const WindowLoader&) = delete;
   WindowLoader& operator=(const WindowLoader&) = delete;
 
-  // Whole batches per epoch (the last partial batch is dropped); at least 1.
+  // Windows of this rank's shard per epoch (all ranks the same number; the remainder is dropped).
+  size_t shard_size() const;
+  // Whole batches of the shard per epoch (the last partial batch is dropped); at least 1.
   size_t batches_per_epoch() const;
   // Starts epoch `epoch` at batch `first` (for resuming); stops any epoch in progress.
   void start_epoch(size_t epoch, size_t first = 0);

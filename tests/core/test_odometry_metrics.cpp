@@ -79,6 +79,33 @@ TEST(OdometryMetrics, KnownRotationDriftGivesKnownRotationError) {
   EXPECT_NEAR(m.rpe_rot_deg, w * 180 / M_PI, 1e-9);
 }
 
+// The path distance of frame 1 is 100 + 1e-6 m: above 100 in double, exactly 100 in float (whose
+// spacing there is 7.6e-6). So the 100 m segment from frame 0 ends at frame 1 in double
+// (kitti-odom-eval, the aligned modes) and at frame 2 in float (the devkit, no alignment). Positions
+// agree and only est's rotations are off (theta_1 at frame 1, theta_2 at frame 2), so every alignment
+// is the identity and the segment's error is the rotation of the frame that ends it.
+TEST(OdometryMetrics, DevkitModeEndsSegmentsOnFloatDistancesAlignedModesOnDouble) {
+  std::vector<nb::Pose> gt(4, nb::Pose::Identity());
+  gt[1].translation() << 100 + 1e-6, 0, 0;
+  gt[2].translation() << 100 + 1e-6, 50, 0;
+  gt[3].translation() << 100, 50, 30;  // off the plane: a unique alignment
+  ASSERT_EQ(static_cast<float>(100 + 1e-6), 100.0f);
+  const double theta_1 = 0.01, theta_2 = 0.03;
+  std::vector<nb::Pose> est = gt;
+  est[1].linear() = Eigen::AngleAxisd(theta_1, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  est[2].linear() = Eigen::AngleAxisd(theta_2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (auto a : {nb::Alignment::none, nb::Alignment::scale, nb::Alignment::six_dof, nb::Alignment::seven_dof}) {
+    nb::MetricOptions o;
+    o.align = a;
+    o.lengths = {100};
+    const nb::OdometryMetrics m = nb::evaluate_odometry(gt, est, o);
+    ASSERT_EQ(m.segments.size(), 1u) << nb::alignment_name(a);
+    const double theta = a == nb::Alignment::none ? theta_2 : theta_1;
+    EXPECT_NEAR(m.r_err_deg_per_100m, theta / 100 * 180 / M_PI * 100, 1e-7) << nb::alignment_name(a);
+    EXPECT_NEAR(m.t_err_pct, 0, 1e-7) << nb::alignment_name(a);
+  }
+}
+
 TEST(OdometryMetrics, RealGroundTruthAgainstItselfIsZeroForAll11Sequences) {
   NB_REQUIRE_SHARED_DATA();
   const size_t frames[] = {4541, 1101, 4661, 801, 271, 2761, 1101, 1101, 4071, 1591, 1201};

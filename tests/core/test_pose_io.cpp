@@ -72,7 +72,7 @@ TEST(PoseIo, MalformedLinesNameFileAndLine) {
   EXPECT_NE(nb::test::error_message([&] { nb::read_trajectory(dir + "/order.txt"); }).find("order.txt:2: frame indices must increase"),
             std::string::npos);
   write_text(dir + "/q.txt", "0.0 1 2 3 0 0 0 0\n");
-  EXPECT_NE(nb::test::error_message([&] { nb::read_trajectory(dir + "/q.txt"); }).find("q.txt:1: quaternion has zero norm"),
+  EXPECT_NE(nb::test::error_message([&] { nb::read_trajectory(dir + "/q.txt"); }).find("q.txt:1: frame 0: quaternion has zero norm"),
             std::string::npos);
   EXPECT_NE(nb::test::error_message([&] { nb::read_trajectory(dir + "/missing.txt"); }).find("cannot open"), std::string::npos);
 }

@@ -103,7 +103,7 @@ TEST(G2oIo, MalformedLinesNameFileAndLine) {
                "undeclared.g2o:4:");
   expect_error(write_text(dir, "dup.g2o", std::string(kVertices) + "VERTEX_SE3:QUAT 2 0 0 0 0 0 0 1\n"),
                "dup.g2o:4: duplicate vertex 2");
-  expect_error(write_text(dir, "zeroq.g2o", "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 0\n"), "zeroq.g2o:1: zero quaternion");
+  expect_error(write_text(dir, "zeroq.g2o", "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 0\n"), "zeroq.g2o:1: vertex 0: quaternion has zero norm");
   expect_error(write_text(dir, "fix.g2o", std::string(kVertices) + "FIX 5\n"), "fix.g2o:4: FIX names undeclared vertex 5");
   expect_error(write_text(dir, "empty.g2o", "# nothing\n"), "no VERTEX_SE3:QUAT");
 }

@@ -1,11 +1,15 @@
 // The optimiser on the shared benchmarks against their published optima (sum e^T Omega e, GTSAM
-// convention), the gauge, trust-region strategies, and odometry vs chordal starts.
+// convention), the gauge, trust-region strategies, the starts (odometry, chordal, the default auto),
+// and non-finite input.
 #include <gtest/gtest.h>
+
+#include <limits>
 
 #include "backend/pose_graph/g2o_io.h"
 #include "backend/pose_graph/optimiser.h"
 #include "backend/pose_graph/relative_pose_error.h"
 #include "nb/base/error.h"
+#include "support/error_message.h"
 #include "support/test_data.h"
 
 namespace {
@@ -42,20 +46,38 @@ TEST(Optimiser, Sphere2500ReachesThePublishedOptimumFromOdometry) {
   EXPECT_NEAR(r.final_chi2, 1.3515e3, 0.005 * 1.3515e3);
 }
 
-TEST(Optimiser, Torus3DReachesThePublishedOptimumFromChordal) {
+// From odometry both stop in a local minimum (torus3D at ~2.5x the optimum after ~27 s, bench_posegraph);
+// the default start is chordal for graphs with loops.
+TEST(Optimiser, Torus3DReachesThePublishedOptimumByDefault) {
   NB_REQUIRE_SHARED_DATA();
   PoseGraph g = load("torus3D");
-  const OptimiserReport r = run(g, Initialisation::chordal);
+  const OptimiserReport r = run(g, Initialisation::automatic);
+  EXPECT_EQ(r.init, Initialisation::chordal);
   EXPECT_NEAR(r.final_chi2, 2.4235e4, 0.005 * 2.4235e4);
   EXPECT_LT(r.initial_chi2, r.init_chi2);  // chordal start already far better than odometry
 }
 
-TEST(Optimiser, CubicleWithPsdProjectionReachesThePublishedOptimum) {
+TEST(Optimiser, CubicleWithPsdProjectionReachesThePublishedOptimumByDefault) {
   NB_REQUIRE_SHARED_DATA();
   PoseGraph g = load("cubicle");
-  const OptimiserReport r = run(g, Initialisation::chordal);
+  const OptimiserReport r = run(g, Initialisation::automatic);
+  EXPECT_EQ(r.init, Initialisation::chordal);
   EXPECT_EQ(r.projected_information, 5021);  // the MANIFEST's count of indefinite matrices
   EXPECT_NEAR(r.final_chi2, 2.75e3, 0.01 * 2.75e3);
+}
+
+TEST(Optimiser, AutoKeepsAWarmStartAndTheGivenPosesWithoutLoops) {
+  NB_REQUIRE_SHARED_DATA();
+  PoseGraph g = load("smallGrid3D");
+  const OptimiserReport first = run(g, Initialisation::automatic);
+  EXPECT_EQ(first.init, Initialisation::chordal);
+  const OptimiserReport again = run(g, Initialisation::automatic);  // the optimum fits better than chordal
+  EXPECT_EQ(again.init, Initialisation::odometry);
+  EXPECT_NEAR(again.initial_chi2, first.final_chi2, 1e-9 * first.final_chi2);
+  EXPECT_NEAR(again.final_chi2, first.final_chi2, 1e-6 * first.final_chi2);
+
+  PoseGraph chain = read_g2o(nb::test::shared_data("posegraph/tinyGrid3D.g2o"), 1000).graph;  // all edges local
+  EXPECT_EQ(run(chain, Initialisation::automatic).init, Initialisation::odometry);
 }
 
 TEST(Optimiser, DoglegOdometryAndChordalAgreeOnSmallGrid) {
@@ -77,6 +99,31 @@ TEST(Optimiser, FixTagsSetTheGauge) {
   run(g, Initialisation::odometry);
   EXPECT_TRUE(g.nodes.at(4).isApprox(fixed, 1e-15));
   EXPECT_FALSE(g.nodes.at(0).isApprox(nb::Pose::Identity(), 1e-6));
+}
+
+// A non-finite residual once stopped Ceres without a word, and made the robust annealing schedule
+// grow without bound; it is a named error, whatever the options.
+TEST(Optimiser, NonFiniteResidualsAreNamedErrors) {
+  NB_REQUIRE_SHARED_DATA();
+  for (RobustKernel robust : {RobustKernel::none, RobustKernel::huber}) {
+    for (Initialisation init : {Initialisation::odometry, Initialisation::automatic}) {
+      PoseGraph g = load("tinyGrid3D");
+      g.edges[3].information(0, 0) = std::numeric_limits<double>::infinity();
+      OptimiserOptions o;
+      o.init = init;
+      o.robust = robust;
+      o.robust_on = RobustOn::all;
+      const std::string message = nb::test::error_message([&] { optimise(g, o); });
+      EXPECT_NE(message.find("edge 3 ("), std::string::npos) << message;
+      EXPECT_NE(message.find("non-finite residual"), std::string::npos) << message;
+    }
+    PoseGraph g = load("tinyGrid3D");
+    g.nodes.at(5).translation().x() = std::numeric_limits<double>::quiet_NaN();
+    OptimiserOptions o;
+    o.init = Initialisation::odometry;
+    o.robust = robust;
+    EXPECT_NE(nb::test::error_message([&] { optimise(g, o); }).find("non-finite residual"), std::string::npos);
+  }
 }
 
 TEST(Optimiser, InvalidGraphsAreErrors) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "backend/pose_graph/optimiser_config.h"
+#include "nb/base/error.h"
 #include "nb/config/config_reader.h"
 #include "support/error_message.h"
 
@@ -55,6 +56,13 @@ TEST(OptimiserConfig, EveryKeyReachesItsField) {
   want.reject_chi2 = 16.8;
   want.reject_rounds = 2;
   expect_same(read_optimiser_options(nb::ConfigReader(root, "all.yaml")), want);
+}
+
+TEST(OptimiserConfig, InitialisationNamesRoundTrip) {
+  for (const char* name : {"odometry", "chordal", "auto"})
+    EXPECT_EQ(initialisation_name(parse_initialisation(name)), name);
+  EXPECT_EQ(OptimiserOptions{}.init, Initialisation::automatic);
+  EXPECT_THROW(parse_initialisation("spanning-tree"), nb::Error);
 }
 
 TEST(OptimiserConfig, BadValuesAndUnknownKeysNameTheKey) {

@@ -70,15 +70,17 @@ def evaluate(gt, est, align):
         for k in keys:
             est[k][:3, 3] *= scale
             est[k] = A @ est[k]
-    # devkit: cumulative path distance (float32 there), segments every 10 frames.
+    # Cumulative path distance: float32 in the devkit (align none), float64 in kitti-odom-eval (the
+    # aligned modes); segments every 10 frames.
+    real = np.float32 if align == "none" else np.float64
     n = len(gt)
-    dist = np.zeros(n, dtype=np.float32)
+    dist = np.zeros(n, dtype=real)
     for i in range(1, n):
-        dist[i] = dist[i - 1] + np.float32(np.linalg.norm(gt[i - 1][:3, 3] - gt[i][:3, 3]))
+        dist[i] = dist[i - 1] + real(np.linalg.norm(gt[i - 1][:3, 3] - gt[i][:3, 3]))
     errs = []
     for first in range(0, n, 10):
         for L in LENGTHS:
-            above = np.nonzero(dist[first:] > dist[first] + np.float32(L))[0]
+            above = np.nonzero(dist[first:] > dist[first] + real(L))[0]
             if above.size == 0:
                 continue
             last = first + int(above[0])
@@ -123,7 +125,7 @@ def main():
     ap.add_argument("--nb-eval", required=True)
     ap.add_argument("--gt-dir", required=True)
     ap.add_argument("--work", required=True)
-    ap.add_argument("--seqs", default="04,09")
+    ap.add_argument("--seqs", default="04,06,09")  # 06: float and double path distances end 2 segments differently
     args = ap.parse_args()
     os.makedirs(args.work, exist_ok=True)
     failures = 0

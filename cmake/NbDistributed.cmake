@@ -1,0 +1,28 @@
+# torch.distributed backends for nb_train: Gloo where its headers are found (Debian: libgloo-dev; a
+# PyTorch install ships them under its include dir), NCCL where libtorch has CUDA and nccl.h is found
+# (pip: nvidia-nccl-cu12's include dir via NB_NCCL_INCLUDE_DIR). Without either, distributed runs are
+# refused at run time with a message naming the missing backend.
+function(nb_enable_distributed target)
+  find_path(NB_GLOO_INCLUDE_DIR gloo/context.h HINTS ${TORCH_INSTALL_PREFIX}/include)
+  find_library(NB_GLOO_LIBRARY gloo)
+  if(NB_GLOO_INCLUDE_DIR)
+    target_include_directories(${target} PRIVATE ${NB_GLOO_INCLUDE_DIR})
+    target_compile_definitions(${target} PRIVATE NB_WITH_GLOO USE_C10D_GLOO)
+    if(NB_GLOO_LIBRARY)
+      target_link_libraries(${target} PRIVATE ${NB_GLOO_LIBRARY})
+    endif()
+    message(STATUS "nb_train: Gloo backend (${NB_GLOO_INCLUDE_DIR})")
+  else()
+    message(STATUS "nb_train: no Gloo headers found: distributed CPU training disabled")
+  endif()
+  if(TORCH_CUDA_LIBRARIES OR CAFFE2_USE_CUDA)
+    find_path(NB_NCCL_INCLUDE_DIR nccl.h HINTS ${TORCH_INSTALL_PREFIX}/include ENV NCCL_INCLUDE_DIR)
+    if(NB_NCCL_INCLUDE_DIR)
+      target_include_directories(${target} PRIVATE ${NB_NCCL_INCLUDE_DIR})
+      target_compile_definitions(${target} PRIVATE NB_WITH_NCCL USE_C10D_NCCL)
+      message(STATUS "nb_train: NCCL backend (${NB_NCCL_INCLUDE_DIR})")
+    else()
+      message(STATUS "nb_train: CUDA libtorch but no nccl.h (set NB_NCCL_INCLUDE_DIR): NCCL backend disabled")
+    endif()
+  endif()
+endfunction()

@@ -1,0 +1,87 @@
+// nb_infer and nb_train on bad input (NB_WITH_TORCH): models whose window or size disagree, --frames
+// beyond the sequence, bad calibration, unwritable output folders; all named before any work. The
+// models are stand-ins with the exported attributes and an identity forward: every check comes first.
+#include <torch/script.h>
+
+#include <filesystem>
+
+#include "badinput/fixtures.h"
+#include "support/test_data.h"
+
+namespace nb::test {
+namespace {
+namespace fs = std::filesystem;
+
+void save_model(const std::string& path, int64_t width, int64_t height, int64_t window) {
+  torch::jit::Module m(c10::QualifiedName("__torch__.nbtest.Model"));
+  m.register_attribute("height", c10::IntType::get(), height);
+  m.register_attribute("width", c10::IntType::get(), width);
+  m.register_attribute("window", c10::IntType::get(), window);
+  m.register_attribute("min_depth", c10::FloatType::get(), 0.5);
+  m.register_attribute("max_depth", c10::FloatType::get(), 80.0);
+  m.register_attribute("metadata", c10::StringType::get(), std::string(R"({"format": "neuralbundler-model-1"})"));
+  m.define("def forward(self, x):\n  return x\n");
+  fs::create_directories(fs::path(path).parent_path());
+  m.save(path);
+}
+
+// A 40-frame dataset and a model folder whose depth net has (depth_width, depth_window).
+struct InferCase {
+  std::string dir, data, model;
+  InferCase(const std::string& name, int64_t depth_width = 64, int64_t depth_window = 3,
+            const std::string& calib = kKittiCalib)
+      : dir(temp_dir("badinput_" + name)) {
+    data = make_dataset(dir, 40, calib);
+    model = dir + "/model";
+    save_model(model + "/pose_net.pt", 64, 32, 3);
+    save_model(model + "/depth_net.pt", depth_width, 32, depth_window);
+  }
+  CommandResult infer(const std::string& args) const {
+    return run_command(app("infer/nb_infer") + " --threads 1 --device cpu --model " + model + " --data " + data +
+                       " --seq 00 --out " + dir + "/out " + args);
+  }
+};
+
+TEST(BadInputInfer, ModelsThatDisagreeAreNamed) {
+  const InferCase window("infer_window", 64, 2);
+  EXPECT_TRUE(exits_with(window.infer(""), 1, "depth_net.pt: window 2 differs from " + window.model + "/pose_net.pt's 3"));
+  EXPECT_TRUE(exits_with(InferCase("infer_width", 128).infer(""), 1, "depth_net.pt: input size 128x32 differs from"));
+}
+
+TEST(BadInputInfer, FramesBeyondTheSequenceAreNamed) {
+  const InferCase c("infer_frames");
+  EXPECT_TRUE(exits_with(c.infer("--frames 1000"), 1, "--frames 1000: sequence " + c.data + "/sequences/00 has only 40 frames"));
+  fs::remove(c.data + "/sequences/00/image_2/000017.png");
+  EXPECT_TRUE(exits_with(c.infer(""), 1, "image_2/000017.png: image not found (frame 17 of 40)"));
+}
+
+TEST(BadInputInfer, BadCalibrationAndInputFoldersAreNamed) {
+  std::string calib = kKittiCalib;
+  calib.replace(calib.find("P2: 7.188560000000e+02"), 22, "P2: nan");
+  EXPECT_TRUE(exits_with(InferCase("infer_calib", 64, 3, calib).infer(""), 1, "calib.txt:3: not a finite number: 'nan'"));
+  const InferCase c("infer_folders");
+  EXPECT_TRUE(exits_with(c.infer("--vocab " + c.dir), 1, c.dir + ": is a folder, expected a file"));
+  EXPECT_TRUE(exits_with(c.infer("--loops-config " + c.dir), 1, c.dir + ": is a folder"));
+}
+
+TEST(BadInputInfer, AnUnwritableOutputFolderIsNamedBeforeTheWork) {
+  const InferCase c("infer_out");
+  write_text(c.dir + "/file", "x");
+  const CommandResult r = run_command(app("infer/nb_infer") + " --threads 1 --device cpu --model " + c.model +
+                                      " --data " + c.data + " --seq 00 --out " + c.dir + "/file/out");
+  EXPECT_TRUE(exits_with(r, 1, "cannot create the folder " + c.dir + "/file/out: " + c.dir + "/file is not a folder"));
+}
+
+TEST(BadInputTrain, NanCalibrationIsRefusedOnRead) {
+  if (!fs::exists(app("train/nb_train"))) GTEST_SKIP() << "nb_train not built";
+  std::string calib = kKittiCalib;
+  calib.replace(calib.find("P2: 7.188560000000e+02"), 22, "P2: nan");
+  const std::string dir = temp_dir("badinput_train_calib"), data = make_dataset(dir, 40, calib);
+  const CommandResult r = run_command(app("train/nb_train") + " " + std::string(NB_SOURCE_DIR) +
+                                      "/configs/tiny.yaml --threads 1 --set data.root=" + data + " --set out_dir=" + dir +
+                                      "/train");
+  EXPECT_TRUE(exits_with(r, 1, "calib.txt:3: not a finite number: 'nan'"));
+}
+
+}  // namespace
+}  // namespace nb::test
