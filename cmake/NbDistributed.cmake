@@ -2,18 +2,27 @@
 # PyTorch install ships them under its include dir), NCCL where libtorch has CUDA and nccl.h is found
 # (pip: nvidia-nccl-cu12's include dir via NB_NCCL_INCLUDE_DIR). Without either, distributed runs are
 # refused at run time with a message naming the missing backend.
+option(NB_WITH_GLOO "Gloo backend for distributed training (where its headers are found)" ON)
 function(nb_enable_distributed target)
-  find_path(NB_GLOO_INCLUDE_DIR gloo/context.h HINTS ${TORCH_INSTALL_PREFIX}/include)
+  if(NB_WITH_GLOO)
+    find_path(NB_GLOO_INCLUDE_DIR gloo/context.h HINTS ${TORCH_INSTALL_PREFIX}/include)
+  endif()
   find_library(NB_GLOO_LIBRARY gloo)
-  if(NB_GLOO_INCLUDE_DIR)
+  if(NB_WITH_GLOO AND NB_GLOO_INCLUDE_DIR)
     target_include_directories(${target} PRIVATE ${NB_GLOO_INCLUDE_DIR})
     target_compile_definitions(${target} PRIVATE NB_WITH_GLOO USE_C10D_GLOO)
-    if(NB_GLOO_LIBRARY)
+    # Debian's libtorch (prefix /usr) links the system libgloo; a PyTorch install carries gloo inside
+    # libtorch_cpu (with its headers in its include dir), and a second copy must not come in.
+    set(bundled FALSE)
+    if(NOT TORCH_INSTALL_PREFIX STREQUAL "/usr" AND EXISTS "${TORCH_INSTALL_PREFIX}/include/gloo/context.h")
+      set(bundled TRUE)
+    endif()
+    if(NB_GLOO_LIBRARY AND NOT bundled)
       target_link_libraries(${target} PRIVATE ${NB_GLOO_LIBRARY})
     endif()
     message(STATUS "nb_train: Gloo backend (${NB_GLOO_INCLUDE_DIR})")
   else()
-    message(STATUS "nb_train: no Gloo headers found: distributed CPU training disabled")
+    message(STATUS "nb_train: no Gloo (NB_WITH_GLOO off or no headers found): distributed CPU training disabled")
   endif()
   if(TORCH_CUDA_LIBRARIES OR CAFFE2_USE_CUDA)
     find_path(NB_NCCL_INCLUDE_DIR nccl.h HINTS ${TORCH_INSTALL_PREFIX}/include ENV NCCL_INCLUDE_DIR)

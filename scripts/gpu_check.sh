@@ -16,12 +16,15 @@ py="${PYTHON:-python3}"
 mkdir -p "$out"
 log() { echo "gpu_check: $*" >&2; }
 
-read -r torch_version cuda_version prefix abi gpus < <("$py" -c '
+info="$("$py" -c '
 import torch
-print(torch.__version__, torch.version.cuda, torch.utils.cmake_prefix_path, int(torch._C._GLIBCXX_USE_CXX11_ABI), torch.cuda.device_count())')
+print(torch.__version__, torch.version.cuda, torch.utils.cmake_prefix_path, int(torch._C._GLIBCXX_USE_CXX11_ABI), torch.cuda.device_count())')" \
+  || { log "$py cannot import torch"; exit 1; }
+read -r torch_version cuda_version prefix abi gpus <<< "$info"
 log "PyTorch $torch_version, CUDA $cuda_version, $gpus GPU(s), C++11 ABI $abi"
 [ "$cuda_version" != None ] && [ "$gpus" -ge 1 ] || { log "no CUDA GPU visible to PyTorch"; exit 1; }
-# Debian's libraries use the C++11 string ABI; a libtorch built without it cannot link against them.
+# Debian's libraries use the C++11 string ABI; a libtorch built without it (pip wheels before ~2.7)
+# cannot link against them: use a cxx11-abi libtorch (Torch_DIR) on such a machine.
 [ "$abi" = 1 ] || { log "this PyTorch uses the pre-C++11 ABI (torch._C._GLIBCXX_USE_CXX11_ABI = False): use a cxx11-abi build"; exit 1; }
 nccl_inc="$("$py" -c 'import nvidia.nccl, os; print(os.path.join(list(nvidia.nccl.__path__)[0], "include"))' 2>/dev/null || true)"
 

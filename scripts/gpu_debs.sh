@@ -12,7 +12,9 @@ dev=(libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgloo-dev l
 # The run-time closure, as this machine resolves it (glibc and libstdc++ are on every machine).
 libs=$(for l in /usr/lib/x86_64-linux-gnu/libopencv_imgcodecs.so.406 /usr/lib/x86_64-linux-gnu/libyaml-cpp.so.0.7; do
          ldd "$l" | awk '/=>/ {print $3}'; done | sort -u | grep -v -E 'lib(c|m|stdc\+\+|gcc_s|pthread|dl|rt)\.so')
-runtime=$(for l in $libs; do dpkg -S "$(readlink -f "$l")" 2>/dev/null | cut -d: -f1; done | sort -u)
+# Merged /usr: a package may have registered the file under /lib instead of /usr/lib.
+owner() { dpkg -S "$1" 2>/dev/null || dpkg -S "${1#/usr}" 2>/dev/null || { echo "$0: no package owns $1" >&2; exit 1; }; }
+runtime=$(for l in $libs; do owner "$(readlink -f "$l")" | cut -d: -f1; done | sort -u)
 work="$(mktemp -d)"
 (cd "$work" && apt-get download "${dev[@]}" libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406 \
    libyaml-cpp0.7 $runtime > /dev/null)

@@ -2,9 +2,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# nb_test_group(<group> SOURCES <files>... LIBS <libs>...): one executable nb_tests_<group>.
+# nb_test_group(<group> [SERIAL] SOURCES <files>... LIBS <libs>...): one executable nb_tests_<group>;
+# SERIAL: its tests never run beside others (they start several processes each).
 function(nb_test_group group)
-  cmake_parse_arguments(arg "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(arg "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   set(target nb_tests_${group})
   list(TRANSFORM arg_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${group}/)
   add_executable(${target} ${arg_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_data.cpp)
@@ -12,7 +13,11 @@ function(nb_test_group group)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE NB_BINARY_DIR="${PROJECT_BINARY_DIR}")
   nb_warnings(${target})
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  set(serial "")
+  if(arg_SERIAL)
+    set(serial RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ${serial})
 endfunction()
 
 nb_test_group(core LIBS nb_core SOURCES
@@ -30,7 +35,8 @@ nb_test_group(synth LIBS nb_synth_lib SOURCES
 if(NB_WITH_TORCH)
   nb_test_group(torch LIBS nb_torch nb_synth_lib nb_train_lib nb_infer_lib SOURCES
     test_checkpoint_faults.cpp test_frame_cache.cpp test_losses.cpp test_model_export.cpp test_nets_training.cpp test_torch_geometry.cpp test_train_config.cpp)
-  nb_test_group(dist LIBS nb_train_lib nb_synth_lib SOURCES test_distributed.cpp)
+  nb_test_group(dist SERIAL LIBS nb_train_lib nb_synth_lib SOURCES test_distributed.cpp)
+  add_dependencies(nb_tests_dist nb_train)  # the tests run the built nb_train
   nb_test_group(infer LIBS nb_infer_lib SOURCES
     test_crossed_windows.cpp test_nb_infer_app.cpp test_online_backend.cpp test_window_graph.cpp)
   target_compile_definitions(nb_tests_infer PRIVATE NB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -2,7 +2,14 @@
 
 #include <torch/csrc/distributed/c10d/PrefixStore.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
+#include <torch/csrc/distributed/c10d/Types.hpp>
+#include <torch/csrc/distributed/c10d/Work.hpp>
 #include <torch/version.h>
+#if TORCH_VERSION_MAJOR >= 2
+#include <torch/csrc/distributed/c10d/Backend.hpp>
+#else
+#include <torch/csrc/distributed/c10d/ProcessGroup.hpp>
+#endif
 #ifdef NB_WITH_GLOO
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #endif
@@ -10,9 +17,11 @@
 #include <torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp>
 #endif
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <exception>
+#include <map>
 #include <sstream>
 #include <thread>
 
@@ -66,7 +75,13 @@ std::vector<int> missing_keys(c10d::Store& store, const std::string& prefix, int
   return missing;
 }
 
-bool is_loopback(const std::string& host) { return host == "localhost" || host.rfind("127.", 0) == 0; }
+[[maybe_unused]] bool is_loopback(const std::string& host) { return host == "localhost" || host.rfind("127.", 0) == 0; }
+
+// torchrun's agent hosts the TCPStore itself at MASTER_ADDR:MASTER_PORT and says so in this variable.
+bool agent_hosts_store() {
+  const char* v = std::getenv("TORCHELASTIC_USE_AGENT_STORE");
+  return v && std::string(v) == "True";
+}
 
 class C10dCommunicator;
 
@@ -89,6 +104,12 @@ class C10dCommunicator : public Communicator {
     rendezvous(o, fingerprint);
     backend_ = o.backend != "auto" ? o.backend : (device.is_cuda() && nccl_built() ? "nccl" : "gloo");
     if (backend_ == "nccl" && !device.is_cuda()) fail("--backend nccl needs a CUDA device (the device is ", device.str(), ")");
+    // NCCL's wait() only orders CUDA streams unless blocking wait is on: a lost peer would then hang in
+    // the next host sync instead of failing here after the timeout.
+    if (backend_ == "nccl") {
+      ::setenv("TORCH_NCCL_BLOCKING_WAIT", "1", 0);
+      ::setenv("NCCL_BLOCKING_WAIT", "1", 0);
+    }
     const auto group_store = c10::make_intrusive<c10d::PrefixStore>("nb_group", store_);
     try {
       group_ = backend_ == "nccl" ? make_nccl(group_store) : make_gloo(group_store, o.master_addr);
@@ -99,10 +120,10 @@ class C10dCommunicator : public Communicator {
     }
   }
 
-  // On an error path a collective may still be pending with a lost peer: the group's destructor would
+  // After a failed collective one may still be pending with a lost peer: the group's destructor would
   // wait for it, so the process leaves it to exit instead.
   ~C10dCommunicator() override {
-    if (std::uncaught_exceptions() > 0) {
+    if (broken_) {
       (void)group_.release();
       (void)store_.release();
     }
@@ -158,6 +179,7 @@ class C10dCommunicator : public Communicator {
   // A collective failed: the survivors announce themselves in the store, and the ranks that do not
   // within a few seconds are named as lost. Rank 0 hosts the store, so its loss shows as an unreachable store.
   [[noreturn]] void lost(const std::string& what, const std::string& why) {
+    broken_ = true;
     std::vector<int> missing;
     try {
       store_->set("nb/alive/" + std::to_string(rank_), bytes("1"));
@@ -185,11 +207,14 @@ class C10dCommunicator : public Communicator {
     const std::string where = o.master_addr + ":" + std::to_string(o.master_port);
     c10d::TCPStoreOptions so;
     so.port = static_cast<uint16_t>(o.master_port);
-    so.isServer = o.rank == 0;
+    so.isServer = o.rank == 0 && !agent_hosts_store();
     so.waitWorkers = false;  // the join below names the ranks that are missing
     so.timeout = millis(o.timeout_s);
     try {
-      store_ = c10::make_intrusive<c10d::TCPStore>(o.master_addr, so);
+      // Keys of one attempt (torchrun restarts workers against the same agent store).
+      const char* restart = std::getenv("TORCHELASTIC_RESTART_COUNT");
+      store_ = c10::make_intrusive<c10d::PrefixStore>(std::string("nb_attempt_") + (restart ? restart : "0"),
+                                                      c10::make_intrusive<c10d::TCPStore>(o.master_addr, so));
     } catch (const std::exception& e) {
       if (o.rank == 0) fail("rank 0 cannot host the rendezvous at ", where, ": ", cause(e));
       fail("rank ", o.rank, " cannot reach rank 0's rendezvous at ", where, " within ", o.timeout_s, " s: ", cause(e));
@@ -197,6 +222,8 @@ class C10dCommunicator : public Communicator {
     const std::string mine = std::to_string(o.world_size) + " " + fingerprint;
     std::vector<int> missing;
     try {
+      if (store_->add("nb/rank_taken/" + std::to_string(o.rank), 1) > 1)
+        fail("rank ", o.rank, " was started twice (rendezvous at ", where, ")");
       store_->set("nb/join/" + std::to_string(o.rank), bytes(mine));
       const auto deadline = Clock::now() + millis(o.timeout_s);
       while (!(missing = missing_keys(*store_, "nb/join/", o.world_size)).empty() && Clock::now() < deadline)
@@ -223,9 +250,13 @@ class C10dCommunicator : public Communicator {
 #ifdef NB_WITH_GLOO
     auto options = c10d::ProcessGroupGloo::Options::create(millis(timeout_s_));
     const char* ifname = std::getenv("GLOO_SOCKET_IFNAME");
+    // Loopback only when every rank is on this machine (LOCAL_WORLD_SIZE, as torchrun and
+    // train_distributed.sh set it, equals the world size); otherwise the address the host name resolves to.
+    const int local_world = env_int("LOCAL_WORLD_SIZE", world_);
     options->devices.push_back(ifname && *ifname ? c10d::ProcessGroupGloo::createDeviceForInterface(ifname)
-                               : is_loopback(master) ? c10d::ProcessGroupGloo::createDeviceForHostname("127.0.0.1")
-                                                     : c10d::ProcessGroupGloo::createDefaultDevice());
+                               : is_loopback(master) && local_world == world_
+                                   ? c10d::ProcessGroupGloo::createDeviceForHostname("127.0.0.1")
+                                   : c10d::ProcessGroupGloo::createDefaultDevice());
     return c10::make_intrusive<c10d::ProcessGroupGloo>(store, rank_, world_, options);
 #else
     (void)store;
@@ -251,6 +282,7 @@ class C10dCommunicator : public Communicator {
   std::string backend_;
   c10::intrusive_ptr<c10d::Store> store_;
   c10::intrusive_ptr<Group> group_;
+  bool broken_ = false;  // a collective failed
 };
 
 void C10dPending::wait() {
@@ -267,7 +299,7 @@ DistributedOptions distributed_options_from_env() {
   DistributedOptions o;
   o.world_size = env_int("WORLD_SIZE", o.world_size);
   o.rank = env_int("RANK", o.rank);
-  o.local_rank = env_int("LOCAL_RANK", o.local_rank);
+  o.local_rank = env_int("LOCAL_RANK", -1);  // unset: rank modulo the GPUs (see train())
   if (const char* a = std::getenv("MASTER_ADDR"); a && *a) o.master_addr = a;
   o.master_port = env_int("MASTER_PORT", o.master_port);
   return o;
@@ -276,7 +308,7 @@ DistributedOptions distributed_options_from_env() {
 void validate(const DistributedOptions& o) {
   if (o.world_size < 1) fail("world size must be >= 1, got ", o.world_size);
   if (o.rank < 0 || o.rank >= o.world_size) fail("rank ", o.rank, " is not in 0..", o.world_size - 1);
-  if (o.local_rank < 0) fail("local rank must be >= 0, got ", o.local_rank);
+  if (o.local_rank < -1) fail("local rank must be >= 0, got ", o.local_rank);
   if (o.master_port < 1 || o.master_port > 65535) fail("master port ", o.master_port, " is not in 1..65535");
   if (!(o.timeout_s > 0)) fail("--dist-timeout must be > 0 seconds, got ", o.timeout_s);
   if (o.backend != "auto" && o.backend != "gloo" && o.backend != "nccl")

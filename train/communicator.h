@@ -13,7 +13,7 @@ namespace nb {
 struct DistributedOptions {
   int world_size = 1;
   int rank = 0;
-  int local_rank = 0;                  // this machine's GPU index when the device is CUDA
+  int local_rank = -1;                 // this machine's GPU index on CUDA (-1: rank modulo the GPU count)
   std::string master_addr = "127.0.0.1";
   int master_port = 29500;
   std::string backend = "auto";        // auto (NCCL on CUDA where libtorch has it, else Gloo) | gloo | nccl

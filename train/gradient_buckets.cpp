@@ -1,11 +1,21 @@
 #include "train/gradient_buckets.h"
 
+#include <algorithm>
+
 #include "nb/base/error.h"
 
 namespace nb {
 
+namespace {
+std::vector<torch::Tensor> trainable(std::vector<torch::Tensor> parameters) {
+  parameters.erase(std::remove_if(parameters.begin(), parameters.end(), [](const torch::Tensor& p) { return !p.requires_grad(); }),
+                   parameters.end());
+  return parameters;
+}
+}  // namespace
+
 GradientBuckets::GradientBuckets(std::vector<torch::Tensor> parameters, Communicator& comm, int64_t bucket_bytes)
-    : parameters_(std::move(parameters)),
+    : parameters_(trainable(std::move(parameters))),
       bucket_of_(parameters_.size()),
       offset_of_(parameters_.size()),
       arrived_(parameters_.size()),

@@ -13,7 +13,7 @@ namespace nb {
 
 class GradientBuckets {
  public:
-  // Registers a gradient hook on every parameter (removed again by the destructor).
+  // Registers a gradient hook on every parameter that requires a gradient (removed by the destructor).
   GradientBuckets(std::vector<torch::Tensor> parameters, Communicator& comm, int64_t bucket_bytes = 25 << 20);
   ~GradientBuckets();
   GradientBuckets(const GradientBuckets&) = delete;

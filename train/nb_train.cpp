@@ -37,17 +37,17 @@ int main(int argc, char** argv) {
       const auto colon = master.rfind(':');
       if (colon == std::string::npos || colon == 0) nb::fail("--master must be host:port, got '", master, "'");
       dist.master_addr = master.substr(0, colon);
-      try {
-        dist.master_port = std::stoi(master.substr(colon + 1));
-      } catch (const std::exception&) {
+      const std::string port = master.substr(colon + 1);
+      if (port.empty() || port.size() > 5 || port.find_first_not_of("0123456789") != std::string::npos)
         nb::fail("--master must be host:port, got '", master, "'");
-      }
+      dist.master_port = std::stoi(port);
     }
     nb::validate(dist);
     YAML::Node root = nb::load_yaml_file(config_path);
     for (const auto& o : overrides) nb::apply_yaml_override(root, o);
     const nb::TrainConfig config = nb::read_train_config(root, config_path);
     if (validate_only) {
+      if (dist.enabled()) nb::fail("--validate runs in one process (world size ", dist.world_size, " given)");
       nb::validate_checkpoint(config);
       return 0;
     }

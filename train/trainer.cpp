@@ -1,5 +1,7 @@
 #include "train/trainer.h"
 
+#include <c10/core/impl/VirtualGuardImpl.h>
+#include <torch/cuda.h>
 #include <torch/optim/adam.h>
 #include <torch/utils.h>
 
@@ -339,10 +341,17 @@ std::string parameter_checksum(const Model& m) {
   return hex(h);
 }
 
-// Every rank starts from rank 0's parameters and buffers (as DDP does) at the same step, then hooks the
-// gradient buckets onto the parameters.
-void start_data_parallel(DataParallel& dp, Model& m) {
+// Every rank starts from rank 0's parameters and buffers (as DDP does) at the same step, on a dataset
+// of the same size (else the ranks' epochs would end at different steps), then hooks the gradient
+// buckets onto the parameters.
+void start_data_parallel(DataParallel& dp, Model& m, size_t windows) {
   auto& comm = *dp.comm;
+  std::vector<torch::Tensor> size{torch::tensor({static_cast<double>(windows)}, torch::kFloat64).to(comm.device())};
+  comm.broadcast(size, "the start-up dataset check");
+  const auto windows0 = static_cast<size_t>(size[0].item<double>());
+  if (any_rank(&comm, windows0 != windows, "the start-up dataset check"))
+    fail("the ranks read different training data (rank ", comm.rank(), ": ", windows, " windows, rank 0: ",
+         windows0, "): every rank needs the same sequences under data.root");
   auto params = m.parameters();
   auto all = params;
   for (const auto& b : m.buffers()) all.push_back(b);
@@ -362,7 +371,13 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   namespace fs = std::filesystem;
   if (c.threads > 0) set_torch_threads(c.threads);
   c10::Device device = select_device(c.device);
-  if (device.is_cuda() && dist.enabled()) device = c10::Device(c10::kCUDA, static_cast<c10::DeviceIndex>(dist.local_rank));
+  if (device.is_cuda() && dist.enabled()) {
+    const int gpus = static_cast<int>(torch::cuda::device_count());
+    const int local = dist.local_rank >= 0 ? dist.local_rank : dist.rank % gpus;
+    if (local >= gpus) fail("local rank ", local, " but this machine has ", gpus, " GPU(s)");
+    device = c10::Device(c10::kCUDA, static_cast<c10::DeviceIndex>(local));
+    c10::impl::VirtualGuardImpl(c10::kCUDA).setDevice(device);  // ops on "the current GPU" use this one
+  }
   torch::manual_seed(c.seed);
   const YAML::Node resolved = train_config_to_yaml(c);
 
@@ -387,7 +402,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
 
   Model m(c, device, resume);
   TrainState& state = m.state;
-  if (dp.comm) start_data_parallel(dp, m);
+  if (dp.comm) start_data_parallel(dp, m, dataset.size());
   const std::string log_path = (fs::path(c.out_dir) / "log.jsonl").string();
   if (lead) {
     create_output_dir(c.out_dir);

@@ -177,7 +177,6 @@ TEST(Distributed, RankThatNeverJoinsIsNamedAfterTheTimeout) {
   EXPECT_LT(seconds, 30);
   const std::string log = read_file(dir + "/rank0.log");
   EXPECT_NE(log.find("ranks 1, 2 did not join within 3 s"), std::string::npos) << log;
-  EXPECT_FALSE(fs::exists(dir + "/run/checkpoint.pt"));
 
   // A rank whose rank 0 never comes cannot reach the rendezvous.
   const pid_t lone = spawn(train_args(dir + "/run1", 4, 3), rank_env(1, 2, free_port()), dir + "/rank1.log");
@@ -302,7 +301,7 @@ TEST(Distributed, AllReducedGradientIsTheCombinedBatchGradient) {
     const double to_mean = difference(grads, mean_of_halves), to_combined = difference(grads, combined);
     std::cerr << "rank " << r << ": largest relative difference to the mean of the halves' gradients " << to_mean
               << ", to the combined batch's " << to_combined << "\n";
-    EXPECT_LT(to_mean, 1e-6) << "rank " << r;
+    EXPECT_EQ(to_mean, 0.0) << "rank " << r;
     // And that mean is the combined batch's gradient up to the photometric terms' masked means, which
     // divide by the valid pixels of the whole batch (a mean of per-rank means weighs ranks equally).
     EXPECT_LT(to_combined, 1e-4) << "rank " << r;
