@@ -12,7 +12,8 @@ bool finite(const Pose& T) { return T.matrix().allFinite(); }
 }  // namespace
 
 OnlineResult optimise_online(const posegraph::PoseGraph& odometry, const std::vector<AcceptedLoop>& loops,
-                             const posegraph::OptimiserOptions& options) {
+                             const posegraph::OptimiserOptions& options,
+                             const std::function<void(const OnlineSolve&)>& on_solve) {
   OnlineResult out;
   out.graph = odometry;
   std::map<int, Pose>& poses = out.graph.nodes;  // current estimate of every frame
@@ -42,6 +43,7 @@ OnlineResult optimise_online(const posegraph::PoseGraph& odometry, const std::ve
     size_t loop_edges = 0;
     for (const posegraph::Edge& e : seen.edges) loop_edges += e.kind == posegraph::EdgeKind::loop;
     out.solves.push_back({loop.frame, seen.nodes.size(), loop_edges, s});
+    if (on_solve) on_solve(out.solves.back());
     // Later frames keep their odometry relative to the last optimised frame, taken from the odometry
     // itself: composing the corrections of every solve would double the rotations' round-off each time.
     const Pose& T_odo_frame = odometry.nodes.at(loop.frame);

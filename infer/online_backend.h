@@ -2,6 +2,7 @@
 // frames seen so far is optimised whenever a loop is accepted; the frames after it continue from the
 // optimised pose by their odometry.
 #pragma once
+#include <functional>
 #include <vector>
 
 #include "backend/pose_graph/optimiser.h"
@@ -26,8 +27,9 @@ struct OnlineResult {
 };
 
 // odometry: the windowed graph with nodes at the chained odometry and local edges only; loops in
-// increasing frame order.
+// increasing frame order. on_solve, if given, hears of each solve as soon as it is done (progress).
 OnlineResult optimise_online(const posegraph::PoseGraph& odometry, const std::vector<AcceptedLoop>& loops,
-                             const posegraph::OptimiserOptions& options);
+                             const posegraph::OptimiserOptions& options,
+                             const std::function<void(const OnlineSolve&)>& on_solve = {});
 
 }  // namespace nb

@@ -237,19 +237,22 @@ int run(const Options& o) {
 
   // Back-end: the global SE(3) pose graph, at every accepted loop (online) or once at the end (batch).
   nb::OnlineResult result;
+  // Each solve as it happens, so that a long online run shows its progress.
+  const auto print_solve = [](const nb::OnlineSolve& s) {
+    std::cout << "back-end: solve at frame " << s.frame << ": " << s.nodes << " nodes, " << s.loop_edges
+              << " loop edges, " << s.time_s << " s" << std::endl;
+  };
   if (o.online) {
-    result = nb::optimise_online(odometry_graph, accepted, oo);
+    result = nb::optimise_online(odometry_graph, accepted, oo, print_solve);
   } else {
     nb::AcceptedLoop all;
     all.frame = static_cast<int>(n) - 1;
     for (const auto& a : accepted) all.edges.insert(all.edges.end(), a.edges.begin(), a.edges.end());
-    result = nb::optimise_online(odometry_graph, {all}, oo);
+    result = nb::optimise_online(odometry_graph, {all}, oo, print_solve);
   }
   const std::vector<nb::Pose> optimised = nb::posegraph::poses_in_id_order(result.graph);
   timing.emplace_back("back_end", watch.lap());
-  for (const nb::OnlineSolve& s : result.solves)
-    std::cout << "back-end: solve at frame " << s.frame << ": " << s.nodes << " nodes, " << s.loop_edges
-              << " loop edges, " << s.time_s << " s\n";
+
   // A loop counts as rejected when the back-end switched off all of its edges.
   std::set<std::pair<int, int>> off;
   for (const auto& r : result.last.rejected_loops) off.insert({r.from, r.to});

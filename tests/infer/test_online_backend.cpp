@@ -77,8 +77,12 @@ TEST(OnlineBackend, ManySolvesStayRigid) {
   const Drive d = drifting_drive(1000);
   std::vector<nb::AcceptedLoop> loops;
   for (int t = 300; t < 900; t += 10) loops.push_back(exact_loop(d, t - 250, t));
-  const auto online = nb::optimise_online(d.odometry, loops, nb::posegraph::OptimiserOptions{});
+  std::vector<int> heard;  // the progress callback hears of every solve, in order, as it is done
+  const auto online = nb::optimise_online(d.odometry, loops, nb::posegraph::OptimiserOptions{},
+                                          [&](const nb::OnlineSolve& s) { heard.push_back(s.frame); });
   ASSERT_EQ(online.solves.size(), 60u);
+  ASSERT_EQ(heard.size(), 60u);
+  for (size_t k = 0; k < heard.size(); ++k) EXPECT_EQ(heard[k], online.solves[k].frame);
   for (const auto& [id, T] : online.graph.nodes) {
     ASSERT_TRUE(T.matrix().allFinite()) << id;
     EXPECT_LT((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-6) << id;  // the chain's own
