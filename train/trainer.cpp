@@ -344,24 +344,28 @@ std::string parameter_checksum(const Model& m) {
 // Every rank starts from rank 0's parameters and buffers (as DDP does) at the same step, on a dataset
 // of the same size (else the ranks' epochs would end at different steps), then hooks the gradient
 // buckets onto the parameters.
+// Rank 0's `value`; true on every rank when some rank's own value differs from it.
+std::pair<double, bool> rank0_value_differs(Communicator& comm, double value, const std::string& what) {
+  std::vector<torch::Tensor> t{torch::tensor({value}, torch::kFloat64).to(comm.device())};
+  comm.broadcast(t, what);
+  const double value0 = t[0].item<double>();
+  return {value0, any_rank(&comm, value0 != value, what)};
+}
+
 void start_data_parallel(DataParallel& dp, Model& m, size_t windows) {
   auto& comm = *dp.comm;
-  std::vector<torch::Tensor> size{torch::tensor({static_cast<double>(windows)}, torch::kFloat64).to(comm.device())};
-  comm.broadcast(size, "the start-up dataset check");
-  const auto windows0 = static_cast<size_t>(size[0].item<double>());
-  if (any_rank(&comm, windows0 != windows, "the start-up dataset check"))
+  const auto [windows0, data_differs] = rank0_value_differs(comm, static_cast<double>(windows), "the start-up dataset check");
+  if (data_differs)
     fail("the ranks read different training data (rank ", comm.rank(), ": ", windows, " windows, rank 0: ",
-         windows0, "): every rank needs the same sequences under data.root");
+         static_cast<size_t>(windows0), "): every rank needs the same sequences under data.root");
   auto params = m.parameters();
   auto all = params;
   for (const auto& b : m.buffers()) all.push_back(b);
   comm.broadcast(all, "the start-up parameter broadcast");
-  std::vector<torch::Tensor> step{torch::tensor({static_cast<double>(m.state.step)}, torch::kFloat64).to(comm.device())};
-  comm.broadcast(step, "the start-up step broadcast");
-  const long long step0 = static_cast<long long>(step[0].item<double>());
-  if (any_rank(&comm, step0 != m.state.step, "the start-up step check"))
-    fail("the ranks resumed at different steps (rank ", comm.rank(), ": ", m.state.step, ", rank 0: ", step0,
-         "): every rank needs the same checkpoint (a shared out_dir)");
+  const auto [step0, step_differs] = rank0_value_differs(comm, static_cast<double>(m.state.step), "the start-up step check");
+  if (step_differs)
+    fail("the ranks resumed at different steps (rank ", comm.rank(), ": ", m.state.step, ", rank 0: ",
+         static_cast<long long>(step0), "): every rank needs the same checkpoint (a shared out_dir)");
   dp.buckets = std::make_unique<GradientBuckets>(params, comm);
 }
 

@@ -21,9 +21,9 @@
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
 #include "nb/models/eval_mode.h"
-#include "nb/synth/synth_writer.h"
 #include "nb/torch/window_loader.h"
 #include "support/test_data.h"
+#include "support/tiny_world.h"
 #include "train/communicator.h"
 #include "train/gradient_buckets.h"
 #include "train/train_config.h"
@@ -99,13 +99,7 @@ const std::string& tiny_data() {
   static const std::string root = [] {
     if (const char* d = std::getenv("NB_DIST_DATA")) return std::string(d);
     const std::string dir = nb::test::temp_dir("dist_data");
-    nb::synth::SynthOptions world;
-    world.width = 128;
-    world.height = 64;
-    world.frames = 40;
-    world.seed = 1;
-    world.threads = 2;
-    nb::synth::generate_sequence(world, dir, "00");
+    nb::test::write_tiny_sequence(dir);
     return dir;
   }();
   return root;
@@ -207,6 +201,29 @@ TEST(Distributed, KilledRankStopsThePeerWithAnError) {
   EXPECT_NE(log.find("lost rank 1 during"), std::string::npos) << log;
 }
 
+// The tiny preset's nets as train() builds them (same seed), their trainable parameters, and the
+// windows of the tiny sequence.
+struct TinyNets {
+  nb::TrainConfig c;
+  nb::DepthNet depth{nullptr};
+  nb::PoseNet pose{nullptr};
+  std::vector<torch::Tensor> params;
+  std::unique_ptr<nb::WindowDataset> windows;
+  TinyNets() {
+    YAML::Node root = nb::load_yaml_file(kTinyConfig);
+    c = nb::read_train_config(root, kTinyConfig);
+    torch::manual_seed(c.seed);
+    depth = nb::DepthNet(c.depth);
+    pose = nb::PoseNet(c.pose);
+    params = depth->parameters();
+    for (const auto& p : pose->parameters()) params.push_back(p);
+    nb::WindowDatasetOptions data = c.data;
+    data.root = tiny_data();
+    data.sequences = {"00"};
+    windows = std::make_unique<nb::WindowDataset>(data);
+  }
+};
+
 // The worker half of the gradient test below: runs when the parent starts this binary as one rank.
 TEST(DistributedWorker, GradientProbe) {
   const char* out = std::getenv("NB_DIST_PROBE_OUT");
@@ -214,20 +231,15 @@ TEST(DistributedWorker, GradientProbe) {
   nb::DistributedOptions o = nb::distributed_options_from_env();
   o.timeout_s = 60;
   auto comm = nb::Communicator::connect(o, torch::kCPU, "gradient probe");
-  YAML::Node root = nb::load_yaml_file(kTinyConfig);
-  const auto c = nb::read_train_config(root, kTinyConfig);
-  torch::manual_seed(c.seed);
-  nb::DepthNet depth(c.depth);
-  nb::PoseNet pose(c.pose);
-  std::vector<torch::Tensor> params = depth->parameters();
-  for (const auto& p : pose->parameters()) params.push_back(p);
+  TinyNets nets;
+  const auto& c = nets.c;
+  auto& depth = nets.depth;
+  auto& pose = nets.pose;
+  auto& params = nets.params;
+  const auto& windows = nets.windows;
   nb::GradientBuckets buckets(params, *comm, 1 << 20);  // small buckets: several collectives in flight
-  nb::WindowDatasetOptions data = c.data;
-  data.root = tiny_data();
-  data.sequences = {"00"};
-  const nb::WindowDataset windows(data);
   const int r = comm->rank();
-  const auto batch = nb::collate({windows.get(static_cast<size_t>(4 * r)), windows.get(static_cast<size_t>(4 * r + 2))});
+  const auto batch = nb::collate({windows->get(static_cast<size_t>(4 * r)), windows->get(static_cast<size_t>(4 * r + 2))});
   const nb::EvalMode frozen_depth(*depth), frozen_pose(*pose);  // batch-norm running statistics
   const auto& f = batch.frames;
   const int64_t B = f.size(0), N = f.size(1), H = f.size(3), W = f.size(4);
@@ -255,22 +267,17 @@ TEST(Distributed, AllReducedGradientIsTheCombinedBatchGradient) {
   for (int r = 0; r < 2; ++r) ASSERT_EQ(wait_exit(pids[r], 240), 0) << read_file(dir + "/rank" + std::to_string(r) + ".log");
 
   // The same nets on the combined batch of both ranks' windows, in this process.
-  YAML::Node root = nb::load_yaml_file(kTinyConfig);
-  const auto c = nb::read_train_config(root, kTinyConfig);
-  torch::manual_seed(c.seed);
-  nb::DepthNet depth(c.depth);
-  nb::PoseNet pose(c.pose);
-  std::vector<torch::Tensor> params = depth->parameters();
-  for (const auto& p : pose->parameters()) params.push_back(p);
-  nb::WindowDatasetOptions data = c.data;
-  data.root = tiny_data();
-  data.sequences = {"00"};
-  const nb::WindowDataset windows(data);
+  TinyNets nets;
+  const auto& c = nets.c;
+  auto& depth = nets.depth;
+  auto& pose = nets.pose;
+  auto& params = nets.params;
+  const auto& windows = nets.windows;
   const nb::EvalMode frozen_depth(*depth), frozen_pose(*pose);
   // Gradients of the loss on `indices`, computed here.
   const auto gradients = [&](const std::vector<size_t>& indices) {
     std::vector<nb::WindowSample> samples;
-    for (size_t i : indices) samples.push_back(windows.get(i));
+    for (size_t i : indices) samples.push_back(windows->get(i));
     const auto batch = nb::collate(samples);
     const auto& f = batch.frames;
     const int64_t B = f.size(0), N = f.size(1), H = f.size(3), W = f.size(4);

@@ -18,9 +18,9 @@
 #include <thread>
 
 #include "nb/config/config_reader.h"
-#include "nb/synth/synth_writer.h"
 #include "support/error_message.h"
 #include "support/test_data.h"
+#include "support/tiny_world.h"
 #include "train/checkpoint.h"
 #include "train/train_config.h"
 
@@ -56,13 +56,7 @@ std::vector<std::string> temporaries(const std::string& dir) {
 const std::string& data_root() {
   static const std::string root = [] {
     const std::string dir = nb::test::temp_dir("checkpoint_faults_data");
-    nb::synth::SynthOptions world;
-    world.width = 128;
-    world.height = 64;
-    world.frames = 40;
-    world.seed = 1;
-    world.threads = 2;
-    nb::synth::generate_sequence(world, dir, "00");
+    nb::test::write_tiny_sequence(dir);
     return dir;
   }();
   return root;

@@ -9,8 +9,8 @@
 #include "nb/geometry/window_edges.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
-#include "nb/synth/synth_writer.h"
 #include "support/test_data.h"
+#include "support/tiny_world.h"
 #include "train/checkpoint.h"
 #include "train/train_config.h"
 #include "nb/losses/window_loss.h"
@@ -196,13 +196,7 @@ TEST(Checkpoint, RoundTripRestoresNetsOptimiserAndStep) {
 // translation error must drop well below the untrained net's (which predicts almost no motion).
 TEST(Training, TinyRunReducesLossAndPoseError) {
   const std::string dir = nb::test::temp_dir("torch_tiny_train");
-  nb::synth::SynthOptions world;
-  world.width = 128;
-  world.height = 64;
-  world.frames = 40;
-  world.seed = 1;
-  world.threads = 2;
-  nb::synth::generate_sequence(world, dir + "/data", "00");
+  nb::test::write_tiny_sequence(dir + "/data");
 
   const auto config_path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml";
   YAML::Node root = nb::load_yaml_file(config_path.string());
