@@ -222,6 +222,17 @@ struct TinyNets {
     data.sequences = {"00"};
     windows = std::make_unique<nb::WindowDataset>(data);
   }
+  // The window objective on the windows `indices`, batch-norm frozen (running statistics).
+  nb::WindowLoss loss_on(const std::vector<size_t>& indices) {
+    std::vector<nb::WindowSample> samples;
+    for (size_t i : indices) samples.push_back(windows->get(i));
+    const auto batch = nb::collate(samples);
+    const nb::EvalMode frozen_depth(*depth), frozen_pose(*pose);
+    const auto& f = batch.frames;
+    const int64_t B = f.size(0), N = f.size(1), H = f.size(3), W = f.size(4);
+    return nb::window_loss(batch, depth->forward(f.view({B * N, 3, H, W})), pose->forward(f.view({B, N * 3, H, W})),
+                           c.loss);
+  }
 };
 
 // The worker half of the gradient test below: runs when the parent starts this binary as one rank.
@@ -232,23 +243,14 @@ TEST(DistributedWorker, GradientProbe) {
   o.timeout_s = 60;
   auto comm = nb::Communicator::connect(o, torch::kCPU, "gradient probe");
   TinyNets nets;
-  const auto& c = nets.c;
-  auto& depth = nets.depth;
-  auto& pose = nets.pose;
-  auto& params = nets.params;
-  const auto& windows = nets.windows;
-  nb::GradientBuckets buckets(params, *comm, 1 << 20);  // small buckets: several collectives in flight
-  const int r = comm->rank();
-  const auto batch = nb::collate({windows->get(static_cast<size_t>(4 * r)), windows->get(static_cast<size_t>(4 * r + 2))});
-  const nb::EvalMode frozen_depth(*depth), frozen_pose(*pose);  // batch-norm running statistics
-  const auto& f = batch.frames;
-  const int64_t B = f.size(0), N = f.size(1), H = f.size(3), W = f.size(4);
-  const auto loss = nb::window_loss(batch, depth->forward(f.view({B * N, 3, H, W})), pose->forward(f.view({B, N * 3, H, W})), c.loss);
+  nb::GradientBuckets buckets(nets.params, *comm, 1 << 20);  // small buckets: several collectives in flight
+  const auto r = static_cast<size_t>(comm->rank());
+  const auto loss = nets.loss_on({4 * r, 4 * r + 2});
   buckets.begin_step();
   loss.total.backward();
   buckets.finish();
   std::vector<torch::Tensor> grads;
-  for (const auto& p : params) grads.push_back(p.grad());
+  for (const auto& p : nets.params) grads.push_back(p.grad());
   torch::save(grads, out);
 }
 
@@ -268,22 +270,11 @@ TEST(Distributed, AllReducedGradientIsTheCombinedBatchGradient) {
 
   // The same nets on the combined batch of both ranks' windows, in this process.
   TinyNets nets;
-  const auto& c = nets.c;
-  auto& depth = nets.depth;
-  auto& pose = nets.pose;
   auto& params = nets.params;
-  const auto& windows = nets.windows;
-  const nb::EvalMode frozen_depth(*depth), frozen_pose(*pose);
   // Gradients of the loss on `indices`, computed here.
   const auto gradients = [&](const std::vector<size_t>& indices) {
-    std::vector<nb::WindowSample> samples;
-    for (size_t i : indices) samples.push_back(windows->get(i));
-    const auto batch = nb::collate(samples);
-    const auto& f = batch.frames;
-    const int64_t B = f.size(0), N = f.size(1), H = f.size(3), W = f.size(4);
     for (auto& p : params) p.mutable_grad() = torch::Tensor();
-    nb::window_loss(batch, depth->forward(f.view({B * N, 3, H, W})), pose->forward(f.view({B, N * 3, H, W})), c.loss)
-        .total.backward();
+    nets.loss_on(indices).total.backward();
     std::vector<torch::Tensor> g;
     for (const auto& p : params) g.push_back(p.grad().clone());
     return g;
