@@ -113,11 +113,13 @@ int main(int argc, char** argv) {
       }
       return std::make_pair(yaw, forward);
     };
-    std::printf("| step | temporal loss | yaw slope | yaw corr | tz slope | tz corr |\n|---|---|---|---|---|---|\n");
+    // Yaw through the origin (its mean is 0); forward motion about the means, so that a constant speed
+    // (the training mean whatever the images show) gives slope and correlation ~0 (nb/eval/motion_probe.h).
+    std::printf("| step | temporal loss | yaw slope | yaw corr | tz slope | tz corr | tz mean ratio |\n|---|---|---|---|---|---|---|\n");
     const auto row = [&](int step, double loss) {
       const auto [yaw, forward] = evaluate();
-      std::printf("| %d | %.4f | %.3f | %.3f | %.3f | %.3f |\n", step, loss, yaw.slope_through_origin(), yaw.correlation_through_origin(),
-                  forward.slope_through_origin(), forward.correlation_through_origin());
+      std::printf("| %d | %.4f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", step, loss, yaw.slope_through_origin(),
+                  yaw.correlation_through_origin(), forward.slope(), forward.correlation(), forward.mean_ratio());
       std::fflush(stdout);
     };
     row(0, 0);

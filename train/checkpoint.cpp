@@ -128,6 +128,10 @@ std::string read_text(const std::string& path) {
 
 std::string checkpoint_path(const std::string& dir) { return (fs::path(dir) / "checkpoint.pt").string(); }
 
+std::vector<torch::optim::OptimizerParamGroup> optimiser_groups(DepthNet& depth, PoseNet& pose) {
+  return {torch::optim::OptimizerParamGroup(depth->parameters()), torch::optim::OptimizerParamGroup(pose->parameters())};
+}
+
 void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimiser,
                      const TrainState& state, const YAML::Node& resolved_config) {
   const std::string path = checkpoint_path(dir);

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <string>
+#include <vector>
 
 #include <torch/optim/adam.h>
 
@@ -15,6 +16,10 @@ namespace nb {
 struct TrainState {
   long long step = 0;  // optimiser steps done
 };
+
+// The parameter groups of the optimiser whose state a checkpoint holds: group 0 the depth net's
+// parameters, group 1 the pose net's (their own lr: optim.pose_lr_scale).
+std::vector<torch::optim::OptimizerParamGroup> optimiser_groups(DepthNet& depth, PoseNet& pose);
 
 // Writes <dir>/checkpoint.pt, then its copy <dir>/config.yaml (both atomically). A write error (full
 // disk) or a non-finite parameter is an nb::Error naming the path; the previous checkpoint then stays.

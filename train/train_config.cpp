@@ -51,6 +51,7 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("loader.saturation", c.loader.jitter.saturation);
   v("loader.hue", c.loader.jitter.hue);
   v("optim.lr", c.lr);
+  v("optim.pose_lr_scale", c.pose_lr_scale);
   v("optim.beta1", c.beta1);
   v("optim.beta2", c.beta2);
   v("optim.lr_halve_every", c.lr_halve_every);
@@ -116,6 +117,7 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
   check_range(top, "loader.workers", c.loader.workers, 1, 64);
   check_range(top, "optim.epochs", c.epochs, 1, 100000);
   check_range(top, "optim.lr", c.lr, 1e-9, 1.0);
+  check_range(top, "optim.pose_lr_scale", c.pose_lr_scale, 1e-3, 1e3);
   // Adam needs 0 <= beta < 1.
   check_range(top, "optim.beta1", c.beta1, 0.0, 1.0 - 1e-9);
   check_range(top, "optim.beta2", c.beta2, 0.0, 1.0 - 1e-9);

@@ -176,8 +176,14 @@ struct Model {
   TrainState state;
 
   Model(const TrainConfig& c, const c10::Device& device, bool resume)
-      : depth(c.depth), pose(c.pose), optimiser(parameters(depth, pose, device), torch::optim::AdamOptions(c.lr).betas({c.beta1, c.beta2})) {
+      : depth(c.depth), pose(c.pose), optimiser(param_groups(depth, pose, device), torch::optim::AdamOptions(c.lr).betas({c.beta1, c.beta2})) {
     if (resume) state = load_checkpoint(c.out_dir, depth, pose, &optimiser);
+  }
+  // Group 0 the depth net, group 1 the pose net (its lr is optim.pose_lr_scale times the depth net's).
+  void set_lr(const TrainConfig& c, double lr) {
+    auto& groups = optimiser.param_groups();
+    static_cast<torch::optim::AdamOptions&>(groups.at(0).options()).lr(lr);
+    static_cast<torch::optim::AdamOptions&>(groups.at(1).options()).lr(lr * c.pose_lr_scale);
   }
   std::vector<torch::Tensor> parameters() const {
     std::vector<torch::Tensor> params = depth->parameters();
@@ -189,12 +195,10 @@ struct Model {
     for (const auto& t : pose->buffers()) b.push_back(t);
     return b;
   }
-  static std::vector<torch::Tensor> parameters(DepthNet& depth, PoseNet& pose, const c10::Device& device) {
+  static std::vector<torch::optim::OptimizerParamGroup> param_groups(DepthNet& depth, PoseNet& pose, const c10::Device& device) {
     depth->to(device);
     pose->to(device);
-    std::vector<torch::Tensor> params = depth->parameters();
-    for (const auto& p : pose->parameters()) params.push_back(p);
-    return params;
+    return optimiser_groups(depth, pose);
   }
 };
 
@@ -232,7 +236,7 @@ StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch, c
     dp.comm->broadcast(buffers, "the batch-norm buffer broadcast");
   }
   const double lr = scheduled_lr(c, m.state.step, total);
-  for (auto& group : m.optimiser.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  m.set_lr(c, lr);
   WindowBatch data = batch.data;
   data.frames = data.frames.to(device);
   data.right = data.right.to(device);

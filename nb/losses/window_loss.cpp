@@ -3,6 +3,8 @@
 #include <torch/nn/functional/pooling.h>
 #include <torch/nn/functional/upsampling.h>
 
+#include <limits>
+
 #include "nb/losses/cycle_consistency.h"
 #include "nb/losses/photometric.h"
 #include "nb/losses/smoothness.h"
@@ -17,6 +19,7 @@ namespace {
 
 // The batch seen at 1/factor of its size: images box-filtered, intrinsics scaled as PinholeCamera::resized.
 WindowBatch downsampled(const WindowBatch& batch, int64_t factor) {
+  if (factor == 1) return batch;
   const auto pool = [&](const torch::Tensor& x) {
     auto shape = x.sizes().vec();
     const int64_t H = shape[shape.size() - 2], W = shape[shape.size() - 1];
@@ -33,86 +36,106 @@ WindowBatch downsampled(const WindowBatch& batch, int64_t factor) {
   return out;
 }
 
+// Depth [B, N, 1, h, w] of the frames at the size of `level`'s images, from one scale's disparities
+// [B * N, 1, h', w'] (bilinear upsampling where the sizes differ).
+torch::Tensor depth_at(const WindowBatch& level, const torch::Tensor& disp, const WindowLossOptions& o) {
+  const int64_t B = level.frames.size(0), N = level.frames.size(1), h = level.frames.size(3), w = level.frames.size(4);
+  const auto sized = disp.size(2) == h && disp.size(3) == w
+                         ? disp
+                         : F::interpolate(disp, F::InterpolateFuncOptions()
+                                                    .size(std::vector<int64_t>{h, w})
+                                                    .mode(torch::kBilinear)
+                                                    .align_corners(false));
+  return disp_to_depth(sized, o.min_depth, o.max_depth).view({B, N, 1, h, w});
+}
+
+// The temporal photometric term at one level: for every edge (i, j), view i rebuilt from view j with D_i
+// and T_ij (T: [B, E, 4, 4]); the sum over edges of each edge's mean error over its valid pixels.
+// Auto-masking drops the pixels where the unwarped source already matches better (static or textureless);
+// minimum reprojection takes, per pixel of each target, the best of its sources.
+torch::Tensor temporal_term(const WindowBatch& level, const torch::Tensor& depth, const torch::Tensor& T,
+                            const WindowLossOptions& o) {
+  const int64_t N = level.frames.size(1);
+  const auto edges = pose_edges(static_cast<int>(N));
+  const auto frame = [&](int64_t i) { return level.frames.select(1, i); };
+  torch::Tensor sum = torch::zeros({}, level.frames.options());
+  if (!o.min_reprojection && !o.automask) {
+    for (size_t e = 0; e < edges.size(); ++e) {
+      const auto [i, j] = edges[e];
+      const auto syn = torch_geo::synthesise_view(frame(j), depth.select(1, i), T.select(1, static_cast<int64_t>(e)),
+                                                  level.K, level.K_inv);
+      sum = sum + masked_mean(photometric_error(syn.image, frame(i), o.ssim_weight), syn.valid);
+    }
+    return sum;
+  }
+  // Per target i: the errors of its sources and which pixels each may use ([B, 1, h, w] each).
+  std::vector<std::vector<torch::Tensor>> errors(static_cast<size_t>(N)), usable(static_cast<size_t>(N));
+  for (size_t e = 0; e < edges.size(); ++e) {
+    const auto [i, j] = edges[e];
+    const auto syn = torch_geo::synthesise_view(frame(j), depth.select(1, i), T.select(1, static_cast<int64_t>(e)),
+                                                level.K, level.K_inv);
+    const auto pe = photometric_error(syn.image, frame(i), o.ssim_weight);
+    torch::Tensor use = torch::ones_like(pe, torch::kBool);
+    if (o.automask) {
+      torch::NoGradGuard no_grad;
+      use = photometric_error(frame(j), frame(i), o.ssim_weight) >= pe;
+    }
+    errors[i].push_back(pe);
+    usable[i].push_back(use);
+  }
+  for (int64_t i = 0; i < N; ++i) {
+    const auto error = torch::cat(errors[i], 1), use = torch::cat(usable[i], 1);  // [B, N - 1, h, w]
+    if (!o.min_reprojection) {
+      sum = sum + masked_mean(error, use.to(error.scalar_type()));
+      continue;
+    }
+    // The best usable source per pixel; pixels without one leave the term.
+    const auto best = std::get<0>(error.masked_fill(use.logical_not(), std::numeric_limits<double>::infinity()).min(1, true));
+    const auto any = use.any(1, true);
+    sum = sum + masked_mean(torch::where(any, best, torch::zeros_like(best)), any.to(best.scalar_type())) *
+                    static_cast<double>(N - 1);
+  }
+  return sum;
+}
+
+// The stereo term: the first left frame rebuilt from its right image with D_0 (depth0: [B, 1, h, w]).
+torch::Tensor stereo_term(const WindowBatch& level, const torch::Tensor& depth0, double ssim_weight) {
+  const auto syn = torch_geo::synthesise_view(level.right, depth0, level.T_right_left, level.K, level.K_inv);
+  return masked_mean(photometric_error(syn.image, level.frames.select(1, 0), ssim_weight), syn.valid);
+}
+
 }  // namespace
 
 WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor>& disps, const torch::Tensor& poses,
                        const WindowLossOptions& o) {
   const int64_t B = batch.frames.size(0), N = batch.frames.size(1), H = batch.frames.size(3), W = batch.frames.size(4);
-  const auto edges = pose_edges(static_cast<int>(N));
-  const int64_t E = static_cast<int64_t>(edges.size());
+  const int64_t E = N * (N - 1);
   const auto T = torch_geo::pose_vec_to_matrix(poses.reshape({B * E, 6})).view({B, E, 4, 4});
   const auto zero = torch::zeros({}, batch.frames.options());
+  // The temporal term's own level (coarse-to-fine): every scale's depth resized to it.
+  const WindowBatch coarse = downsampled(batch, int64_t{1} << o.temporal_level);
 
   torch::Tensor temporal = zero, stereo = zero, smooth = zero;
-  std::vector<torch::Tensor> unwarped;  // auto-masking's per-edge error of the unwarped source, per image size
-  const double scales = static_cast<double>(disps.size());
   for (size_t s = 0; s < disps.size(); ++s) {
-    const auto disp_s = disps[s];
+    const auto& disp = disps[s];
     // Full resolution (Monodepth2): disparity upsampled to the input. Pyramid (SfMLearner): images and
     // intrinsics downsampled to the disparity, which widens the basin of large image motions.
-    const bool pyramid = !o.full_resolution && (disp_s.size(2) != H || disp_s.size(3) != W);
-    const int64_t Hs = pyramid ? disp_s.size(2) : H, Ws = pyramid ? disp_s.size(3) : W;
-    const WindowBatch level = pyramid ? downsampled(batch, H / Hs) : batch;
-    const auto &frames_s = level.frames, &right_s = level.right, &K_s = level.K, &K_inv_s = level.K_inv;
-    const auto frame = [&](int64_t i) { return frames_s.select(1, i); };
-    const auto disp = (pyramid || (disp_s.size(2) == H && disp_s.size(3) == W))
-                          ? disp_s
-                          : F::interpolate(disp_s, F::InterpolateFuncOptions()
-                                                       .size(std::vector<int64_t>{H, W})
-                                                       .mode(torch::kBilinear)
-                                                       .align_corners(false));
-    const auto depth = disp_to_depth(disp, o.min_depth, o.max_depth).view({B, N, 1, Hs, Ws});
-    if (o.temporal > 0 && o.temporal_level == 0) {
-      // Edge (i, j): rebuild view i from view j with D_i and T_ij.
-      std::vector<std::vector<torch::Tensor>> per_target(static_cast<size_t>(N));
-      if (o.automask && (unwarped.empty() || pyramid)) {
-        torch::NoGradGuard no_grad;
-        unwarped.clear();
-        for (const auto& [i, j] : edges) unwarped.push_back(photometric_error(frame(j), frame(i), o.ssim_weight));
-      }
-      torch::Tensor sum = zero;
-      for (int64_t e = 0; e < E; ++e) {
-        const auto [i, j] = edges[e];
-        const auto syn = torch_geo::synthesise_view(frame(j), depth.select(1, i), T.select(1, e), K_s, K_inv_s);
-        auto pe = photometric_error(syn.image, frame(i), o.ssim_weight);
-        if (o.min_reprojection || o.automask) {
-          // Auto-masking: pixels where the unwarped source already matches better are static or textureless.
-          if (o.automask) pe = torch::where(unwarped[static_cast<size_t>(e)] < pe, torch::full_like(pe, 1e3), pe);
-          per_target[i].push_back(pe);
-        } else {
-          sum = sum + masked_mean(pe, syn.valid);
-        }
-      }
-      if (o.min_reprojection || o.automask) {
-        for (auto& list : per_target) {
-          auto stacked = torch::cat(list, 1);
-          auto best = o.min_reprojection ? std::get<0>(stacked.min(1, true)) : stacked;
-          const auto keep = (best < 1e3).to(best.scalar_type()).detach();
-          sum = sum + masked_mean(best, keep) * (o.min_reprojection ? static_cast<double>(N - 1) : 1.0);
-        }
-      }
-      temporal = temporal + sum;
-    }
-    if (o.stereo > 0) {
-      const auto syn = torch_geo::synthesise_view(right_s, depth.select(1, 0), batch.T_right_left, K_s, K_inv_s);
-      stereo = stereo + masked_mean(photometric_error(syn.image, frame(0), o.ssim_weight), syn.valid);
-    }
+    const bool pyramid = !o.full_resolution && (disp.size(2) != H || disp.size(3) != W);
+    const WindowBatch level = pyramid ? downsampled(batch, H / disp.size(2)) : batch;
+    const auto depth = depth_at(level, disp, o);
+    if (o.temporal > 0) temporal = temporal + temporal_term(o.temporal_level > 0 ? coarse : level,
+                                                            o.temporal_level > 0 ? depth_at(coarse, disp, o) : depth, T, o);
+    if (o.stereo > 0) stereo = stereo + stereo_term(level, depth.select(1, 0), o.ssim_weight);
     if (o.smoothness > 0) {
+      // At the disparity's own size, against the input images box-filtered to it.
+      const int64_t factor = int64_t{1} << s;
       const auto images = batch.frames.view({B * N, 3, H, W});
-      const auto img_s = s == 0 ? images
-                                : F::avg_pool2d(images, F::AvgPool2dFuncOptions(int64_t{1} << s).stride(int64_t{1} << s));
-      smooth = smooth + edge_aware_smoothness(disp_s, img_s) / static_cast<double>(int64_t{1} << s);
+      const auto img_s = s == 0 ? images : F::avg_pool2d(images, F::AvgPool2dFuncOptions(factor).stride(factor));
+      smooth = smooth + edge_aware_smoothness(disp, img_s) / static_cast<double>(factor);
     }
   }
+  const double scales = static_cast<double>(disps.size());
   temporal = temporal / scales;
-  if (o.temporal > 0 && o.temporal_level > 0) {
-    // Only the temporal term, on the coarse level (stereo, smoothness and cycle stay at the input size).
-    WindowLossOptions coarse = o;
-    coarse.temporal_level = 0;
-    coarse.stereo = coarse.cycle = coarse.smoothness = 0;
-    coarse.full_resolution = true;  // the disparities are resized to the level
-    temporal = window_loss(downsampled(batch, int64_t{1} << o.temporal_level), disps, poses, coarse).total / o.temporal;
-  }
   stereo = stereo / scales;
   smooth = smooth / scales;
   const auto cycle = o.cycle > 0 ? cycle_consistency_loss(T, static_cast<int>(N)) : zero;

@@ -117,20 +117,57 @@ def masked_mean(e, m):
     return (e * m).sum() / m.sum().clamp(min=1)
 
 
-def window_loss(t, a, w_temporal, w_stereo, w_cycle, w_smooth, min_depth, max_depth):
+def masked_temporal(frames, depth, T, K, a, n, automask, min_reprojection):
+    """Monodepth2's variants: per target, auto-masking keeps the pixels where the warped source beats the
+    unwarped one; minimum reprojection takes the best usable source per pixel (times N - 1 sources)."""
+    total = 0.0
+    for i in range(n):
+        errs, uses = [], []
+        for e, (ti, j) in enumerate(edges(n)):
+            if ti != i:
+                continue
+            img, _ = synthesise(frames[:, j], depth[:, i], T[:, e], K)
+            pe = photometric(img, frames[:, i], a)
+            errs.append(pe)
+            uses.append(photometric(frames[:, j], frames[:, i], a) >= pe if automask else torch.ones_like(pe, dtype=torch.bool))
+        err, use = torch.cat(errs, 1), torch.cat(uses, 1)
+        if not min_reprojection:
+            total = total + masked_mean(err, use.to(err.dtype))
+            continue
+        best = torch.where(use, err, torch.full_like(err, float("inf"))).min(1, keepdim=True)[0]
+        anyuse = use.any(1, keepdim=True)
+        total = total + masked_mean(torch.where(anyuse, best, torch.zeros_like(best)), anyuse.to(err.dtype)) * (n - 1)
+    return total
+
+
+def window_loss(t, a, w_temporal, w_stereo, w_cycle, w_smooth, min_depth, max_depth, temporal_level=0,
+                automask=False, min_reprojection=False):
+    """temporal_level > 0: the temporal term alone on the frames box-filtered 2^level times, K scaled."""
     frames, right, K = t["frames"], t["right"], t["K_window"]
     b, n, _, h, w = frames.shape
+    f = 2 ** temporal_level
+    hc, wc = h // f, w // f
+    frames_c = F.avg_pool2d(frames.reshape(b * n, 3, h, w), f).reshape(b, n, 3, hc, wc) if f > 1 else frames
+    K_c = K.clone()
+    K_c[:, :2] /= f
     E = edges(n)
     T = torch.stack([pose_matrix(t["poses"][:, e]) for e in range(len(E))], 1)
     scales = sorted(k for k in t if k.startswith("disp"))
     temporal = stereo = smooth = 0.0
+
+    def depth_of(ds, size):
+        disp = ds if tuple(ds.shape[2:]) == size else F.interpolate(ds, size=size, mode="bilinear", align_corners=False)
+        return (1 / (1 / max_depth + (1 / min_depth - 1 / max_depth) * disp)).reshape(b, n, 1, *size)
+
     for s, key in enumerate(scales):
         ds = t[key]
-        disp = F.interpolate(ds, size=(h, w), mode="bilinear", align_corners=False)
-        depth = (1 / (1 / max_depth + (1 / min_depth - 1 / max_depth) * disp)).reshape(b, n, 1, h, w)
-        for e, (i, j) in enumerate(E):
-            img, valid = synthesise(frames[:, j], depth[:, i], T[:, e], K)
-            temporal = temporal + masked_mean(photometric(img, frames[:, i], a), valid)
+        depth = depth_of(ds, (h, w))
+        depth_c = depth_of(ds, (hc, wc))
+        if automask or min_reprojection:
+            temporal = temporal + masked_temporal(frames_c, depth_c, T, K_c, a, n, automask, min_reprojection)
+        for e, (i, j) in enumerate(E if not (automask or min_reprojection) else []):
+            img, valid = synthesise(frames_c[:, j], depth_c[:, i], T[:, e], K_c)
+            temporal = temporal + masked_mean(photometric(img, frames_c[:, i], a), valid)
         img, valid = synthesise(right, depth[:, 0], t["T_right_left"], K)
         stereo = stereo + masked_mean(photometric(img, frames[:, 0], a), valid)
         imgs = frames.reshape(b * n, 3, h, w)
@@ -156,6 +193,10 @@ def main():
                                 t["frames"].shape[1]),
         "out_smoothness": smoothness(t["disp0"], t["frames"].reshape(-1, 3, *t["frames"].shape[3:])),
         "out_window_loss": window_loss(t, a, *p[1:]),
+        "out_window_loss_coarse": window_loss(t, a, *p[1:], temporal_level=1),
+        "out_window_loss_automask": window_loss(t, a, *p[1:], automask=True),
+        "out_window_loss_min_reprojection": window_loss(t, a, *p[1:], min_reprojection=True),
+        "out_window_loss_both": window_loss(t, a, *p[1:], automask=True, min_reprojection=True),
     }
     worst = 0.0
     for name, ref in checks.items():

@@ -131,13 +131,8 @@ struct Restored {
       : config(nb::read_train_config(nb::read_checkpoint_config(out), nb::checkpoint_path(out))),
         depth(config.depth),
         pose(config.pose),
-        adam(parameters(depth, pose), torch::optim::AdamOptions(config.lr)),
+        adam(nb::optimiser_groups(depth, pose), torch::optim::AdamOptions(config.lr)),
         step(nb::load_checkpoint(out, depth, pose, &adam).step) {}
-  static std::vector<torch::Tensor> parameters(nb::DepthNet& d, nb::PoseNet& p) {
-    auto params = d->parameters();
-    for (const auto& t : p->parameters()) params.push_back(t);
-    return params;
-  }
 };
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }

@@ -141,6 +141,15 @@ TEST(CrossCheck, MatchesIndependentPythonImplementation) {
   dump.add("out_cycle", nb::cycle_consistency_loss(T, N));
   dump.add("out_smoothness", nb::edge_aware_smoothness(disps[0], batch.frames.view({B * N, 3, H * 2, W * 2})));
   dump.add("out_window_loss", loss.total);
+  o.temporal_level = 1;  // the coarse-to-fine path (synth.yaml): the temporal term at half the size
+  dump.add("out_window_loss_coarse", nb::window_loss(batch, disps, poses, o).total);
+  o.temporal_level = 0;
+  o.automask = true;
+  dump.add("out_window_loss_automask", nb::window_loss(batch, disps, poses, o).total);
+  o.min_reprojection = true;
+  dump.add("out_window_loss_both", nb::window_loss(batch, disps, poses, o).total);
+  o.automask = false;
+  dump.add("out_window_loss_min_reprojection", nb::window_loss(batch, disps, poses, o).total);
   dump.close();
   const auto script = std::filesystem::path(__FILE__).parent_path() / "cross_check.py";
   const std::string cmd = std::string(python) + " " + script.string() + " " + dir + " > " + dir + "/result.txt 2>&1";
