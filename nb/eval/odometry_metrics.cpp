@@ -128,53 +128,63 @@ std::string alignment_name(Alignment a) {
   return "?";
 }
 
-OdometryMetrics evaluate_odometry(const std::vector<Pose>& gt_in, const std::vector<Pose>& est_in,
-                                  const std::vector<long>& est_frames, const MetricOptions& options) {
-  if (est_in.empty()) fail("the estimated trajectory is empty");
+namespace {
+
+void check_inputs(const std::vector<Pose>& gt, const std::vector<Pose>& est, const std::vector<long>& est_frames,
+                  const MetricOptions& options) {
+  if (est.empty()) fail("the estimated trajectory is empty");
   if (options.step_size < 1) fail("evaluate_odometry: segment step must be >= 1 frame, got ", options.step_size);
-  if (est_in.size() != est_frames.size()) fail("evaluate_odometry: ", est_in.size(), " poses but ", est_frames.size(), " frame indices");
+  if (est.size() != est_frames.size()) fail("evaluate_odometry: ", est.size(), " poses but ", est_frames.size(), " frame indices");
   for (size_t k = 0; k < est_frames.size(); ++k) {
-    if (est_frames[k] < 0 || static_cast<size_t>(est_frames[k]) >= gt_in.size())
-      fail("estimated frame ", est_frames[k], " has no ground truth (", gt_in.size(), " frames)");
+    if (est_frames[k] < 0 || static_cast<size_t>(est_frames[k]) >= gt.size())
+      fail("estimated frame ", est_frames[k], " has no ground truth (", gt.size(), " frames)");
     if (k > 0 && est_frames[k] <= est_frames[k - 1]) fail("estimated frame indices must increase");
   }
+}
 
-  // Both trajectories relative to the first estimated frame; ground truth frames without an
-  // estimate are transformed too (kitti-odom-eval leaves them, which is the same when gt[0] = I).
-  const size_t f0 = static_cast<size_t>(est_frames.front());
-  const Pose gt0_inv = inv(gt_in[f0]), est0_inv = inv(est_in.front());
-  std::vector<Pose> gt(gt_in.size());
-  for (size_t i = 0; i < gt.size(); ++i) gt[i] = gt0_inv * gt_in[i];
-  std::vector<Pose> est(est_in.size());
-  for (size_t k = 0; k < est.size(); ++k) est[k] = est0_inv * est_in[k];
+// Both trajectories relative to the first estimated frame; ground truth frames without an estimate
+// are transformed too (kitti-odom-eval leaves them, which is the same when gt[0] = I).
+struct Relative {
+  std::vector<Pose> gt, est;
+};
+Relative relative_to_first(const std::vector<Pose>& gt_in, const std::vector<Pose>& est_in, const std::vector<long>& est_frames) {
+  const Pose gt0_inv = inv(gt_in[static_cast<size_t>(est_frames.front())]), est0_inv = inv(est_in.front());
+  Relative r;
+  for (const Pose& T : gt_in) r.gt.push_back(gt0_inv * T);
+  for (const Pose& T : est_in) r.est.push_back(est0_inv * T);
+  return r;
+}
 
+// Aligns est to the matched gt poses in place (options.align); returns the scale applied.
+double align_estimate(const std::vector<Pose>& gt, std::vector<Pose>& est, const std::vector<long>& est_frames,
+                      Alignment align) {
   std::vector<const Pose*> est_ptr, gt_ptr;  // matched pairs
   for (size_t k = 0; k < est.size(); ++k) {
     est_ptr.push_back(&est[k]);
-    gt_ptr.push_back(&gt[est_frames[k]]);
+    gt_ptr.push_back(&gt[static_cast<size_t>(est_frames[k])]);
   }
-
-  OdometryMetrics m;
-  m.align = options.align;
-  m.frames = est.size();
-  if (options.align == Alignment::scale) {
+  if (align == Alignment::scale) {
     // kitti-odom-eval's scale_lse_solver: s = sum(x . y) / sum(x . x) over positions.
     double xy = 0, xx = 0;
     for (size_t k = 0; k < est.size(); ++k) {
       xy += est_ptr[k]->translation().dot(gt_ptr[k]->translation());
       xx += est_ptr[k]->translation().squaredNorm();
     }
-    m.scale = xx > 0 ? xy / xx : 1.0;
-    for (Pose& T : est) T.translation() *= m.scale;
-  } else if (options.align != Alignment::none) {
-    const Eigen::Matrix4d S = umeyama(est_ptr, gt_ptr, options.align == Alignment::seven_dof);
-    m.scale = S.topLeftCorner<3, 3>().col(0).norm();
-    for (Pose& T : est) T = apply_similarity(S, T);
+    const double scale = xx > 0 ? xy / xx : 1.0;
+    for (Pose& T : est) T.translation() *= scale;
+    return scale;
   }
+  if (align == Alignment::none) return 1.0;
+  const Eigen::Matrix4d S = umeyama(est_ptr, gt_ptr, align == Alignment::seven_dof);
+  for (Pose& T : est) T = apply_similarity(S, T);
+  return S.topLeftCorner<3, 3>().col(0).norm();
+}
 
-  // Segment errors (devkit calcSequenceErrors).
+// The devkit's calcSequenceErrors and its means (overall and per segment length).
+void segment_errors(const std::vector<Pose>& gt, const std::vector<Pose>& est, const std::vector<long>& est_frames,
+                    const MetricOptions& options, OdometryMetrics& m) {
   std::vector<long> est_index(gt.size(), -1);
-  for (size_t k = 0; k < est_frames.size(); ++k) est_index[est_frames[k]] = static_cast<long>(k);
+  for (size_t k = 0; k < est_frames.size(); ++k) est_index[static_cast<size_t>(est_frames[k])] = static_cast<long>(k);
   const std::vector<std::vector<long>> ends = options.align == Alignment::none ? segment_ends<float>(gt, options)
                                                                               : segment_ends<double>(gt, options);
   const size_t nl = options.lengths.size();
@@ -184,16 +194,16 @@ OdometryMetrics evaluate_odometry(const std::vector<Pose>& gt_in, const std::vec
     for (size_t li = 0; li < nl; ++li) {
       const double len = options.lengths[li];
       const long last = ends[row][li];
-      if (last < 0 || est_index[first] < 0 || est_index[last] < 0) continue;
-      const Pose delta_gt = inv(gt[first]) * gt[last];
-      const Pose delta_est = inv(est[est_index[first]]) * est[est_index[last]];
+      if (last < 0 || est_index[first] < 0 || est_index[static_cast<size_t>(last)] < 0) continue;
+      const Pose delta_gt = inv(gt[first]) * gt[static_cast<size_t>(last)];
+      const Pose delta_est = inv(est[static_cast<size_t>(est_index[first])]) * est[static_cast<size_t>(est_index[static_cast<size_t>(last)])];
       const Pose E = inv(delta_est) * delta_gt;
       SegmentError s;
       s.first_frame = first;
       s.length_m = len;
       s.t_err = E.translation().norm() / len;
       s.r_err = rotation_error(E) / len;
-      s.speed = len / (0.1 * static_cast<double>(last - first + 1));
+      s.speed = len / (0.1 * static_cast<double>(last - static_cast<long>(first) + 1));
       m.segments.push_back(s);
       t_sum[li] += s.t_err;
       r_sum[li] += s.r_err;
@@ -216,15 +226,19 @@ OdometryMetrics evaluate_odometry(const std::vector<Pose>& gt_in, const std::vec
     m.t_err_by_length_pct.push_back(count[li] ? 100.0 * t_sum[li] / count[li] : nan);
     m.r_err_by_length_deg.push_back(count[li] ? r_sum[li] / count[li] * 180.0 / M_PI * 100.0 : nan);
   }
+}
 
-  // ATE and consecutive-frame RPE (kitti-odom-eval compute_ATE / compute_RPE) on the aligned poses.
+// ATE and consecutive-frame RPE (kitti-odom-eval compute_ATE / compute_RPE) on the aligned poses.
+void ate_and_rpe(const std::vector<Pose>& gt, const std::vector<Pose>& est, const std::vector<long>& est_frames,
+                 OdometryMetrics& m) {
   std::vector<double> ate, rpe_t, rpe_r;
   for (size_t k = 0; k < est.size(); ++k) {
-    ate.push_back((gt[est_frames[k]].translation() - est[k].translation()).norm());
-    m.gt_positions.push_back(gt[est_frames[k]].translation());
+    const Pose& g = gt[static_cast<size_t>(est_frames[k])];
+    ate.push_back((g.translation() - est[k].translation()).norm());
+    m.gt_positions.push_back(g.translation());
     m.est_positions.push_back(est[k].translation());
     if (k + 1 < est.size() && est_frames[k + 1] == est_frames[k] + 1) {
-      const Pose gt_rel = inv(gt[est_frames[k]]) * gt[est_frames[k + 1]];
+      const Pose gt_rel = inv(g) * gt[static_cast<size_t>(est_frames[k + 1])];
       const Pose est_rel = inv(est[k]) * est[k + 1];
       const Pose E = inv(gt_rel) * est_rel;
       rpe_t.push_back(E.translation().norm());
@@ -234,12 +248,15 @@ OdometryMetrics evaluate_odometry(const std::vector<Pose>& gt_in, const std::vec
   m.ate_m = rmse(ate);
   m.rpe_trans_m = mean(rpe_t);
   m.rpe_rot_deg = mean(rpe_r);
+}
 
-  // evo: APE after SE(3) (or Sim(3) for 7dof) Umeyama on the raw poses, and RPE by path distance.
+// evo: APE after SE(3) (or Sim(3) for 7dof) Umeyama on the raw poses, and RPE by path distance.
+void evo_metrics(const std::vector<Pose>& gt_in, const std::vector<Pose>& est_in, const std::vector<long>& est_frames,
+                 const MetricOptions& options, OdometryMetrics& m) {
   std::vector<const Pose*> raw_est, raw_gt;
   for (size_t k = 0; k < est_in.size(); ++k) {
     raw_est.push_back(&est_in[k]);
-    raw_gt.push_back(&gt_in[est_frames[k]]);
+    raw_gt.push_back(&gt_in[static_cast<size_t>(est_frames[k])]);
   }
   const Eigen::Matrix4d S = umeyama(raw_est, raw_gt, options.align == Alignment::seven_dof);
   std::vector<Pose> aligned(raw_est.size());
@@ -251,19 +268,33 @@ OdometryMetrics evaluate_odometry(const std::vector<Pose>& gt_in, const std::vec
     ape.push_back((aligned[k].translation() - raw_gt[k]->translation()).norm());
   }
   m.ape_trans_rmse_m = rmse(ape);
-  if (options.rpe_delta_m > 0) {
-    // evo_rpe: pairs by path distance along the aligned estimate, E = inv(gt_i^-1 gt_j) (est_i^-1 est_j).
-    std::vector<double> et, er;
-    for (const auto& [i, j] : pairs_by_path(aligned_ptr, options.rpe_delta_m)) {
-      const Pose E = inv(inv(*raw_gt[i]) * *raw_gt[j]) * (inv(aligned[i]) * aligned[j]);
-      et.push_back(E.translation().norm());
-      er.push_back(rotation_error(E) * 180.0 / M_PI);
-    }
-    m.rpe_delta_m = options.rpe_delta_m;
-    m.rpe_delta_pairs = et.size();
-    m.rpe_delta_trans_rmse_m = rmse(et);
-    m.rpe_delta_rot_rmse_deg = rmse(er);
+  if (options.rpe_delta_m <= 0) return;
+  // evo_rpe: pairs by path distance along the aligned estimate, E = inv(gt_i^-1 gt_j) (est_i^-1 est_j).
+  std::vector<double> et, er;
+  for (const auto& [i, j] : pairs_by_path(aligned_ptr, options.rpe_delta_m)) {
+    const Pose E = inv(inv(*raw_gt[i]) * *raw_gt[j]) * (inv(aligned[i]) * aligned[j]);
+    et.push_back(E.translation().norm());
+    er.push_back(rotation_error(E) * 180.0 / M_PI);
   }
+  m.rpe_delta_m = options.rpe_delta_m;
+  m.rpe_delta_pairs = et.size();
+  m.rpe_delta_trans_rmse_m = rmse(et);
+  m.rpe_delta_rot_rmse_deg = rmse(er);
+}
+
+}  // namespace
+
+OdometryMetrics evaluate_odometry(const std::vector<Pose>& gt_in, const std::vector<Pose>& est_in,
+                                  const std::vector<long>& est_frames, const MetricOptions& options) {
+  check_inputs(gt_in, est_in, est_frames, options);
+  Relative r = relative_to_first(gt_in, est_in, est_frames);
+  OdometryMetrics m;
+  m.align = options.align;
+  m.frames = r.est.size();
+  m.scale = align_estimate(r.gt, r.est, est_frames, options.align);
+  segment_errors(r.gt, r.est, est_frames, options, m);
+  ate_and_rpe(r.gt, r.est, est_frames, m);
+  evo_metrics(gt_in, est_in, est_frames, options, m);
   return m;
 }
 

@@ -257,3 +257,35 @@ TEST(Training, TinyRunReducesLossAndPoseError) {
   EXPECT_EQ(r2.steps, more.max_steps);
   EXPECT_EQ(r2.losses.size(), 1u);
 }
+
+// optim.pose_lr_scale: Adam's first step moves every parameter with a non-zero gradient by lr * g / (|g| + eps),
+// so the largest move is the group's lr: optim.lr in the depth net, pose_lr_scale times it in the pose net.
+TEST(Training, PoseLrScaleGivesThePoseNetItsOwnStepSize) {
+  const std::string dir = nb::test::temp_dir("torch_pose_lr");
+  nb::test::write_tiny_sequence(dir + "/data");
+  const auto config_path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml";
+  YAML::Node root = nb::load_yaml_file(config_path.string());
+  nb::apply_yaml_override(root, "data.root=" + dir + "/data");
+  nb::apply_yaml_override(root, "out_dir=" + dir + "/run");
+  nb::TrainConfig c = nb::read_train_config(root, config_path.string());
+  c.max_steps = 1;
+  c.val_sequences.clear();
+  c.lr = 1e-3;
+  c.pose_lr_scale = 4;
+  torch::manual_seed(c.seed);
+  nb::DepthNet depth0(c.depth);
+  nb::PoseNet pose0(c.pose);
+  ASSERT_EQ(nb::train(c, false).steps, 1);
+  nb::DepthNet depth1(c.depth);
+  nb::PoseNet pose1(c.pose);
+  nb::load_checkpoint(c.out_dir, depth1, pose1, nullptr);
+  const auto largest_move = [](const torch::nn::Module& before, const torch::nn::Module& after) {
+    double m = 0;
+    const auto a = after.parameters();
+    const auto b = before.parameters();
+    for (size_t k = 0; k < a.size(); ++k) m = std::max(m, (a[k] - b[k]).abs().max().item<double>());
+    return m;
+  };
+  EXPECT_NEAR(largest_move(*depth0, *depth1), c.lr, 0.01 * c.lr);
+  EXPECT_NEAR(largest_move(*pose0, *pose1), 4 * c.lr, 0.01 * 4 * c.lr);
+}
