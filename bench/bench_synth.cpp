@@ -5,11 +5,11 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <thread>
 
 #include <sys/resource.h>
 
 #include "nb/app/app.h"
+#include "nb/base/parallel_for.h"
 #include "nb/synth/synth_scene.h"
 #include "nb/synth/synth_writer.h"
 
@@ -24,16 +24,11 @@ double cpu_seconds() {
 double render_only(const nb::synth::SynthOptions& o, int frames) {
   const nb::synth::SynthScene scene(o);
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::thread> pool;
-  for (int k = 0; k < o.threads; ++k)
-    pool.emplace_back([&, k]() {
-      cv::Mat bgr, depth;
-      for (int f = k; f < frames; f += o.threads) {
-        scene.render(f, 2, bgr, &depth);
-        scene.render(f, 3, bgr);
-      }
-    });
-  for (auto& t : pool) t.join();
+  nb::parallel_for(static_cast<size_t>(frames), [&](size_t f) {
+    cv::Mat bgr, depth;
+    scene.render(f, 2, bgr, &depth);
+    scene.render(f, 3, bgr);
+  }, o.threads);
   return frames / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

@@ -5,9 +5,9 @@
 #include <deque>
 #include <numeric>
 #include <random>
-#include <thread>
 
 #include "nb/base/error.h"
+#include "nb/base/parallel_for.h"
 
 namespace nb::place {
 
@@ -187,15 +187,9 @@ Vocabulary Vocabulary::from_layout(int k, int L, Scoring scoring, Weighting weig
 
 namespace {
 
-// Runs f(begin, end) over [0, n) on up to `threads` threads (one when the range is small).
-template <typename F>
-void parallel_range(size_t n, int threads, F f) {
-  const size_t t = n >= 20000 ? static_cast<size_t>(std::max(1, threads)) : 1;
-  if (t == 1) return f(size_t{0}, n);
-  std::vector<std::thread> pool;
-  for (size_t i = 0; i < t; ++i) pool.emplace_back([&, i] { f(n * i / t, n * (i + 1) / t); });
-  for (auto& th : pool) th.join();
-}
+// Descriptors per parallel item of the assignment step: enough that handing items out costs nothing
+// beside the distances, and a small node is one item, assigned on the calling thread.
+constexpr size_t kAssignChunk = 10000;
 
 struct Cluster {
   Descriptor centre;
@@ -225,15 +219,15 @@ std::vector<Cluster> cluster_k_majority(const std::vector<Descriptor>& all, cons
   }
   std::vector<uint32_t> assign(n, 0), previous;
   for (int it = 0; it < params.max_iterations; ++it) {
-    parallel_range(n, params.threads, [&](size_t b, size_t e) {
-      for (size_t i = b; i < e; ++i) {
+    parallel_for((n + kAssignChunk - 1) / kAssignChunk, [&](size_t chunk) {
+      for (size_t i = chunk * kAssignChunk; i < std::min(n, (chunk + 1) * kAssignChunk); ++i) {
         int best_d = 257;
         for (size_t c = 0; c < centres.size(); ++c) {
           const int d = hamming(all[indices[i]], centres[c]);
           if (d < best_d) best_d = d, assign[i] = static_cast<uint32_t>(c);
         }
       }
-    });
+    }, params.threads);
     if (assign == previous || it + 1 == params.max_iterations) break;
     previous = assign;
     std::vector<std::vector<uint32_t>> members(centres.size());

@@ -1,19 +1,18 @@
 #include "nb/data/frame_cache.h"
 
 #include <algorithm>
-#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "nb/app/progress_bar.h"
 #include "nb/base/error.h"
+#include "nb/base/parallel_for.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
 
@@ -171,28 +170,13 @@ FrameCacheInfo prepare_frame_cache(const FrameCacheOptions& o, const std::string
 
   // Frames in parallel, one job per image (decoding the large source PNG is most of the cost).
   ProgressBar bar("images", static_cast<long long>(jobs.size()), 0, progress);
-  std::atomic<size_t> next{0};
   size_t done = 0;
-  std::exception_ptr error;
-  std::mutex mutex;
-  auto work = [&]() {
-    try {
-      for (size_t k = next++; k < jobs.size(); k = next++) {
-        run_job(jobs[k], o);
-        std::lock_guard<std::mutex> lock(mutex);
-        bar.update(static_cast<long long>(++done));
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
-      next = jobs.size();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < o.threads; ++k) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  std::mutex bar_mutex;
+  parallel_for(jobs.size(), [&](size_t k) {
+    run_job(jobs[k], o);
+    std::lock_guard<std::mutex> lock(bar_mutex);
+    bar.update(static_cast<long long>(++done));
+  }, o.threads);
   bar.finish();
 
   std::set<std::string> all(names.begin(), names.end());

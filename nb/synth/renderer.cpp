@@ -1,12 +1,10 @@
 #include "nb/synth/renderer.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <functional>
-#include <thread>
 
 #include "nb/base/error.h"
+#include "nb/base/parallel_for.h"
 #include "nb/synth/texture.h"
 
 namespace nb::synth {
@@ -77,18 +75,8 @@ void render_view(const World& world, const PinholeCamera& camera, const Pose& T_
   // edge; they get 4 more rays at their corners, blended with quincunx weights (centre 1/2, corners 1/8).
   std::vector<Vector3f> colour(static_cast<size_t>(W) * H);
   std::vector<int32_t> surface(static_cast<size_t>(W) * H);
-  auto parallel_rows = [&](const std::function<void(int)>& row) {
-    std::atomic<int> next{0};
-    auto work = [&]() {
-      for (int r = next++; r < H; r = next++) row(r);
-    };
-    const int threads = std::clamp(settings.threads, 1, H);
-    std::vector<std::thread> pool;
-    for (int k = 1; k < threads; ++k) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
-  };
-  parallel_rows([&](int r) {
+  parallel_for(static_cast<size_t>(H), [&](size_t row) {
+    const int r = static_cast<int>(row);
     Probe p;
     float* z = depth ? depth->ptr<float>(r) : nullptr;
     for (int c = 0; c < W; ++c) {
@@ -98,52 +86,44 @@ void render_view(const World& world, const PinholeCamera& camera, const Pose& T_
       surface[k] = p.surface();
       if (z) z[c] = p.hit.box == -2 ? 0.0f : p.hit.t;
     }
-  });
+  }, settings.threads);
   // Pass 2 by bands of rows, each with its own cache of corner colours (a corner serves up to 4 pixels).
   constexpr int kBand = 16;
-  std::atomic<int> next_band{0};
-  auto antialias = [&]() {
+  parallel_for(static_cast<size_t>((H + kBand - 1) / kBand), [&](size_t band) {
     std::vector<Vector3f> corner(static_cast<size_t>(kBand + 1) * (W + 1));
     std::vector<uint8_t> cached(corner.size());
     Probe p;
-    for (int r0 = kBand * next_band++; r0 < H; r0 = kBand * next_band++) {
-      std::fill(cached.begin(), cached.end(), 0);
-      for (int r = r0; r < std::min(H, r0 + kBand); ++r) {
-        uint8_t* out = bgr.ptr<uint8_t>(r);
-        for (int c = 0; c < W; ++c) {
-          const size_t k = static_cast<size_t>(r) * W + c;
-          Vector3f v = colour[k];
-          bool edge = false;
-          for (int dr = -1; dr <= 1 && !edge; ++dr)
-            for (int dc = -1; dc <= 1 && !edge; ++dc) {
-              const int rr = std::clamp(r + dr, 0, H - 1), cc = std::clamp(c + dc, 0, W - 1);
-              edge = surface[static_cast<size_t>(rr) * W + cc] != surface[k];
-            }
-          if (edge && settings.antialias) {
-            v *= 0.5f;
-            for (int dy = 0; dy < 2; ++dy)
-              for (int dx = 0; dx < 2; ++dx) {
-                const size_t q = static_cast<size_t>(r - r0 + dy) * (W + 1) + c + dx;
-                if (!cached[q]) {
-                  caster.cast(c + dx - 0.5f, r + dy - 0.5f, p);
-                  corner[q] = caster.colour(p);
-                  cached[q] = 1;
-                }
-                v += 0.125f * corner[q];
-              }
+    const int r0 = kBand * static_cast<int>(band);
+    for (int r = r0; r < std::min(H, r0 + kBand); ++r) {
+      uint8_t* out = bgr.ptr<uint8_t>(r);
+      for (int c = 0; c < W; ++c) {
+        const size_t k = static_cast<size_t>(r) * W + c;
+        Vector3f v = colour[k];
+        bool edge = false;
+        for (int dr = -1; dr <= 1 && !edge; ++dr)
+          for (int dc = -1; dc <= 1 && !edge; ++dc) {
+            const int rr = std::clamp(r + dr, 0, H - 1), cc = std::clamp(c + dc, 0, W - 1);
+            edge = surface[static_cast<size_t>(rr) * W + cc] != surface[k];
           }
-          out[3 * c + 0] = to_byte(v.z());
-          out[3 * c + 1] = to_byte(v.y());
-          out[3 * c + 2] = to_byte(v.x());
+        if (edge && settings.antialias) {
+          v *= 0.5f;
+          for (int dy = 0; dy < 2; ++dy)
+            for (int dx = 0; dx < 2; ++dx) {
+              const size_t q = static_cast<size_t>(r - r0 + dy) * (W + 1) + c + dx;
+              if (!cached[q]) {
+                caster.cast(c + dx - 0.5f, r + dy - 0.5f, p);
+                corner[q] = caster.colour(p);
+                cached[q] = 1;
+              }
+              v += 0.125f * corner[q];
+            }
         }
+        out[3 * c + 0] = to_byte(v.z());
+        out[3 * c + 1] = to_byte(v.y());
+        out[3 * c + 2] = to_byte(v.x());
       }
     }
-  };
-  const int threads = std::clamp(settings.threads, 1, (H + kBand - 1) / kBand);
-  std::vector<std::thread> pool;
-  for (int k = 1; k < threads; ++k) pool.emplace_back(antialias);
-  antialias();
-  for (auto& t : pool) t.join();
+  }, settings.threads);
 }
 
 }  // namespace nb::synth

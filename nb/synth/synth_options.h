@@ -27,7 +27,7 @@ struct SynthOptions {
   bool write_right = true;        // image_3
   bool write_depth = true;        // depth_2
   bool write_grey = false;        // image_0 / image_1: grey versions of image_2 / image_3 (same cameras)
-  int threads = 0;                // frames rendered in parallel; 0 = all hardware threads
+  int threads = 0;                // frames rendered in parallel; 0 = cv::getNumThreads() (--threads; all by default)
 };
 
 }  // namespace nb::synth

@@ -1,18 +1,16 @@
 #include "nb/synth/synth_writer.h"
 
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
-#include <mutex>
 #include <ostream>
-#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "nb/base/error.h"
+#include "nb/base/parallel_for.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/path_checks.h"
@@ -64,36 +62,19 @@ SequenceInfo generate_sequence(const SynthOptions& options, const std::string& r
   write_loop_pairs((fs::path(root) / "loops" / (seq + ".txt")).string(), same);
   write_loop_pairs((fs::path(root) / "loops" / (seq + "_opposite.txt")).string(), opposite);
 
-  // Frames in parallel, one thread per frame: rows are too few at 416x128 to split well.
-  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::atomic<size_t> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto work = [&]() {
-    try {
-      cv::Mat bgr, depth;
-      for (size_t f = next++; f < scene.frames(); f = next++) {
-        scene.render(f, 2, bgr, options.write_depth ? &depth : nullptr);
-        write_png((dir / "image_2" / frame_name(f)).string(), bgr);
-        if (options.write_grey) write_png((dir / "image_0" / frame_name(f)).string(), to_grey(bgr));
-        if (options.write_depth) write_png((dir / "depth_2" / frame_name(f)).string(), depth_to_png16(depth));
-        if (options.write_right) {
-          scene.render(f, 3, bgr);
-          write_png((dir / "image_3" / frame_name(f)).string(), bgr);
-          if (options.write_grey) write_png((dir / "image_1" / frame_name(f)).string(), to_grey(bgr));
-        }
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (!error) error = std::current_exception();
-      next = scene.frames();
+  // Frames in parallel, each on one thread: rows are too few at 416x128 to split well.
+  parallel_for(scene.frames(), [&](size_t f) {
+    cv::Mat bgr, depth;
+    scene.render(f, 2, bgr, options.write_depth ? &depth : nullptr);
+    write_png((dir / "image_2" / frame_name(f)).string(), bgr);
+    if (options.write_grey) write_png((dir / "image_0" / frame_name(f)).string(), to_grey(bgr));
+    if (options.write_depth) write_png((dir / "depth_2" / frame_name(f)).string(), depth_to_png16(depth));
+    if (options.write_right) {
+      scene.render(f, 3, bgr);
+      write_png((dir / "image_3" / frame_name(f)).string(), bgr);
+      if (options.write_grey) write_png((dir / "image_1" / frame_name(f)).string(), to_grey(bgr));
     }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < threads; ++k) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  }, options.threads);
 
   SequenceInfo info;
   info.frames = scene.frames();
