@@ -3,11 +3,12 @@
 # nb_synth_lib: the synthetic stereo world (synth/) and its app nb_synth.
 add_library(nb_core STATIC
   app/app.cpp app/progress_bar.cpp
+  base/parallel_for.cpp
   config/config_reader.cpp
   data/depth_png.cpp data/frame_cache.cpp data/kitti_calib.cpp data/kitti_sequence.cpp data/pinhole_camera.cpp
   eval/edge_sigmas.cpp eval/eval_plots.cpp eval/loop_truth.cpp eval/metrics_report.cpp eval/motion_probe.cpp eval/odometry_metrics.cpp
   geometry/euler.cpp geometry/quaternion.cpp geometry/se3.cpp geometry/so3.cpp geometry/window_edges.cpp
-  io/atomic_file.cpp io/json_writer.cpp io/line_reader.cpp io/path_checks.cpp io/pose_checks.cpp io/pose_io.cpp io/sink_file.cpp)
+  io/atomic_file.cpp io/line_reader.cpp io/path_checks.cpp io/pose_checks.cpp io/pose_io.cpp io/sink_file.cpp)
 target_include_directories(nb_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nb_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(nb_core PUBLIC NB_SHARED_DATA_DEFAULT="${NB_SHARED_DATA_DEFAULT}")

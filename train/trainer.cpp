@@ -18,7 +18,6 @@
 
 #include "nb/base/error.h"
 #include "nb/io/atomic_file.h"
-#include "nb/io/json_writer.h"
 #include "nb/io/path_checks.h"
 #include "nb/io/pose_io.h"
 #include "nb/torch/runtime.h"
@@ -71,35 +70,33 @@ std::pair<double, double> process_memory_mib() {
   return {rss / 1024.0, peak / 1024.0};
 }
 
-void log_validation(JsonWriter& json, long long step, size_t epoch, const SequenceValidation& v) {
-  json.begin_object()
-      .field("type", "val")
-      .field("step", step)
-      .field("epoch", epoch)
-      .field("sequence", v.sequence)
-      .field("frames", v.raw.frames)
-      .field("t_err_pct", v.raw.t_err_pct)
-      .field("r_err_deg_per_100m", v.raw.r_err_deg_per_100m)
-      .field("ate_m", v.raw.ate_m)
-      .field("t_err_7dof_pct", v.sim3.t_err_pct)
-      .field("r_err_7dof_deg_per_100m", v.sim3.r_err_deg_per_100m)
-      .field("ate_7dof_m", v.sim3.ate_m)
-      .field("scale_7dof", v.sim3.scale)
-      .field("zero_motion_t_err_pct", v.zero_motion.t_err_pct)
-      .field("constant_velocity_t_err_pct", v.constant_velocity.t_err_pct)
-      .field("zero_motion_ate_m", v.zero_motion.ate_m)
-      .field("constant_velocity_ate_m", v.constant_velocity.ate_m)
-      .field("depth_frames", v.depth.frames)
-      .field("depth_abs_rel", v.depth.abs_rel)
-      .field("depth_rmse_m", v.depth.rmse)
-      .field("depth_a1", v.depth.a1)
-      .field("depth_median_ratio", v.depth.median_ratio)
-      .field("forward_slope", v.motion.forward.slope())
-      .field("forward_corr", v.motion.forward.correlation())
-      .field("forward_mean_ratio", v.motion.forward.mean_ratio())
-      .field("yaw_slope", v.motion.yaw.slope_through_origin())
-      .field("yaw_corr", v.motion.yaw.correlation_through_origin())
-      .end_object();
+nlohmann::ordered_json validation_json(long long step, size_t epoch, const SequenceValidation& v) {
+  return {{"type", "val"},
+          {"step", step},
+          {"epoch", epoch},
+          {"sequence", v.sequence},
+          {"frames", v.raw.frames},
+          {"t_err_pct", v.raw.t_err_pct},
+          {"r_err_deg_per_100m", v.raw.r_err_deg_per_100m},
+          {"ate_m", v.raw.ate_m},
+          {"t_err_7dof_pct", v.sim3.t_err_pct},
+          {"r_err_7dof_deg_per_100m", v.sim3.r_err_deg_per_100m},
+          {"ate_7dof_m", v.sim3.ate_m},
+          {"scale_7dof", v.sim3.scale},
+          {"zero_motion_t_err_pct", v.zero_motion.t_err_pct},
+          {"constant_velocity_t_err_pct", v.constant_velocity.t_err_pct},
+          {"zero_motion_ate_m", v.zero_motion.ate_m},
+          {"constant_velocity_ate_m", v.constant_velocity.ate_m},
+          {"depth_frames", v.depth.frames},
+          {"depth_abs_rel", v.depth.abs_rel},
+          {"depth_rmse_m", v.depth.rmse},
+          {"depth_a1", v.depth.a1},
+          {"depth_median_ratio", v.depth.median_ratio},
+          {"forward_slope", v.motion.forward.slope()},
+          {"forward_corr", v.motion.forward.correlation()},
+          {"forward_mean_ratio", v.motion.forward.mean_ratio()},
+          {"yaw_slope", v.motion.yaw.slope_through_origin()},
+          {"yaw_corr", v.motion.yaw.correlation_through_origin()}};
 }
 
 void print_validation(const SequenceValidation& v) {
@@ -300,10 +297,9 @@ class RunLog {
   explicit RunLog(const std::string& path) : file_(path, std::ios::app) {
     if (!file_) fail("cannot open ", path, " for writing");
   }
-  void line(const std::function<void(JsonWriter&)>& write) {
-    JsonWriter json(file_, false);
-    write(json);
-    file_ << '\n' << std::flush;
+  // Bytes that are not UTF-8 (in a sequence name) are replaced: a log line must not stop a run.
+  void line(const nlohmann::ordered_json& json) {
+    file_ << json.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << '\n' << std::flush;
   }
 
  private:
@@ -447,7 +443,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
       const auto v = validate_sequence(m.depth, m.pose, *seq, validation_input(c, device));
       print_validation(v);
       write_kitti_poses((fs::path(c.out_dir) / ("val_" + v.sequence + ".txt")).string(), v.trajectory);
-      log->line([&](JsonWriter& j) { log_validation(j, state.step, epoch, v); });
+      log->line(validation_json(state.step, epoch, v));
       result.validation.push_back(v);
     }
     if (dp.comm) dp.comm->barrier("waiting for rank 0's validation");
@@ -491,11 +487,11 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
         result.losses.push_back(means["loss"]);
         if (lead) {
           bar->update(state.step, means);
-          log->line([&](JsonWriter& j) {
-            j.begin_object().field("type", "train").field("step", state.step).field("epoch", epoch).field("lr", lr);
-            for (const auto& [k, v] : means) j.field(k, v);
-            j.field("it_per_s", bar->rate_per_second()).field("minutes", minutes()).end_object();
-          });
+          nlohmann::ordered_json line{{"type", "train"}, {"step", state.step}, {"epoch", epoch}, {"lr", lr}};
+          for (const auto& [k, v] : means) line[k] = v;
+          line["it_per_s"] = bar->rate_per_second();
+          line["minutes"] = minutes();
+          log->line(line);
         }
         sums.clear();
         in_interval = 0;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 
@@ -26,7 +27,6 @@
 #include "nb/eval/metrics_report.h"
 #include "nb/geometry/so3.h"
 #include "nb/io/atomic_file.h"
-#include "nb/io/json_writer.h"
 #include "nb/io/path_checks.h"
 #include "nb/io/pose_io.h"
 #include "nb/torch/runtime.h"
@@ -92,33 +92,23 @@ void write_metrics(const std::string& path, const Evaluation& ev, size_t accepte
                    const LoopEdgeErrors& loop_errors,
                    const std::vector<std::pair<std::string, double>>& timing, double frames_per_s,
                    const std::vector<nb::OnlineSolve>& solves) {
-  nb::write_file_atomic(path, [&](std::ostream& os) {
-    nb::JsonWriter json(os);
-    json.begin_object();
-    for (const auto& [name, none, seven] : {std::tuple{"odometry", &ev.odometry, &ev.odometry_7dof},
-                                            std::tuple{"optimised", &ev.optimised, &ev.optimised_7dof}}) {
-      json.key(name).begin_object();
-      json.key("none").begin_object();
-      nb::write_metrics_json(json, *none);
-      json.end_object().key("7dof").begin_object();
-      nb::write_metrics_json(json, *seven);
-      json.end_object().end_object();
-    }
-    json.key("loops").begin_object().field("accepted", accepted).field("rejected", rejected);
-    json.field("edges", loop_errors.edges).field("edge_median_trans_err_m", loop_errors.median_trans_m);
-    json.field("edge_median_rot_err_deg", loop_errors.median_rot_deg).end_object();
-    json.key("timing_s").begin_object();
-    for (const auto& [stage, s] : timing) json.field(stage, s);
-    json.end_object();
-    json.field("frames_per_s", frames_per_s);
-    json.key("online_solves").begin_array();
-    for (const nb::OnlineSolve& s : solves)
-      json.begin_object().field("frame", s.frame).field("nodes", s.nodes).field("loop_edges", s.loop_edges)
-          .field("time_s", s.time_s).end_object();
-    json.end_array();
-    json.end_object();
-    os << "\n";
-  });
+  nlohmann::ordered_json json;
+  for (const auto& [name, none, seven] : {std::tuple{"odometry", &ev.odometry, &ev.odometry_7dof},
+                                          std::tuple{"optimised", &ev.optimised, &ev.optimised_7dof}})
+    json[name] = {{"none", nb::metrics_json(*none)}, {"7dof", nb::metrics_json(*seven)}};
+  json["loops"] = {{"accepted", accepted},
+                   {"rejected", rejected},
+                   {"edges", loop_errors.edges},
+                   {"edge_median_trans_err_m", loop_errors.median_trans_m},
+                   {"edge_median_rot_err_deg", loop_errors.median_rot_deg}};
+  json["timing_s"] = nlohmann::ordered_json::object();
+  for (const auto& [stage, s] : timing) json["timing_s"][stage] = s;
+  json["frames_per_s"] = frames_per_s;
+  json["online_solves"] = nlohmann::ordered_json::array();
+  for (const nb::OnlineSolve& s : solves)
+    json["online_solves"].push_back(nlohmann::ordered_json{
+        {"frame", s.frame}, {"nodes", s.nodes}, {"loop_edges", s.loop_edges}, {"time_s", s.time_s}});
+  nb::write_file_atomic(path, [&](std::ostream& os) { os << json.dump(2) << '\n'; });
 }
 
 int run(const Options& o) {

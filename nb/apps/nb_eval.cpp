@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <tuple>
 
@@ -130,10 +131,9 @@ int run(const Options& o) {
   }
   if (!o.json.empty()) {
     nb::write_file_atomic(o.json, [&](std::ostream& os) {
-      nb::JsonWriter json(os);
-      json.begin_object();
+      nlohmann::ordered_json json;
       if (rows.size() == 1 && !o.gt.empty()) {
-        nb::write_metrics_json(json, rows.front().second);
+        json = nb::metrics_json(rows.front().second);
       } else {
         // Top-level figures are the means over sequences, as papers report them; the segment errors over
         // the sequences that have segments (undefined, null, when none has).
@@ -157,16 +157,10 @@ int run(const Options& o) {
           mean.segments.insert(mean.segments.end(), m.segments.begin(), m.segments.end());
         }
         if (with_segments == 0) mean.t_err_pct = mean.r_err_deg_per_100m = std::nan("");
-        nb::write_metrics_json(json, mean);
-        json.key("sequences").begin_object();
-        for (const auto& [name, m] : rows) {
-          json.key(name).begin_object();
-          nb::write_metrics_json(json, m);
-          json.end_object();
-        }
-        json.end_object();
+        json = nb::metrics_json(mean);
+        for (const auto& [name, m] : rows) json["sequences"][name] = nb::metrics_json(m);
       }
-      json.end_object();
+      os << json.dump(2) << '\n';
     });
   }
   return 0;

@@ -1,28 +1,30 @@
 #include "nb/eval/metrics_report.h"
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 namespace nb {
 
-void write_metrics_json(JsonWriter& json, const OdometryMetrics& m) {
-  json.field("t_err_pct", m.t_err_pct)
-      .field("r_err_deg_per_100m", m.r_err_deg_per_100m)
-      .field("ate_m", m.ate_m)
-      .field("rpe_trans_m", m.rpe_trans_m)
-      .field("rpe_rot_deg", m.rpe_rot_deg)
-      .field("segments", m.segments.size())
-      .field("scale", m.scale)
-      .field("align", alignment_name(m.align))
-      .field("frames", m.frames)
-      .field("t_err_by_length_pct", m.t_err_by_length_pct)
-      .field("r_err_by_length_deg_per_100m", m.r_err_by_length_deg)
-      .field("ape_trans_rmse_m", m.ape_trans_rmse_m);
+nlohmann::ordered_json metrics_json(const OdometryMetrics& m) {
+  nlohmann::ordered_json j{{"t_err_pct", m.t_err_pct},
+                           {"r_err_deg_per_100m", m.r_err_deg_per_100m},
+                           {"ate_m", m.ate_m},
+                           {"rpe_trans_m", m.rpe_trans_m},
+                           {"rpe_rot_deg", m.rpe_rot_deg},
+                           {"segments", m.segments.size()},
+                           {"scale", m.scale},
+                           {"align", alignment_name(m.align)},
+                           {"frames", m.frames},
+                           {"t_err_by_length_pct", m.t_err_by_length_pct},
+                           {"r_err_by_length_deg_per_100m", m.r_err_by_length_deg},
+                           {"ape_trans_rmse_m", m.ape_trans_rmse_m}};
   if (m.rpe_delta_m > 0) {
-    json.field("rpe_delta_m", m.rpe_delta_m)
-        .field("rpe_delta_pairs", m.rpe_delta_pairs)
-        .field("rpe_delta_trans_rmse_m", m.rpe_delta_trans_rmse_m)
-        .field("rpe_delta_rot_rmse_deg", m.rpe_delta_rot_rmse_deg);
+    j["rpe_delta_m"] = m.rpe_delta_m;
+    j["rpe_delta_pairs"] = m.rpe_delta_pairs;
+    j["rpe_delta_trans_rmse_m"] = m.rpe_delta_trans_rmse_m;
+    j["rpe_delta_rot_rmse_deg"] = m.rpe_delta_rot_rmse_deg;
   }
+  return j;
 }
 
 void print_metrics_table(std::ostream& os, const std::vector<std::pair<std::string, OdometryMetrics>>& rows) {

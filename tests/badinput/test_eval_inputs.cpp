@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
@@ -67,7 +68,10 @@ TEST(BadInputEval, DegenerateAlignmentWritesNoNonFiniteFigure) {
   const CommandResult r = run_command(app("nb/nb_eval") + " --gt " + dir + "/gt.txt --est " + dir + "/short.txt --json " +
                                       dir + "/short.json");
   EXPECT_TRUE(exits_with(r, 0, "short"));
-  EXPECT_NE(read_text(dir + "/short.json").find("\"t_err_pct\": null"), std::string::npos) << read_text(dir + "/short.json");
+  const auto json = nlohmann::json::parse(read_text(dir + "/short.json"));
+  EXPECT_TRUE(json.at("t_err_pct").is_null()) << json;
+  EXPECT_TRUE(json.at("r_err_deg_per_100m").is_null()) << json;
+  EXPECT_EQ(json.at("segments"), 0) << json;
 }
 
 TEST(BadInputEval, BatchMeansLeaveOutUndefinedSegmentErrors) {
@@ -80,11 +84,10 @@ TEST(BadInputEval, BatchMeansLeaveOutUndefinedSegmentErrors) {
   const CommandResult r = run_command(app("nb/nb_eval") + " --gt-dir " + dir + "/gt --est-dir " + dir + "/est --json " +
                                       dir + "/all.json");
   ASSERT_TRUE(exits_with(r, 0, "02"));
-  const std::string json = read_text(dir + "/all.json");
-  const double top = std::stod(json.substr(json.find("\"t_err_pct\": ") + 13));
-  const size_t seq01 = json.find("\"01\"");
-  ASSERT_NE(seq01, std::string::npos) << json;
-  EXPECT_EQ(top, std::stod(json.substr(json.find("\"t_err_pct\": ", seq01) + 13))) << json;
+  const auto json = nlohmann::json::parse(read_text(dir + "/all.json"));
+  const double top = json.at("t_err_pct");
+  EXPECT_EQ(top, json.at("sequences").at("01").at("t_err_pct").get<double>()) << json;
+  EXPECT_TRUE(json.at("sequences").at("02").at("t_err_pct").is_null()) << json;
   EXPECT_GT(top, 50) << json;
 }
 
@@ -130,7 +133,7 @@ TEST(BadInputEval, DevicesAreWrittenThroughNotReplaced) {
   }
   reader.join();
   EXPECT_TRUE(exits_with(r, 0, "t_err"));
-  EXPECT_NE(received.find("\"ate_m\""), std::string::npos) << received;
+  EXPECT_TRUE(nlohmann::json::parse(received).at("ate_m").is_number()) << received;
   EXPECT_TRUE(fs::is_fifo(fifo));
 }
 
@@ -140,7 +143,7 @@ TEST(BadInputEval, AnOutputThroughASymlinkReplacesTheFileAndKeepsTheLink) {
   fs::create_symlink(c.dir + "/real/m.json", c.dir + "/m.json");
   EXPECT_TRUE(exits_with(c.eval("--json " + c.dir + "/m.json"), 0, "t_err"));
   EXPECT_TRUE(fs::is_symlink(c.dir + "/m.json"));
-  EXPECT_NE(read_text(c.dir + "/real/m.json").find("\"ate_m\""), std::string::npos);
+  EXPECT_TRUE(nlohmann::json::parse(read_text(c.dir + "/real/m.json")).at("ate_m").is_number());
 }
 
 TEST(BadInputEval, AnOutputFolderBlockedByAFileIsNamed) {

@@ -1,6 +1,7 @@
 // nb_posegraph on bad input: non-finite or absurd numbers refused on read with file:line, graphs with
 // nothing to optimise, configs with bad values, outputs onto inputs or into unwritable places.
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "backend/pose_graph/g2o_io.h"
 #include "badinput/fixtures.h"
@@ -72,9 +73,10 @@ TEST(BadInputPosegraph, NothingToOptimiseWritesTheInputUnchanged) {
                                out = posegraph::read_g2o(dir + "/out.g2o").graph;
     ASSERT_EQ(in.nodes.size(), out.nodes.size());
     for (const auto& [id, T] : in.nodes) EXPECT_TRUE(T.isApprox(out.nodes.at(id), 1e-12)) << id;
-    const std::string json = read_text(dir + "/r.json");
-    EXPECT_NE(json.find("\"iterations\": 0"), std::string::npos) << json;
-    EXPECT_NE(json.find("\"termination\": \"nothing_to_optimise\""), std::string::npos) << json;
+    const auto json = nlohmann::json::parse(read_text(dir + "/r.json"));
+    EXPECT_EQ(json.at("iterations"), 0) << json;
+    EXPECT_EQ(json.at("termination"), "nothing_to_optimise") << json;
+    EXPECT_EQ(json.at("final_chi2"), json.at("initial_chi2")) << json;
   }
 }
 

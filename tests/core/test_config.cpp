@@ -1,15 +1,16 @@
 // Validated YAML config (unknown keys, wrong types, NaN, repeated keys, base files, --set overrides),
-// JSON writer and atomic files.
+// the metrics' JSON (non-finite figures as null) and atomic files.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <limits>
+#include <nlohmann/json.hpp>
 
 #include "nb/config/config_reader.h"
+#include "nb/eval/metrics_report.h"
 #include "nb/io/atomic_file.h"
-#include "nb/io/json_writer.h"
 #include "support/error_message.h"
 #include "support/test_data.h"
 
@@ -196,13 +197,23 @@ TEST(ConfigReader, SetOnAnEmptyFileNamesTheKey) {
             std::string::npos);
 }
 
-TEST(JsonWriter, NestedObjectsArraysAndEscapes) {
-  std::ostringstream os;
-  nb::JsonWriter json(os, false);
-  json.begin_object().field("a", 1).field("s", std::string("q\"\n")).key("v").value(std::vector<double>{1.5, 2});
-  json.key("o").begin_object().field("nan", std::nan("")).field("b", true).end_object();
-  json.key("l").begin_array().value(1).value("x").end_array().end_object();
-  EXPECT_EQ(os.str(), R"({"a":1,"s":"q\"\n","v":[1.5,2],"o":{"nan":null,"b":true},"l":[1,"x"]})");
+TEST(MetricsJson, NonFiniteFiguresAreWrittenAsNullInOrder) {
+  nb::OdometryMetrics m;
+  const double inf = std::numeric_limits<double>::infinity();
+  m.t_err_pct = std::nan("");
+  m.ate_m = inf;
+  m.rpe_trans_m = -inf;
+  m.scale = 1.25;
+  m.t_err_by_length_pct = {1.5, std::nan("")};
+  const auto j = nlohmann::ordered_json::parse(nb::metrics_json(m).dump(2));  // parse fails on NaN / Infinity text
+  EXPECT_EQ(j.begin().key(), "t_err_pct");
+  EXPECT_TRUE(j.at("t_err_pct").is_null());
+  EXPECT_TRUE(j.at("ate_m").is_null());
+  EXPECT_TRUE(j.at("rpe_trans_m").is_null());
+  EXPECT_EQ(j.at("t_err_by_length_pct"), nlohmann::ordered_json::parse("[1.5, null]"));
+  EXPECT_EQ(j.at("scale").get<double>(), 1.25);
+  EXPECT_EQ(j.at("align"), "none");
+  EXPECT_FALSE(j.contains("rpe_delta_m"));  // only when evo's RPE was computed
 }
 
 TEST(AtomicFile, FailedWriteLeavesTargetUntouched) {

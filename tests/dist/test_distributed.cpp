@@ -8,10 +8,12 @@
 #include <torch/torch.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -93,6 +95,14 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
+// The lines of a log.jsonl, parsed; one that does not parse (still being written) is a discarded value.
+std::vector<nlohmann::json> read_jsonl(const std::string& path) {
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(read_file(path));
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line, nullptr, false));
+  return lines;
+}
+
 // A 40-frame synthetic sequence at the tiny preset's size, made once per test binary (a worker rank
 // gets its parent's through NB_DIST_DATA).
 const std::string& tiny_data() {
@@ -141,10 +151,12 @@ TEST(Distributed, TwoRanksTrainToIdenticalParameters) {
   EXPECT_EQ(sum0, sum1);
   // Rank 0 alone writes the run's files: one log line per interval, not one per rank.
   EXPECT_TRUE(fs::exists(dir + "/run/checkpoint.pt"));
-  std::istringstream lines(read_file(dir + "/run/log.jsonl"));
-  int train_lines = 0;
-  for (std::string line; std::getline(lines, line);) train_lines += line.find("\"type\":\"train\"") != std::string::npos;
-  EXPECT_EQ(train_lines, 3);
+  std::vector<long long> train_steps;
+  for (const nlohmann::json& line : read_jsonl(dir + "/run/log.jsonl")) {
+    EXPECT_TRUE(line.is_object()) << read_file(dir + "/run/log.jsonl");
+    if (line.is_object() && line.value("type", "") == "train") train_steps.push_back(line.at("step").get<long long>());
+  }
+  EXPECT_EQ(train_steps, (std::vector<long long>{2, 4, 6}));  // log_every 2 of 6 steps
 
   // Resumed on both ranks from rank 0's checkpoint, they stay identical.
   pids.clear();
@@ -189,9 +201,13 @@ TEST(Distributed, KilledRankStopsThePeerWithAnError) {
                          dir + "/rank" + std::to_string(r) + ".log"));
   // Wait until rank 0 has logged a step (both ranks are in the training loop), then kill rank 1.
   const auto deadline = Clock::now() + std::chrono::seconds(120);
-  while (read_file(dir + "/run/log.jsonl").find("\"step\":2") == std::string::npos && Clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  ASSERT_NE(read_file(dir + "/run/log.jsonl").find("\"step\":2"), std::string::npos) << read_file(dir + "/rank0.log");
+  const auto logged_step_2 = [&] {
+    const std::vector<nlohmann::json> lines = read_jsonl(dir + "/run/log.jsonl");
+    return std::any_of(lines.begin(), lines.end(),
+                       [](const nlohmann::json& l) { return l.is_object() && l.value("step", -1) == 2; });
+  };
+  while (!logged_step_2() && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(logged_step_2()) << read_file(dir + "/rank0.log");
   ::kill(pids[1], SIGKILL);
   ::waitpid(pids[1], nullptr, 0);
   const auto killed = Clock::now();

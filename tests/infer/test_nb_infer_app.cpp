@@ -62,12 +62,14 @@ TEST(NbInferApp, LoopClosingOnAHeldOutLoopedRouteLowersTheAte) {
   for (const char* file : {"odometry.txt", "optimised.txt", "loops.txt", "graph.g2o", "metrics.json", "top_view.png"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
   const auto m = nlohmann::json::parse(slurp(out + "/metrics.json"));
-  EXPECT_GT(m["loops"]["accepted"].get<int>(), 0) << slurp(log);
-  EXPECT_EQ(m["loops"]["rejected"].get<int>(), 0) << slurp(log);
-  const double odometry_ate = m["odometry"]["none"]["ate_m"], optimised_ate = m["optimised"]["none"]["ate_m"];
+  EXPECT_GT(m.at("loops").at("accepted").get<int>(), 0) << slurp(log);
+  EXPECT_EQ(m.at("loops").at("rejected").get<int>(), 0) << slurp(log);
+  const double odometry_ate = m.at("odometry").at("none").at("ate_m"),
+               optimised_ate = m.at("optimised").at("none").at("ate_m");
   EXPECT_LT(optimised_ate, odometry_ate) << slurp(log);
-  EXPECT_EQ(m["online_solves"].size(), m["loops"]["accepted"].get<size_t>());
-  EXPECT_GT(m["frames_per_s"].get<double>(), 0);
+  EXPECT_EQ(m.at("optimised").at("7dof").at("align"), "7dof");
+  EXPECT_EQ(m.at("online_solves").size(), m.at("loops").at("accepted").get<size_t>());
+  EXPECT_GT(m.at("frames_per_s").get<double>(), 0);
 }
 
 TEST(NbInferApp, BadInputsAreNamedBeforeAnyWork) {

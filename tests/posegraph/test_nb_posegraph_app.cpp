@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "backend/pose_graph/g2o_io.h"
@@ -38,13 +39,17 @@ TEST(NbPosegraphApp, WritesGraphTrajectoryAndReport) {
   EXPECT_EQ(nb::read_kitti_poses(dir + "/out.txt").size(), 9u);
   const double chi2 = nb::posegraph::graph_chi2(out);
 
-  const std::string json = slurp(dir + "/report.json");
-  for (const char* key : {"\"nodes\": 9", "\"edges\": 11", "\"initial_chi2\"", "\"final_chi2\"", "\"iterations\"",
-                          "\"time_s\"", "\"termination\": \"convergence\"", "\"rejected_loops\": []"})
-    EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
-  const size_t at = json.find("\"final_chi2\": ");
-  ASSERT_NE(at, std::string::npos);
-  EXPECT_NEAR(std::stod(json.substr(at + 14)), chi2, 1e-6 * chi2);  // the written graph has that chi2
+  const auto json = nlohmann::json::parse(slurp(dir + "/report.json"));
+  EXPECT_EQ(json.at("nodes"), 9) << json;
+  EXPECT_EQ(json.at("edges"), 11) << json;
+  EXPECT_EQ(json.at("init"), "chordal") << json;
+  EXPECT_EQ(json.at("left_out_at_start"), 0) << json;  // no kernel, no rejection: the plain chordal start
+  EXPECT_GE(json.at("initial_chi2").get<double>(), json.at("final_chi2").get<double>()) << json;
+  EXPECT_GT(json.at("iterations").get<int>(), 0) << json;
+  EXPECT_GE(json.at("time_s").get<double>(), 0) << json;
+  EXPECT_EQ(json.at("termination"), "convergence") << json;
+  EXPECT_EQ(json.at("rejected_loops"), nlohmann::json::array()) << json;
+  EXPECT_NEAR(json.at("final_chi2").get<double>(), chi2, 1e-6 * chi2);  // the written graph has that chi2
 }
 
 TEST(NbPosegraphApp, ConfigIsReadAndFlagsOverrideIt) {
@@ -57,9 +62,8 @@ TEST(NbPosegraphApp, ConfigIsReadAndFlagsOverrideIt) {
   auto iterations = [&](const std::string& args) {
     const std::string cmd = run + " " + args + " --json " + dir + "/report.json > " + dir + "/log.txt";
     EXPECT_EQ(std::system(cmd.c_str()), 0) << slurp(dir + "/log.txt");
-    const std::string json = slurp(dir + "/report.json");
-    const size_t at = json.find("\"iterations\": ");
-    return at == std::string::npos ? -1 : std::stoi(json.substr(at + 14));
+    const auto json = nlohmann::json::parse(slurp(dir + "/report.json"), nullptr, false);
+    return json.is_object() ? json.value("iterations", -1) : -1;
   };
   const int capped = iterations("--config " + dir + "/one.yaml");
   const int overridden = iterations("--config " + dir + "/one.yaml --max-iters 100");

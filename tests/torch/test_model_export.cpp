@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "infer/exported_models.h"
 #include "nb/base/error.h"
@@ -60,8 +61,10 @@ TEST(ModelExport, TorchScriptGivesTheTrainingModulesOutputsInCppAndPython) {
   EXPECT_EQ(depth.attr("height").toInt(), 64);
   EXPECT_DOUBLE_EQ(depth.attr("min_depth").toDouble(), 0.5);
   EXPECT_DOUBLE_EQ(depth.attr("max_depth").toDouble(), 80.0);
-  EXPECT_NE(pose.attr("metadata").toStringRef().find("\"edge_order\":[[0,1],[0,2],[1,0],[1,2],[2,0],[2,1]]"),
-            std::string::npos);
+  const auto metadata = nlohmann::json::parse(pose.attr("metadata").toStringRef());
+  EXPECT_EQ(metadata.at("format"), "neuralbundler-model-1");
+  EXPECT_EQ(metadata.at("edge_order"), nlohmann::json::parse("[[0,1],[0,2],[1,0],[1,2],[2,0],[2,1]]"));
+  EXPECT_EQ(metadata.at("training_config").at("data").at("width"), 128);
 
   nets.depth->eval();
   nets.pose->eval();
