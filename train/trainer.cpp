@@ -51,7 +51,7 @@ class StopSignals {
   void (*term_)(int);
 };
 
-int64_t parameter_count(torch::nn::Module& m) {
+int64_t parameter_count(const torch::nn::Module& m) {
   int64_t n = 0;
   for (const auto& p : m.parameters()) n += p.numel();
   return n;
@@ -98,6 +98,36 @@ nlohmann::ordered_json validation_json(long long step, size_t epoch, const Seque
           {"yaw_slope", v.motion.yaw.slope_through_origin()},
           {"yaw_corr", v.motion.yaw.correlation_through_origin()}};
 }
+
+nlohmann::ordered_json train_json(long long step, size_t epoch, double lr, const std::map<std::string, double>& means,
+                                  double it_per_s, double minutes) {
+  nlohmann::ordered_json line{{"type", "train"}, {"step", step}, {"epoch", epoch}, {"lr", lr}};
+  for (const auto& [k, v] : means) line[k] = v;
+  line["it_per_s"] = it_per_s;
+  line["minutes"] = minutes;
+  return line;
+}
+
+// The loss terms of the steps since the last log line.
+class Interval {
+ public:
+  void add(const std::map<std::string, double>& terms) {
+    for (const auto& [k, v] : terms) sums_[k] += v;
+    ++steps_;
+  }
+  // Their means; starts the next interval.
+  std::map<std::string, double> take_means() {
+    std::map<std::string, double> means;
+    for (const auto& [k, v] : sums_) means[k] = v / steps_;
+    sums_.clear();
+    steps_ = 0;
+    return means;
+  }
+
+ private:
+  std::map<std::string, double> sums_;
+  int steps_ = 0;
+};
 
 void print_validation(const SequenceValidation& v) {
   char buf[512];
@@ -369,19 +399,46 @@ void start_data_parallel(DataParallel& dp, Model& m, size_t windows) {
   dp.buckets = std::make_unique<GradientBuckets>(params, comm);
 }
 
+// The config's device; a distributed rank on CUDA takes the GPU of its local rank.
+c10::Device training_device(const TrainConfig& c, const DistributedOptions& dist) {
+  const c10::Device device = select_device(c.device);
+  if (!device.is_cuda() || !dist.enabled()) return device;
+  const int gpus = static_cast<int>(torch::cuda::device_count());
+  const int local = dist.local_rank >= 0 ? dist.local_rank : dist.rank % gpus;
+  if (local >= gpus) fail("local rank ", local, " but this machine has ", gpus, " GPU(s)");
+  const c10::Device gpu(c10::kCUDA, static_cast<c10::DeviceIndex>(local));
+  c10::impl::VirtualGuardImpl(c10::kCUDA).setDevice(gpu);  // ops on "the current GPU" use this one
+  return gpu;
+}
+
+// The start-up lines: every rank its shard, rank 0 the nets and memory.
+void print_start(const TrainConfig& c, const Model& m, const DataParallel& dp, const WindowLoader& loader,
+                 size_t windows, const c10::Device& device, long long per_epoch, long long total, bool resume,
+                 const std::string& who) {
+  const int world = dp.comm ? dp.comm->world_size() : 1;
+  std::cerr << who << "device " << describe_device(device) << (dp.comm ? ", " + dp.comm->backend() : "") << ", "
+            << loader.shard_size() << " training windows" << (dp.comm ? " (its shard of " + std::to_string(windows) + ")" : "")
+            << ", " << per_epoch << " steps/epoch, " << total << " steps" << (resume ? ", resuming at step " : "")
+            << (resume ? std::to_string(m.state.step) : std::string()) << "\n";
+  if (dp.comm && dp.comm->rank() != 0) return;
+  const auto [rss0, peak0] = process_memory_mib();
+  std::cerr << "nb_train: depth net ResNet-" << c.depth.encoder_depth << " " << parameter_count(*m.depth)
+            << " parameters, pose net " << parameter_count(*m.pose) << " parameters ("
+            << 4.0 * static_cast<double>(parameter_count(*m.depth) + parameter_count(*m.pose)) / (1 << 20)
+            << " MiB fp32); process memory " << rss0 << " MiB"
+            << (dp.comm ? "; effective batch " + std::to_string(world * c.loader.batch_size) + " over " +
+                              std::to_string(world) + " ranks, " + std::to_string(dp.buckets->bucket_count()) +
+                              " gradient buckets"
+                        : std::string())
+            << "\n";
+}
+
 }  // namespace
 
 TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& dist) {
   namespace fs = std::filesystem;
   if (c.threads > 0) set_torch_threads(c.threads);
-  c10::Device device = select_device(c.device);
-  if (device.is_cuda() && dist.enabled()) {
-    const int gpus = static_cast<int>(torch::cuda::device_count());
-    const int local = dist.local_rank >= 0 ? dist.local_rank : dist.rank % gpus;
-    if (local >= gpus) fail("local rank ", local, " but this machine has ", gpus, " GPU(s)");
-    device = c10::Device(c10::kCUDA, static_cast<c10::DeviceIndex>(local));
-    c10::impl::VirtualGuardImpl(c10::kCUDA).setDevice(device);  // ops on "the current GPU" use this one
-  }
+  const c10::Device device = training_device(c, dist);
   torch::manual_seed(c.seed);
   const YAML::Node resolved = train_config_to_yaml(c);
 
@@ -414,22 +471,8 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
     if (resume) truncate_log(log_path, state.step);
   }
 
-  const auto [rss0, peak0] = process_memory_mib();
   const std::string who = dp.comm ? "nb_train: rank " + std::to_string(rank) + " of " + std::to_string(world) + ": " : "nb_train: ";
-  std::cerr << who << "device " << describe_device(device) << (dp.comm ? ", " + dp.comm->backend() : "") << ", "
-            << loader.shard_size() << " training windows" << (dp.comm ? " (its shard of " + std::to_string(dataset.size()) + ")" : "")
-            << ", " << per_epoch << " steps/epoch, " << total << " steps" << (resume ? ", resuming at step " : "")
-            << (resume ? std::to_string(state.step) : std::string()) << "\n";
-  if (lead)
-    std::cerr << "nb_train: depth net ResNet-" << c.depth.encoder_depth << " " << parameter_count(*m.depth)
-              << " parameters, pose net " << parameter_count(*m.pose) << " parameters ("
-              << 4.0 * static_cast<double>(parameter_count(*m.depth) + parameter_count(*m.pose)) / (1 << 20)
-              << " MiB fp32); process memory " << rss0 << " MiB"
-              << (dp.comm ? "; effective batch " + std::to_string(world * c.loader.batch_size) + " over " +
-                                std::to_string(world) + " ranks, " + std::to_string(dp.buckets->bucket_count()) +
-                                " gradient buckets"
-                          : std::string())
-              << "\n";
+  print_start(c, m, dp, loader, dataset.size(), device, per_epoch, total, resume, who);
 
   std::optional<RunLog> log;
   if (lead) log.emplace(log_path);
@@ -460,8 +503,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   const auto break_line = [&] {
     if (bar) bar->break_line();
   };
-  std::map<std::string, double> sums;
-  int in_interval = 0;
+  Interval interval;
   bool stopping = false, budget_spent = false, validated_last = false;
 
   while (state.step < total && !stopping && !budget_spent) {
@@ -478,23 +520,14 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
         throw;
       }
       validated_last = false;
-      const double lr = step.lr;
-      for (const auto& [k, v] : step.terms) sums[k] += v;
-      ++in_interval;
+      interval.add(step.terms);
       if (state.step % c.log_every == 0 || state.step == total) {
-        std::map<std::string, double> means;
-        for (const auto& [k, v] : sums) means[k] = v / in_interval;
-        result.losses.push_back(means["loss"]);
+        const auto means = interval.take_means();
+        result.losses.push_back(means.at("loss"));
         if (lead) {
           bar->update(state.step, means);
-          nlohmann::ordered_json line{{"type", "train"}, {"step", state.step}, {"epoch", epoch}, {"lr", lr}};
-          for (const auto& [k, v] : means) line[k] = v;
-          line["it_per_s"] = bar->rate_per_second();
-          line["minutes"] = minutes();
-          log->line(line);
+          log->line(train_json(state.step, epoch, step.lr, means, bar->rate_per_second(), minutes()));
         }
-        sums.clear();
-        in_interval = 0;
       }
       if (state.step % c.checkpoint_every == 0) save();
       if (c.validate_every > 0 && state.step % c.validate_every == 0 && validating) {
