@@ -45,7 +45,7 @@ loader:
   hue: 0.05
 optim:
   lr: 1.0e-4
-  pose_lr_scale: 1.0       # one lr for both nets, as the paper (synth.yaml: 5)
+  pose_lr_scale: 1.0       # one lr for both nets, as the paper
   beta1: 0.9
   beta2: 0.999
   lr_halve_every: 0.2

@@ -22,7 +22,7 @@ torch::jit::Module load_module(const std::string& path, const c10::Device& devic
   for (const char* attr : {"height", "width", "window", "min_depth", "max_depth", "metadata"})
     if (!m.hasattr(attr)) fail(path, ": not a NeuralBundler export (no attribute '", attr, "')");
   const auto meta = nlohmann::json::parse(m.attr("metadata").toStringRef(), nullptr, false);
-  if (meta.is_discarded() || !meta.is_object() || meta.value("format", "") != "neuralbundler-model-1")
+  if (meta.is_discarded() || !meta.is_object() || !meta.contains("format") || meta["format"] != "neuralbundler-model-1")
     fail(path, ": unknown export format (expected metadata with format neuralbundler-model-1)");
   m.eval();
   return m;

@@ -128,6 +128,27 @@ std::string read_text(const std::string& path) {
 
 std::string checkpoint_path(const std::string& dir) { return (fs::path(dir) / "checkpoint.pt").string(); }
 
+namespace {
+
+// Checkpoints written before optim.pose_lr_scale hold one Adam group over the same parameters in the same
+// order (depth net, then pose net): their per-parameter state is moved onto the two groups.
+void load_optimiser(torch::optim::Adam& adam, torch::serialize::InputArchive& archive) {
+  try {
+    adam.load(archive);
+    return;
+  } catch (const c10::Error&) {
+    if (adam.param_groups().size() == 1) throw;
+  }
+  std::vector<torch::Tensor> params;
+  for (auto& group : adam.param_groups())
+    for (const auto& p : group.params()) params.push_back(p);
+  torch::optim::Adam single(params, static_cast<const torch::optim::AdamOptions&>(adam.defaults()));
+  single.load(archive);
+  for (auto& [key, state] : single.state()) adam.state()[key] = std::move(state);
+}
+
+}  // namespace
+
 std::vector<torch::optim::OptimizerParamGroup> optimiser_groups(DepthNet& depth, PoseNet& pose) {
   return {torch::optim::OptimizerParamGroup(depth->parameters()), torch::optim::OptimizerParamGroup(pose->parameters())};
 }
@@ -165,7 +186,7 @@ TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pos
     pose->load(pose_ar);
     if (optimiser) {
       root.read("optimiser", optim_ar);
-      optimiser->load(optim_ar);
+      load_optimiser(*optimiser, optim_ar);
     }
     torch::Tensor step, rng;
     root.read("step", step);

@@ -99,9 +99,9 @@ nlohmann::ordered_json validation_json(long long step, size_t epoch, const Seque
           {"yaw_corr", v.motion.yaw.correlation_through_origin()}};
 }
 
-nlohmann::ordered_json train_json(long long step, size_t epoch, double lr, const std::map<std::string, double>& means,
-                                  double it_per_s, double minutes) {
-  nlohmann::ordered_json line{{"type", "train"}, {"step", step}, {"epoch", epoch}, {"lr", lr}};
+nlohmann::ordered_json train_json(long long step, size_t epoch, double lr, double pose_lr,
+                                  const std::map<std::string, double>& means, double it_per_s, double minutes) {
+  nlohmann::ordered_json line{{"type", "train"}, {"step", step}, {"epoch", epoch}, {"lr", lr}, {"pose_lr", pose_lr}};
   for (const auto& [k, v] : means) line[k] = v;
   line["it_per_s"] = it_per_s;
   line["minutes"] = minutes;
@@ -526,7 +526,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
         result.losses.push_back(means.at("loss"));
         if (lead) {
           bar->update(state.step, means);
-          log->line(train_json(state.step, epoch, step.lr, means, bar->rate_per_second(), minutes()));
+          log->line(train_json(state.step, epoch, step.lr, step.lr * c.pose_lr_scale, means, bar->rate_per_second(), minutes()));
         }
       }
       if (state.step % c.checkpoint_every == 0) save();

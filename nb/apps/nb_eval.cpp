@@ -160,7 +160,8 @@ int run(const Options& o) {
         json = nb::metrics_json(mean);
         for (const auto& [name, m] : rows) json["sequences"][name] = nb::metrics_json(m);
       }
-      os << json.dump(2) << '\n';
+      // A sequence name that is not UTF-8 (a file name) must not stop the report.
+      os << json.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << '\n';
     });
   }
   return 0;

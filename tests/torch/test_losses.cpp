@@ -150,6 +150,17 @@ TEST(CrossCheck, MatchesIndependentPythonImplementation) {
   dump.add("out_window_loss_both", nb::window_loss(batch, disps, poses, o).total);
   o.automask = false;
   dump.add("out_window_loss_min_reprojection", nb::window_loss(batch, disps, poses, o).total);
+  {
+    // Pixels without a usable source leave the minimum as +inf before they are dropped: no NaN may reach
+    // the gradients.
+    o.automask = true;
+    auto p = poses.clone().requires_grad_(true);
+    auto d = disps[0].clone().requires_grad_(true);
+    nb::window_loss(batch, {d, disps[1]}, p, o).total.backward();
+    EXPECT_TRUE(torch::isfinite(p.grad()).all().item<bool>());
+    EXPECT_TRUE(torch::isfinite(d.grad()).all().item<bool>());
+    EXPECT_GT(p.grad().abs().sum().item<double>(), 0);
+  }
   dump.close();
   const auto script = std::filesystem::path(__FILE__).parent_path() / "cross_check.py";
   const std::string cmd = std::string(python) + " " + script.string() + " " + dir + " > " + dir + "/result.txt 2>&1";

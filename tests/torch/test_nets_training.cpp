@@ -4,6 +4,8 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <string>
+#include <type_traits>
 
 #include "nb/config/config_reader.h"
 #include "nb/geometry/window_edges.h"
@@ -188,6 +190,25 @@ TEST(Checkpoint, RoundTripRestoresNetsOptimiserAndStep) {
   EXPECT_TRUE(torch::allclose(depth->forward(x)[0], depth2->forward(x)[0]));
   EXPECT_EQ(adam2.state().size(), adam.state().size());
   EXPECT_THROW(nb::load_checkpoint(dir + "/missing", depth2, pose2, nullptr), nb::Error);
+
+  // The trainer's two groups (depth net, pose net) take the one group of a checkpoint written before
+  // optim.pose_lr_scale: the same moments on the same parameters.
+  torch::optim::Adam grouped(nb::optimiser_groups(depth2, pose2), torch::optim::AdamOptions(1e-3));
+  EXPECT_EQ(nb::load_checkpoint(dir, depth2, pose2, &grouped).step, 42);
+  ASSERT_EQ(grouped.state().size(), adam.state().size());
+  const torch::Tensor p = pose->parameters().back();
+  const torch::Tensor p2 = pose2->parameters().back();
+  const auto moment = [](auto& a, const torch::Tensor& t) {  // generic: the key type below depends on it
+    // The state's key is the parameter's TensorImpl: printed in libtorch 1.13, the pointer itself in 2.x.
+    using Key = typename std::decay_t<decltype(a.state())>::key_type;
+    Key key;
+    if constexpr (std::is_same_v<Key, std::string>)
+      key = c10::guts::to_string(t.unsafeGetTensorImpl());
+    else
+      key = t.unsafeGetTensorImpl();
+    return static_cast<torch::optim::AdamParamState&>(*a.state().at(key)).exp_avg();
+  };
+  EXPECT_TRUE(torch::equal(moment(adam, p), moment(grouped, p2)));
 }
 
 }  // namespace
