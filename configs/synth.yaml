@@ -49,7 +49,7 @@ loader:
   hue: 0.05
 optim:
   lr: 2.0e-4
-  pose_lr_scale: 1.0      # 5 halves the held-out loop route's error but made the demo worse (README, nb_train)
+  pose_lr_scale: 1.0      # the pose net's lr relative to lr; README, nb_train, has the runs with 5 and 10
   beta1: 0.9
   beta2: 0.999
   lr_halve_every: 0.34     # 2e-4, 1e-4, 5e-5: a calmer pose net at the end
