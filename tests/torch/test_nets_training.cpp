@@ -211,19 +211,23 @@ TEST(Checkpoint, RoundTripRestoresNetsOptimiserAndStep) {
   EXPECT_TRUE(torch::equal(moment(adam, p), moment(grouped, p2)));
 }
 
+// configs/tiny.yaml on a tiny synthetic sequence written to dir/data, training into dir/run.
+nb::TrainConfig tiny_config(const std::string& dir) {
+  nb::test::write_tiny_sequence(dir + "/data");
+  const auto config_path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml";
+  YAML::Node root = nb::load_yaml_file(config_path.string());
+  nb::apply_yaml_override(root, "data.root=" + dir + "/data");
+  nb::apply_yaml_override(root, "out_dir=" + dir + "/run");
+  return nb::read_train_config(root, config_path.string());
+}
+
 }  // namespace
 
 // configs/tiny.yaml on a small synthetic world: the loss must fall and the pose net's consecutive-frame
 // translation error must drop well below the untrained net's (which predicts almost no motion).
 TEST(Training, TinyRunReducesLossAndPoseError) {
   const std::string dir = nb::test::temp_dir("torch_tiny_train");
-  nb::test::write_tiny_sequence(dir + "/data");
-
-  const auto config_path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml";
-  YAML::Node root = nb::load_yaml_file(config_path.string());
-  nb::apply_yaml_override(root, "data.root=" + dir + "/data");
-  nb::apply_yaml_override(root, "out_dir=" + dir + "/run");
-  const nb::TrainConfig c = nb::read_train_config(root, config_path.string());
+  const nb::TrainConfig c = tiny_config(dir);
 
   // The untrained nets exactly as train() builds them (same seed).
   torch::manual_seed(c.seed);
@@ -282,13 +286,7 @@ TEST(Training, TinyRunReducesLossAndPoseError) {
 // optim.pose_lr_scale: Adam's first step moves every parameter with a non-zero gradient by lr * g / (|g| + eps),
 // so the largest move is the group's lr: optim.lr in the depth net, pose_lr_scale times it in the pose net.
 TEST(Training, PoseLrScaleGivesThePoseNetItsOwnStepSize) {
-  const std::string dir = nb::test::temp_dir("torch_pose_lr");
-  nb::test::write_tiny_sequence(dir + "/data");
-  const auto config_path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml";
-  YAML::Node root = nb::load_yaml_file(config_path.string());
-  nb::apply_yaml_override(root, "data.root=" + dir + "/data");
-  nb::apply_yaml_override(root, "out_dir=" + dir + "/run");
-  nb::TrainConfig c = nb::read_train_config(root, config_path.string());
+  nb::TrainConfig c = tiny_config(nb::test::temp_dir("torch_pose_lr"));
   c.max_steps = 1;
   c.val_sequences.clear();
   c.lr = 1e-3;
