@@ -49,12 +49,23 @@ torch::Tensor depth_at(const WindowBatch& level, const torch::Tensor& disp, cons
   return disp_to_depth(sized, o.min_depth, o.max_depth).view({B, N, 1, h, w});
 }
 
+// Auto-masking's per-edge error of the unwarped source at one level (no gradient); empty without
+// auto-masking. It depends on the images only, so it is computed once per image size.
+std::vector<torch::Tensor> unwarped_errors(const WindowBatch& level, const WindowLossOptions& o) {
+  if (!o.automask || o.temporal <= 0) return {};
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> out;
+  for (const auto& [i, j] : pose_edges(static_cast<int>(level.frames.size(1))))
+    out.push_back(photometric_error(level.frames.select(1, j), level.frames.select(1, i), o.ssim_weight));
+  return out;
+}
+
 // The temporal photometric term at one level: for every edge (i, j), view i rebuilt from view j with D_i
 // and T_ij (T: [B, E, 4, 4]); the sum over edges of each edge's mean error over its valid pixels.
-// Auto-masking drops the pixels where the unwarped source already matches better (static or textureless);
-// minimum reprojection takes, per pixel of each target, the best of its sources.
+// Auto-masking drops the pixels where the unwarped source (`unwarped`, per edge) already matches better
+// (static or textureless); minimum reprojection takes, per pixel of each target, the best of its sources.
 torch::Tensor temporal_term(const WindowBatch& level, const torch::Tensor& depth, const torch::Tensor& T,
-                            const WindowLossOptions& o) {
+                            const std::vector<torch::Tensor>& unwarped, const WindowLossOptions& o) {
   const int64_t N = level.frames.size(1);
   const auto edges = pose_edges(static_cast<int>(N));
   const auto frame = [&](int64_t i) { return level.frames.select(1, i); };
@@ -75,11 +86,7 @@ torch::Tensor temporal_term(const WindowBatch& level, const torch::Tensor& depth
     const auto syn = torch_geo::synthesise_view(frame(j), depth.select(1, i), T.select(1, static_cast<int64_t>(e)),
                                                 level.K, level.K_inv);
     const auto pe = photometric_error(syn.image, frame(i), o.ssim_weight);
-    torch::Tensor use = torch::ones_like(pe, torch::kBool);
-    if (o.automask) {
-      torch::NoGradGuard no_grad;
-      use = photometric_error(frame(j), frame(i), o.ssim_weight) >= pe;
-    }
+    const torch::Tensor use = o.automask ? unwarped[e] >= pe : torch::ones_like(pe, torch::kBool);
     errors[i].push_back(pe);
     usable[i].push_back(use);
   }
@@ -114,6 +121,7 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
   const auto zero = torch::zeros({}, batch.frames.options());
   // The temporal term's own level (coarse-to-fine): every scale's depth resized to it.
   const WindowBatch coarse = downsampled(batch, int64_t{1} << o.temporal_level);
+  const auto coarse_unwarped = unwarped_errors(coarse, o);  // the input size's when temporal_level is 0
 
   torch::Tensor temporal = zero, stereo = zero, smooth = zero;
   for (size_t s = 0; s < disps.size(); ++s) {
@@ -123,8 +131,10 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
     const bool pyramid = !o.full_resolution && (disp.size(2) != H || disp.size(3) != W);
     const WindowBatch level = pyramid ? downsampled(batch, H / disp.size(2)) : batch;
     const auto depth = depth_at(level, disp, o);
-    if (o.temporal > 0) temporal = temporal + temporal_term(o.temporal_level > 0 ? coarse : level,
-                                                            o.temporal_level > 0 ? depth_at(coarse, disp, o) : depth, T, o);
+    if (o.temporal > 0 && (o.temporal_level > 0 || !pyramid))
+      temporal = temporal + temporal_term(coarse, o.temporal_level > 0 ? depth_at(coarse, disp, o) : depth, T, coarse_unwarped, o);
+    else if (o.temporal > 0)
+      temporal = temporal + temporal_term(level, depth, T, unwarped_errors(level, o), o);
     if (o.stereo > 0) stereo = stereo + stereo_term(level, depth.select(1, 0), o.ssim_weight);
     if (o.smoothness > 0) {
       // At the disparity's own size, against the input images box-filtered to it.
