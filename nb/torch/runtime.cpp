@@ -3,7 +3,11 @@
 #include <ATen/Parallel.h>
 #include <torch/cuda.h>
 
+#include <cstdlib>
+#include <string>
+
 #include "nb/base/error.h"
+#include "nb/torch/cpu_block_cache.h"
 
 namespace nb {
 
@@ -12,9 +16,23 @@ void set_torch_threads(int n) {
   // Inter-op threads can only be set once per process, before any parallel work.
   static const bool once = [] {
     at::set_num_interop_threads(1);
+    install_cpu_block_cache_from_env();
     return true;
   }();
   (void)once;
+}
+
+void install_cpu_block_cache_from_env() {
+  constexpr size_t kDefaultMib = 4096;
+  size_t mib = kDefaultMib;
+  if (const char* v = std::getenv("NB_CPU_CACHE_MIB")) {
+    char* end = nullptr;
+    const long long parsed = std::strtoll(v, &end, 10);
+    if (end == v || *end != '\0' || parsed < 0)
+      fail("NB_CPU_CACHE_MIB: expected a whole number of MiB (0: no cache), got '", v, "'");
+    mib = static_cast<size_t>(parsed);
+  }
+  if (mib > 0) install_cpu_block_cache(mib << 20);
 }
 
 c10::Device select_device(const std::string& name, const std::string& key) {
@@ -31,6 +49,16 @@ c10::Device select_device(const std::string& name, const std::string& key) {
 std::string describe_device(const c10::Device& device) {
   if (device.is_cpu()) return "cpu (" + std::to_string(at::get_num_threads()) + " threads)";
   return device.str();
+}
+
+void to_channels_last(torch::nn::Module& module) {
+  torch::NoGradGuard no_grad;
+  for (auto& p : module.parameters())
+    if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
+}
+
+torch::Tensor conv_input(const torch::Tensor& x, bool channels_last) {
+  return x.contiguous(channels_last ? at::MemoryFormat::ChannelsLast : at::MemoryFormat::Contiguous);
 }
 
 }  // namespace nb

@@ -3,14 +3,25 @@
 #include <string>
 
 #include <c10/core/Device.h>
+#include <torch/nn/module.h>
 
 namespace nb {
 
-// Pass as run_app's set_threads: intra-op threads = n, inter-op threads = 1 (the loader has its own).
+// Pass as run_app's set_threads: intra-op threads = n, inter-op threads = 1 (the loader has its own);
+// the first call also installs the CPU block cache (install_cpu_block_cache_from_env).
 void set_torch_threads(int n);
+// The CPU block cache (cpu_block_cache.h) with an idle limit of NB_CPU_CACHE_MIB MiB (default 4096;
+// 0: not installed, glibc malloc alone). A malformed value: nb::Error naming the variable.
+void install_cpu_block_cache_from_env();
 // "cpu", "cuda" or "auto" (cuda when available). "cuda" without a GPU: nb::Error naming `key`.
 c10::Device select_device(const std::string& name, const std::string& key = "device");
 // One line for start-up logs: "cpu (2 threads)" or "cuda:0 (<name>)".
 std::string describe_device(const c10::Device& device);
+
+// Convolution weights (4-D parameters) of `module` in channels-last (NHWC) memory format, where oneDNN's
+// and cuDNN's convolutions run without reordering; values and shapes are unchanged.
+void to_channels_last(torch::nn::Module& module);
+// `x` in channels-last format when `channels_last`, otherwise contiguous (NCHW).
+torch::Tensor conv_input(const torch::Tensor& x, bool channels_last);
 
 }  // namespace nb
