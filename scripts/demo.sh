@@ -10,6 +10,9 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out="${1:-$root/out/demo}"
 minutes="${NB_DEMO_MINUTES:-14}"
+# OpenMP threads that sleep instead of spinning between ops: training ran at 1.4-1.5 it/s with it on
+# 2 cores against 1.1-1.24 without (README, nb_train), so more steps fit the budget.
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 build="$root/build"
 "$root/scripts/setup.sh" "$build"
 mkdir -p "$out"
