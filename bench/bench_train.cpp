@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
         loss.total.backward();
         t.push_back(now());
         std::vector<torch::Tensor> grads;
-        for (const auto& l : leaves) grads.push_back(l.grad());
+        for (const auto& l : leaves) grads.push_back(l.grad().defined() ? l.grad() : torch::zeros_like(l));
         torch::autograd::backward(outputs, grads);
         t.push_back(now());
       } else {
@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
                 encoder, width, height, batch, window, scales, nb::describe_device(device).c_str(), nb::app_threads(), steps);
     std::printf("| implementation | s/step | it/s | images/s | peak RSS (MiB) | parameters |\n");
     std::printf("|---|---|---|---|---|---|\n");
-    std::printf("| C++ libtorch%s | %.3f | %.3f | %.2f | %.0f | %lld |\n", channels_last ? " (channels-last)" : "", cpp_s,
+    std::printf("| C++ libtorch%s | %.3f | %.3f | %.2f | %.0f | %lld |\n", channels_last ? " (channels-last)" : profile ? " (profiled step)" : "", cpp_s,
                 1 / cpp_s, images / cpp_s, cpp_peak,
                 static_cast<long long>(n_params));
     if (!no_python) {
@@ -176,8 +176,8 @@ int main(int argc, char** argv) {
     }
     if (nb::cpu_block_cache_installed()) {
       const auto c = nb::cpu_block_cache_stats();
-      std::printf("CPU block cache (NB_CPU_CACHE_MIB): %zu MiB mapped, %zu MiB idle, %zu hits, %zu misses\n",
-                  c.mapped_bytes >> 20, c.cached_bytes >> 20, c.hits, c.misses);
+      std::printf("CPU block cache (NB_CPU_CACHE_MIB): %zu MiB in large blocks, %zu MiB idle, %zu hits, %zu misses\n",
+                  c.large_bytes >> 20, c.cached_bytes >> 20, c.hits, c.misses);
     } else {
       std::printf("CPU block cache off (NB_CPU_CACHE_MIB=0): glibc malloc\n");
     }

@@ -10,8 +10,8 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out="${1:-$root/out/demo}"
 minutes="${NB_DEMO_MINUTES:-14}"
-# OpenMP threads that sleep instead of spinning between ops: training ran at 1.4-1.5 it/s with it on
-# 2 cores against 1.1-1.24 without (README, nb_train), so more steps fit the budget.
+# OpenMP threads that sleep instead of spinning between ops: the loader workers' spinning crowds out
+# training once threads outnumber cores (README, nb_prepare: tiny.yaml 0.24 min with it, 0.48-0.60 without).
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 build="$root/build"
 "$root/scripts/setup.sh" "$build"

@@ -38,8 +38,8 @@ int run_app(CLI::App& cli, int argc, char** argv, const std::function<int()>& bo
   }
   g_threads = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
   apply_process_settings(g_threads);
-  if (set_threads) set_threads(g_threads);
   try {
+    if (set_threads) set_threads(g_threads);  // may refuse a malformed setting (NB_CPU_CACHE_MIB)
     return body();
   } catch (const Error& e) {
     std::cerr << cli.get_name() << ": error: " << e.what() << "\n";

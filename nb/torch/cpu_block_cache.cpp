@@ -4,6 +4,8 @@
 #include <c10/core/CPUAllocator.h>
 #include <sys/mman.h>
 
+#include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -14,25 +16,42 @@
 namespace nb {
 namespace {
 
-constexpr size_t kLargeBytes = size_t{1} << 20;
+constexpr size_t kLargeBytes = size_t{1} << 20;   // cached from here on
+constexpr size_t kMappedBytes = size_t{32} << 20; // from here on mapped (glibc's largest mmap threshold)
 constexpr size_t kAlignment = 64;                 // libtorch's CPU alignment (AVX-512)
 
 // Sizes rounded up to 8 classes per power of two (at most 12.5 % more), so that near sizes share blocks.
 size_t size_class(size_t n) {
+  if (n > static_cast<size_t>(PTRDIFF_MAX) / 2) throw std::bad_alloc();
   size_t pow2 = kLargeBytes;
-  while (pow2 * 2 <= n) pow2 *= 2;
+  while (pow2 <= n / 2) pow2 *= 2;
   const size_t step = pow2 / 8;
   return (n + step - 1) / step * step;
+}
+
+void* aligned_malloc(size_t n) {
+  void* p = nullptr;
+  if (posix_memalign(&p, kAlignment, n) != 0) throw std::bad_alloc();
+  return p;
+}
+
+// A large block from the system: below kMappedBytes from malloc's heap (which keeps its pages: trim
+// threshold 1 GiB, nb/app/app.cpp), above it mapped (page-aligned).
+void* system_block(size_t size) {
+  if (size < kMappedBytes) return aligned_malloc(size);
+  void* p = mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  return p == MAP_FAILED ? nullptr : p;
+}
+
+void release_system_block(void* p, size_t size) {
+  if (size < kMappedBytes) std::free(p);
+  else munmap(p, size);
 }
 
 class BlockCache {
  public:
   void* allocate(size_t n) {
-    if (n < kLargeBytes) {
-      void* p = nullptr;
-      if (posix_memalign(&p, kAlignment, n == 0 ? kAlignment : n) != 0) throw std::bad_alloc();
-      return p;
-    }
+    if (n < kLargeBytes) return aligned_malloc(n);
     const size_t size = size_class(n);
     std::lock_guard<std::mutex> lock(mutex_);
     void* p = nullptr;
@@ -42,13 +61,13 @@ class BlockCache {
       stats_.cached_bytes -= size;
       ++stats_.hits;
     } else {
-      p = mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-      if (p == MAP_FAILED) {
+      p = system_block(size);
+      if (!p) {
         release_locked();  // idle blocks of other sizes may make room
-        p = mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-        if (p == MAP_FAILED) throw std::bad_alloc();
+        p = system_block(size);
+        if (!p) throw std::bad_alloc();
       }
-      stats_.mapped_bytes += size;
+      stats_.large_bytes += size;
       ++stats_.misses;
     }
     in_use_[p] = size;
@@ -60,13 +79,13 @@ class BlockCache {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto it = in_use_.find(p);
     if (it == in_use_.end()) {
-      std::free(p);  // a small block
+      std::free(p);  // a small block, or one of libtorch's own allocator (both from posix_memalign)
       return;
     }
     const size_t size = it->second;
     in_use_.erase(it);
     if (stats_.cached_bytes + size > max_cached_) {
-      unmap(p, size);
+      release(p, size);
       return;
     }
     idle_.emplace(size, p);
@@ -78,7 +97,7 @@ class BlockCache {
     max_cached_ = bytes;
     if (stats_.cached_bytes > max_cached_) release_locked();
   }
-  void release() {
+  void release_all() {
     std::lock_guard<std::mutex> lock(mutex_);
     release_locked();
   }
@@ -88,12 +107,12 @@ class BlockCache {
   }
 
  private:
-  void unmap(void* p, size_t size) {
-    munmap(p, size);
-    stats_.mapped_bytes -= size;
+  void release(void* p, size_t size) {
+    release_system_block(p, size);
+    stats_.large_bytes -= size;
   }
   void release_locked() {
-    for (const auto& [size, p] : idle_) unmap(p, size);
+    for (const auto& [size, p] : idle_) release(p, size);
     idle_.clear();
     stats_.cached_bytes = 0;
   }
@@ -105,8 +124,9 @@ class BlockCache {
   CpuBlockCacheStats stats_;
 };
 
+// Neither is ever destroyed: tensors may be freed, and libtorch may allocate, during static destruction.
 BlockCache& cache() {
-  static auto* c = new BlockCache;  // never destroyed: tensors may be freed during static destruction
+  static auto* c = new BlockCache;
   return *c;
 }
 
@@ -122,21 +142,20 @@ struct CachingCpuAllocator final : c10::Allocator {
 
  private:
   static c10::DataPtr make(size_t n) {
-    void* p = cache().allocate(n);
+    void* p = n == 0 ? nullptr : cache().allocate(n);
     return {p, p, &delete_block, c10::Device(c10::DeviceType::CPU)};
   }
 };
 
-bool g_installed = false;
+std::atomic<bool> g_installed{false};
 
 }  // namespace
 
 void install_cpu_block_cache(size_t max_cached_bytes) {
   cache().set_limit(max_cached_bytes);
-  static CachingCpuAllocator allocator;
   static const bool once = [] {
     // Priority above libtorch's default CPU allocator (0), which registers itself statically.
-    c10::SetCPUAllocator(&allocator, 1);
+    c10::SetCPUAllocator(new CachingCpuAllocator, 1);
     return true;
   }();
   g_installed = once;
@@ -144,6 +163,6 @@ void install_cpu_block_cache(size_t max_cached_bytes) {
 
 bool cpu_block_cache_installed() { return g_installed; }
 CpuBlockCacheStats cpu_block_cache_stats() { return cache().stats(); }
-void release_cpu_block_cache() { cache().release(); }
+void release_cpu_block_cache() { cache().release_all(); }
 
 }  // namespace nb

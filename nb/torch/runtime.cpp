@@ -3,6 +3,7 @@
 #include <ATen/Parallel.h>
 #include <torch/cuda.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <string>
 
@@ -15,24 +16,24 @@ void set_torch_threads(int n) {
   at::set_num_threads(n);
   // Inter-op threads can only be set once per process, before any parallel work.
   static const bool once = [] {
+    install_cpu_block_cache_from_env();  // first: if it throws, the next call tries both again
     at::set_num_interop_threads(1);
-    install_cpu_block_cache_from_env();
     return true;
   }();
   (void)once;
 }
 
 void install_cpu_block_cache_from_env() {
-  constexpr size_t kDefaultMib = 4096;
-  size_t mib = kDefaultMib;
+  constexpr long long kDefaultMib = 4096, kMaxMib = 1ll << 30;
+  long long mib = kDefaultMib;
   if (const char* v = std::getenv("NB_CPU_CACHE_MIB")) {
     char* end = nullptr;
-    const long long parsed = std::strtoll(v, &end, 10);
-    if (end == v || *end != '\0' || parsed < 0)
-      fail("NB_CPU_CACHE_MIB: expected a whole number of MiB (0: no cache), got '", v, "'");
-    mib = static_cast<size_t>(parsed);
+    errno = 0;
+    mib = std::strtoll(v, &end, 10);
+    if (end == v || *end != '\0' || errno == ERANGE || mib < 0 || mib > kMaxMib)
+      fail("NB_CPU_CACHE_MIB: expected a whole number of MiB from 0 (no cache) to ", kMaxMib, ", got '", v, "'");
   }
-  if (mib > 0) install_cpu_block_cache(mib << 20);
+  if (mib > 0) install_cpu_block_cache(static_cast<size_t>(mib) << 20);
 }
 
 c10::Device select_device(const std::string& name, const std::string& key) {

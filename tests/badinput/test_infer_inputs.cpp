@@ -1,6 +1,7 @@
 // nb_infer and nb_train on bad input (NB_WITH_TORCH): models whose window or size disagree, --frames
-// beyond the sequence, bad calibration, unwritable output folders; all named before any work. The
-// models are stand-ins with the exported attributes and an identity forward: every check comes first.
+// beyond the sequence, bad calibration, unwritable output folders, a malformed NB_CPU_CACHE_MIB; all
+// named before any work. The models are stand-ins with the exported attributes and an identity forward:
+// every check comes first.
 #include <torch/script.h>
 
 #include <filesystem>
@@ -70,6 +71,15 @@ TEST(BadInputInfer, AnUnwritableOutputFolderIsNamedBeforeTheWork) {
   const CommandResult r = run_command(app("infer/nb_infer") + " --threads 1 --device cpu --model " + c.model +
                                       " --data " + c.data + " --seq 00 --out " + c.dir + "/file/out");
   EXPECT_TRUE(exits_with(r, 1, "cannot create the folder " + c.dir + "/file/out: " + c.dir + "/file is not a folder"));
+}
+
+TEST(BadInputInfer, AMalformedCpuCacheSettingIsNamed) {
+  const InferCase c("infer_cache_env");
+  for (const std::string value : {"lots", "-1", "99999999999999999999"})
+    EXPECT_TRUE(exits_with(run_command("NB_CPU_CACHE_MIB=" + value + " " + app("infer/nb_infer") +
+                                       " --threads 1 --device cpu --model " + c.model + " --data " + c.data +
+                                       " --seq 00 --out " + c.dir + "/out"),
+                           1, "NB_CPU_CACHE_MIB: expected a whole number of MiB from 0 (no cache) to 1073741824, got '" + value + "'"));
 }
 
 TEST(BadInputTrain, NanCalibrationIsRefusedOnRead) {

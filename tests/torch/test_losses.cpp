@@ -32,6 +32,32 @@ TEST(Ssim, ConstantImagesMatchClosedForm) {
   EXPECT_LT(nb::ssim(x, torch::rand({2, 3, 8, 9}, kF64)).mean().item<double>(), 0.5);
 }
 
+TEST(Ssim, MatchesTheAvgPoolFormulationWithGradientsAtEverySize) {
+  // The textbook formulation: 3x3 means by avg_pool2d over a reflection-padded image; values and the
+  // gradient of both inputs, down to 2 pixels in either dimension (the smallest reflection allows).
+  namespace F = torch::nn::functional;
+  const auto pool = [](const torch::Tensor& t) {
+    return F::avg_pool2d(F::pad(t, F::PadFuncOptions({1, 1, 1, 1}).mode(torch::kReflect)), F::AvgPool2dFuncOptions(3).stride(1));
+  };
+  const auto reference = [&](const torch::Tensor& x, const torch::Tensor& y) {
+    const double C1 = 1e-4, C2 = 9e-4;
+    const auto mx = pool(x), my = pool(y);
+    const auto sx = pool(x * x) - mx * mx, sy = pool(y * y) - my * my, sxy = pool(x * y) - mx * my;
+    return (2 * mx * my + C1) * (2 * sxy + C2) / ((mx * mx + my * my + C1) * (sx + sy + C2));
+  };
+  torch::manual_seed(3);
+  for (const auto& [h, w] : std::vector<std::pair<int64_t, int64_t>>{{2, 2}, {2, 7}, {5, 3}, {16, 21}}) {
+    const auto x = torch::rand({2, 3, h, w}, kF64).requires_grad_(), y = torch::rand({2, 3, h, w}, kF64).requires_grad_();
+    const auto weights = torch::rand({2, 3, h, w}, kF64);
+    const auto got = nb::ssim(x, y), want = reference(x, y);
+    EXPECT_LT((got - want).abs().max().item<double>(), 1e-12) << h << "x" << w;
+    const auto g = torch::autograd::grad({(got * weights).sum()}, {x, y});
+    const auto r = torch::autograd::grad({(want * weights).sum()}, {x, y});
+    EXPECT_LT((g[0] - r[0]).abs().max().item<double>(), 1e-9) << h << "x" << w;
+    EXPECT_LT((g[1] - r[1]).abs().max().item<double>(), 1e-9) << h << "x" << w;
+  }
+}
+
 TEST(Photometric, PureL1WhenSsimWeightIsZero) {
   const auto x = torch::rand({1, 3, 4, 4}, kF64), y = torch::rand({1, 3, 4, 4}, kF64);
   EXPECT_TRUE(torch::allclose(nb::photometric_error(x, y, 0.0), (x - y).abs().mean(1, true)));

@@ -119,6 +119,21 @@ TEST(ModelExport, InferLoaderRefusesMissingAndForeignFiles) {
   } catch (const nb::Error& e) {
     EXPECT_NE(std::string(e.what()).find("not a NeuralBundler export (no attribute 'height')"), std::string::npos) << e.what();
   }
+  // Every attribute there, but metadata that is not JSON, or another format's.
+  for (const std::string metadata : {"not json {", R"({"format": "neuralbundler-model-0"})", R"(["format"])"}) {
+    torch::jit::Module other("__torch__.Other");
+    other.define("def forward(self, x):\n  return x\n");
+    for (const char* attr : {"height", "width", "window"}) other.register_attribute(attr, c10::IntType::get(), int64_t{64});
+    for (const char* attr : {"min_depth", "max_depth"}) other.register_attribute(attr, c10::FloatType::get(), 1.0);
+    other.register_attribute("metadata", c10::StringType::get(), metadata);
+    other.save(dir + "/pose_net.pt");
+    try {
+      nb::load_exported_models(dir, c10::Device(c10::kCPU));
+      ADD_FAILURE() << "no error for metadata " << metadata;
+    } catch (const nb::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("pose_net.pt: unknown export format"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
