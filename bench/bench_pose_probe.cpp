@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   bool automask = false, min_reprojection = false, mirror_symmetric = false;
   std::vector<int> levels;
   std::vector<int> level_ends;
+  std::vector<int> strides = {1};
+  bool reverse = false;
   cli.add_option("--root", root, "Dataset root (sequences/, poses/), e.g. runs/synth")->required();
   cli.add_option("--seq", seq, "Sequence with poses and (for --depth gt) depth_2/");
   cli.add_option("--depth", depth_source,
@@ -52,6 +54,8 @@ int main(int argc, char** argv) {
   cli.add_flag("--mirror-symmetric", mirror_symmetric, "Mirror-symmetric pose net (model.pose_mirror_symmetric)");
   cli.add_option("--levels", levels, "Coarse-to-fine: image pyramid levels of the temporal term ...");
   cli.add_option("--level-ends", level_ends, "... each up to this step, then the input size");
+  cli.add_option("--strides", strides, "Training windows' frame strides (data.strides); scored on stride 1");
+  cli.add_flag("--reverse", reverse, "Training windows also reversed in time (data.reverse)");
   return nb::run_app(cli, argc, argv, [&] {
     if (levels.size() != level_ends.size()) nb::fail("--levels and --level-ends must have the same length");
     nb::WindowDatasetOptions data;
@@ -59,7 +63,10 @@ int main(int argc, char** argv) {
     data.sequences = {seq};
     data.width = width;
     data.height = height;
-    const nb::WindowDataset windows(data);
+    const nb::WindowDataset windows(data);  // scored: consecutive frames, forward
+    data.strides = strides;
+    data.reverse = reverse;
+    const nb::WindowDataset training(data);
     const nb::KittiSequence& sequence = windows.sequence_of(0);
     if (!sequence.has_poses()) nb::fail(root, ": sequence ", seq, " has no ground-truth poses");
 
@@ -124,15 +131,15 @@ int main(int argc, char** argv) {
     };
     row(0, 0);
     std::mt19937 rng(seed);
-    std::uniform_int_distribution<size_t> pick(0, windows.size() - 1);
+    std::uniform_int_distribution<size_t> pick(0, training.size() - 1);
     double loss_sum = 0;
     for (int step = 1; step <= steps; ++step) {
       std::vector<nb::WindowSample> samples;
       std::vector<torch::Tensor> disps;
       for (int b = 0; b < batch; ++b) {
-        const size_t w = pick(rng), f = windows.first_frame(w);
-        samples.push_back(windows.get(w));
-        for (int64_t i = 0; i < N; ++i) disps.push_back(nb::depth_to_disp(depth[f + static_cast<size_t>(i)], min_depth, max_depth));
+        const size_t w = pick(rng);
+        samples.push_back(training.get(w));
+        for (size_t f : training.frames_of(w)) disps.push_back(nb::depth_to_disp(depth[f], min_depth, max_depth));
       }
       const nb::WindowBatch b = nb::collate(samples);
       lo.temporal_level = 0;

@@ -20,6 +20,8 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("data.window", c.data.window);
   v("data.left_camera", c.data.left_camera);
   v("data.right_camera", c.data.right_camera);
+  v("data.strides", c.data.strides);
+  v("data.reverse", c.data.reverse);
   v("data.val_max_frames", c.val_max_frames);
   v("data.depth_eval_frames", c.depth_eval_frames);
   v("model.encoder_depth", c.depth.encoder_depth);
@@ -94,6 +96,8 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
   check_range(top, "data.window", c.data.window, 2, 10);
   check_range(top, "data.width", c.data.width, 32, 4096);
   check_range(top, "data.height", c.data.height, 32, 4096);
+  if (c.data.strides.empty()) top.error("'data.strides' must list at least one stride");
+  for (int s : c.data.strides) check_range(top, "data.strides", s, 1, 100);
   if (c.data.width % 32 || c.data.height % 32) top.error("'data.width' and 'data.height' must be multiples of 32");
   check_range(top, "model.scales", c.depth.scales, 1, 4);
   if (c.depth.encoder_depth != 18 && c.depth.encoder_depth != 34 && c.depth.encoder_depth != 50)

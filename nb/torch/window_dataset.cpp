@@ -1,5 +1,6 @@
 #include "nb/torch/window_dataset.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -17,20 +18,36 @@ WindowDataset::WindowDataset(const WindowDatasetOptions& options) : options_(opt
   if (options.window < 2) fail("window must be >= 2 frames, got ", options.window);
   if (options.width % 32 != 0 || options.height % 32 != 0)
     fail("image size must be a multiple of 32, got ", options.width, "x", options.height);
+  if (options.strides.empty()) fail("window strides: none given");
+  for (int s : options.strides)
+    if (s < 1) fail("window stride must be >= 1, got ", s);
   check_frame_cache_size(options.root, options.width, options.height);
   for (const auto& name : options.sequences) {
     auto seq = std::make_unique<KittiSequence>(options.root, name);
     const auto left = seq->available_frames(options.left_camera);
     const auto right = seq->available_frames(options.right_camera);
     const std::set<size_t> have(left.begin(), left.end()), have_right(right.begin(), right.end());
-    for (size_t t : left) {
-      bool ok = have_right.count(t) > 0;
-      for (int k = 1; ok && k < options.window; ++k) ok = have.count(t + k) > 0;
-      if (ok) windows_.emplace_back(sequences_.size(), t);
-    }
+    for (int stride : options.strides)
+      for (bool reversed : {false, true}) {
+        if (reversed && !options.reverse) continue;
+        for (size_t t : left) {
+          const Window w{sequences_.size(), t, stride, reversed};
+          const auto frames = frames_of(w);
+          bool ok = have_right.count(frames.front()) > 0;
+          for (size_t f : frames) ok = ok && have.count(f) > 0;
+          if (ok) windows_.push_back(w);
+        }
+      }
     sequences_.push_back(std::move(seq));
   }
   if (windows_.empty()) fail("no window of ", options.window, " frames found in ", options.root, " sequences");
+}
+
+std::vector<size_t> WindowDataset::frames_of(const Window& w) const {
+  std::vector<size_t> frames;
+  for (int k = 0; k < options_.window; ++k) frames.push_back(w.start + static_cast<size_t>(k * w.stride));
+  if (w.reversed) std::reverse(frames.begin(), frames.end());
+  return frames;
 }
 
 torch::Tensor image_to_tensor(const cv::Mat& bgr) {
@@ -60,14 +77,14 @@ torch::Tensor intrinsics_tensor(const Eigen::Matrix3d& K) {
 }
 
 WindowSample WindowDataset::get(size_t index) const {
-  const auto& seq = *sequences_.at(windows_.at(index).first);
-  const size_t t0 = windows_[index].second;
+  const auto& seq = sequence_of(index);
+  const auto order = frames_of(index);
   const int w = options_.width, h = options_.height;
   std::vector<torch::Tensor> frames;
-  for (int k = 0; k < options_.window; ++k) frames.push_back(image_to_tensor(seq.image(options_.left_camera, t0 + k, true, w, h)));
+  for (size_t f : order) frames.push_back(image_to_tensor(seq.image(options_.left_camera, f, true, w, h)));
   WindowSample s;
   s.frames = torch::stack(frames, 0);
-  s.right = image_to_tensor(seq.image(options_.right_camera, t0, true, w, h));
+  s.right = image_to_tensor(seq.image(options_.right_camera, order.front(), true, w, h));
   s.K = intrinsics_tensor(seq.camera(options_.left_camera, w, h).K());
   // X_i = X_0 + t_i (t_i: camera 0 origin in camera i), so X_right = X_left + t_right - t_left.
   const Eigen::Vector3d d = seq.calib().offset(options_.right_camera) - seq.calib().offset(options_.left_camera);

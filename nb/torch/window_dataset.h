@@ -1,5 +1,5 @@
-// Training samples: windows of N consecutive left frames plus the right image of the first frame, read
-// from KITTI-layout sequences (real or synthetic), resized, with intrinsics rescaled to the new size.
+// Training samples: windows of N left frames (consecutive, or every s-th, forward or reversed in time) plus
+// the right image of the window's first frame, from KITTI-layout sequences, resized, intrinsics rescaled.
 #pragma once
 #include <torch/types.h>
 
@@ -24,6 +24,13 @@ struct WindowDatasetOptions {
   int width = 416, height = 128;       // network input size
   int window = 3;                      // N
   int left_camera = 2, right_camera = 3;
+  // Frame strides: every window is listed once per stride s (frames t, t + s, ...), so the nets see
+  // motions s times as long; {1} is the paper's consecutive frames.
+  std::vector<int> strides = {1};
+  // Every window also listed reversed in time (frames t + (N-1)s, ..., t; the right image of the
+  // first of them), so each edge's mean motion over the data is zero and a constant prediction is not
+  // a good fit.
+  bool reverse = false;
 };
 
 struct WindowSample {
@@ -41,14 +48,21 @@ class WindowDataset {
   const WindowDatasetOptions& options() const { return options_; }
   // Window `index` (0..size-1); loads and resizes the images (thread-safe).
   WindowSample get(size_t index) const;
-  // The sequence and first frame of window `index`.
-  const KittiSequence& sequence_of(size_t index) const { return *sequences_[windows_[index].first]; }
-  size_t first_frame(size_t index) const { return windows_[index].second; }
+  // The sequence of window `index`, and its frames in the window's order (the first one has the right image).
+  const KittiSequence& sequence_of(size_t index) const { return *sequences_[windows_.at(index).sequence]; }
+  std::vector<size_t> frames_of(size_t index) const { return frames_of(windows_.at(index)); }
+  size_t first_frame(size_t index) const { return frames_of(index).front(); }
 
  private:
+  struct Window {
+    size_t sequence, start;  // start: the earliest frame in time
+    int stride;
+    bool reversed;
+  };
+  std::vector<size_t> frames_of(const Window& w) const;
   WindowDatasetOptions options_;
   std::vector<std::unique_ptr<KittiSequence>> sequences_;
-  std::vector<std::pair<size_t, size_t>> windows_;  // (sequence, first frame)
+  std::vector<Window> windows_;
 };
 
 // The window seen in a mirror (x -> -x in every camera): images flipped left-right, cx -> W-1-cx, and the

@@ -1,9 +1,12 @@
 // Torch camera geometry: Euler angles against the Eigen version, autograd against central differences,
 // closed-form view synthesis (identity and a known stereo shift), a rendered synthetic turn whose true
 // motion is the photometric minimum (and its mirror image that of the mirrored window), why the temporal
-// term starts at a coarse image level, and the dataset's rescaled intrinsics on real KITTI frames.
+// term starts at a coarse image level, the dataset's rescaled intrinsics on real KITTI frames, and its
+// strided and reversed windows.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
+
+#include <set>
 
 #include "nb/base/error.h"
 #include "nb/geometry/euler.h"
@@ -11,6 +14,7 @@
 #include "nb/losses/window_loss.h"
 #include "nb/models/depth_net.h"
 #include "nb/synth/synth_scene.h"
+#include "nb/synth/synth_writer.h"
 #include "nb/torch/geometry.h"
 #include "nb/torch/runtime.h"
 #include "nb/torch/window_dataset.h"
@@ -298,6 +302,49 @@ TEST(WindowDataset, RealKittiFramesWithRescaledIntrinsics) {
   const double diff = (s.frames[0] - s.frames[1]).abs().mean().item<double>();
   EXPECT_GT(diff, 0.005);
   EXPECT_LT(diff, 0.2);
+}
+
+TEST(WindowDataset, StridedAndReversedWindowsAreTheConsecutiveOnesFrames) {
+  nb::synth::SynthOptions so;
+  so.width = 64;
+  so.height = 32;
+  so.frames = 6;
+  so.threads = 2;
+  const std::string root = nb::test::temp_dir("window_strides");
+  nb::synth::generate_sequence(so, root, "00");
+  nb::WindowDatasetOptions o;
+  o.root = root;
+  o.sequences = {"00"};
+  o.width = 64;
+  o.height = 32;
+  const nb::WindowDataset consecutive(o);  // window t = frames t, t+1, t+2
+  ASSERT_EQ(consecutive.size(), 4u);
+  o.strides = {1, 2};
+  o.reverse = true;
+  const nb::WindowDataset all(o);
+  // 6 frames, N = 3: stride 1 starts at 0..3, stride 2 at 0..1; each forward and reversed.
+  ASSERT_EQ(all.size(), 12u);
+  std::set<std::vector<size_t>> listed;
+  for (size_t i = 0; i < all.size(); ++i) listed.insert(all.frames_of(i));
+  EXPECT_EQ(listed, (std::set<std::vector<size_t>>{{0, 1, 2}, {1, 2, 3}, {2, 3, 4}, {3, 4, 5}, {0, 2, 4}, {1, 3, 5},
+                                                   {2, 1, 0}, {3, 2, 1}, {4, 3, 2}, {5, 4, 3}, {4, 2, 0}, {5, 3, 1}}));
+  const nb::KittiSequence& seq = all.sequence_of(0);
+  const auto image = [&](int camera, size_t f) { return nb::image_to_tensor(seq.image(camera, f, true, 64, 32)); };
+  for (size_t i = 0; i < all.size(); ++i) {
+    const auto frames = all.frames_of(i);
+    EXPECT_EQ(all.first_frame(i), frames[0]);
+    const nb::WindowSample s = all.get(i);
+    for (size_t k = 0; k < 3; ++k)
+      EXPECT_TRUE(torch::equal(s.frames[static_cast<int64_t>(k)], image(2, frames[k]))) << "window " << i << " frame " << k;
+    // The right image is the first frame's, so the stereo term stays on the frame the window starts with.
+    EXPECT_TRUE(torch::equal(s.right, image(3, frames[0]))) << "window " << i;
+    EXPECT_TRUE(torch::equal(s.K, consecutive.get(0).K));
+  }
+  // The consecutive windows are the ones listed before the options existed.
+  for (size_t t = 0; t < consecutive.size(); ++t) EXPECT_EQ(consecutive.frames_of(t), (std::vector<size_t>{t, t + 1, t + 2}));
+  o.strides = {3};  // a stride-3 window of 3 frames needs 7
+  o.reverse = false;
+  EXPECT_THROW(nb::WindowDataset{o}, nb::Error);
 }
 
 TEST(WindowDataset, ColourJitterKeepsRangeAndIsShared) {

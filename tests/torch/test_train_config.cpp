@@ -87,6 +87,8 @@ TEST(TrainConfig, NanInfAndNegativeCountsAreRejectedNamingTheKey) {
   EXPECT_NE(error_with("", "threads", "-1").find("'threads' = -1"), std::string::npos);
   EXPECT_NE(error_with("data", "depth_eval_frames", "-1").find("'data.depth_eval_frames' = -1"), std::string::npos);
   EXPECT_NE(error_with("data", "val_max_frames", "-2").find("'data.val_max_frames' = -2"), std::string::npos);
+  EXPECT_NE(error_with("data", "strides", "[1, 0]").find("'data.strides' = 0"), std::string::npos);
+  EXPECT_NE(error_with("data", "strides", "[]").find("'data.strides' must list"), std::string::npos);
   // 0 means "off" or "all" for these, and stays valid.
   for (const auto& [section, key] : std::vector<std::pair<std::string, std::string>>{
            {"optim", "max_steps"}, {"", "validate_every"}, {"", "max_minutes"}, {"data", "depth_eval_frames"},
