@@ -1,13 +1,24 @@
 #include "infer/online_backend.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
+#include "backend/pose_graph/relative_pose_error.h"
 #include "nb/base/error.h"
 
 namespace nb {
 namespace {
 
 bool finite(const Pose& T) { return T.matrix().allFinite(); }
+
+// The largest rotation error of the loop's edges at the current estimate, in degrees.
+double rotation_error_deg(const AcceptedLoop& loop, const std::map<int, Pose>& poses) {
+  double worst = 0;
+  for (const posegraph::Edge& e : loop.edges)
+    worst = std::max(worst, posegraph::relative_pose_error(e.T_from_to, poses.at(e.from), poses.at(e.to)).tail<3>().norm());
+  return worst * 180 / M_PI;
+}
 
 }  // namespace
 
@@ -35,14 +46,18 @@ OnlineResult optimise_online(const posegraph::PoseGraph& odometry, const std::ve
     for (const posegraph::Edge& e : seen.edges)
       if (!finite(e.T_from_to) || !e.information.allFinite())
         fail("online back-end: edge ", e.from, " -> ", e.to, " is not finite (solve at frame ", loop.frame, ")");
+    const bool warm = options.init == posegraph::Initialisation::automatic && !out.solves.empty() &&
+                      rotation_error_deg(loop, seen.nodes) <= kWarmStartMaxRotationDeg;
+    posegraph::OptimiserOptions solve_options = options;
+    if (warm) solve_options.init = posegraph::Initialisation::odometry;  // the poses as given
     const auto t0 = std::chrono::steady_clock::now();
-    out.last = posegraph::optimise(seen, options);
+    out.last = posegraph::optimise(seen, solve_options);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const auto& [id, T] : seen.nodes)
       if (!finite(T)) fail("online back-end: the solve at frame ", loop.frame, " gave a non-finite pose at node ", id);
     size_t loop_edges = 0;
     for (const posegraph::Edge& e : seen.edges) loop_edges += e.kind == posegraph::EdgeKind::loop;
-    out.solves.push_back({loop.frame, seen.nodes.size(), loop_edges, s});
+    out.solves.push_back({loop.frame, seen.nodes.size(), loop_edges, s, warm, out.last.iterations});
     if (on_solve) on_solve(out.solves.back());
     // Later frames keep their odometry relative to the last optimised frame, taken from the odometry
     // itself: composing the corrections of every solve would double the rotations' round-off each time.

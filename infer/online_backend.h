@@ -1,6 +1,7 @@
 // The back-end as the paper runs it: frames join the global pose graph one by one and the graph of the
 // frames seen so far is optimised whenever a loop is accepted; the frames after it continue from the
-// optimised pose by their odometry.
+// optimised pose by their odometry. A solve whose new loop already fits the current estimate starts from
+// it (warm) instead of recomputing the chosen start over the whole graph.
 #pragma once
 #include <functional>
 #include <vector>
@@ -8,6 +9,10 @@
 #include "backend/pose_graph/optimiser.h"
 
 namespace nb {
+
+// Loops of one revisit, ~7 frames apart, sit ~0.1-0.4 deg off the last solve's estimate at a KITTI-like
+// 2-6 deg/100 m of drift; the first loop of a revisit after a few hundred metres, degrees.
+constexpr double kWarmStartMaxRotationDeg = 1.0;
 
 struct AcceptedLoop {
   int frame = 0;                       // the frame at which the loop was accepted (its later frame)
@@ -18,6 +23,8 @@ struct OnlineSolve {
   int frame = 0;
   size_t nodes = 0, loop_edges = 0;
   double time_s = 0;
+  bool warm = false;   // started from the previous solve's estimate
+  int iterations = 0;  // Ceres iterations
 };
 
 struct OnlineResult {
@@ -27,7 +34,10 @@ struct OnlineResult {
 };
 
 // odometry: the windowed graph with nodes at the chained odometry and local edges only; loops in
-// increasing frame order. on_solve, if given, hears of each solve as soon as it is done (progress).
+// increasing frame order. With options.init automatic, a solve after the first is warm when every edge
+// of its loop is within kWarmStartMaxRotationDeg in rotation at the current estimate (a loop of the same
+// revisit as the last one): a chordal start is there to get the rotations right, which they already are;
+// otherwise the start is auto's. on_solve, if given, hears of each solve as soon as it is done (progress).
 OnlineResult optimise_online(const posegraph::PoseGraph& odometry, const std::vector<AcceptedLoop>& loops,
                              const posegraph::OptimiserOptions& options,
                              const std::function<void(const OnlineSolve&)>& on_solve = {});

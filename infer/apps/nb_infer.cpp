@@ -107,7 +107,8 @@ void write_metrics(const std::string& path, const Evaluation& ev, size_t accepte
   json["online_solves"] = nlohmann::ordered_json::array();
   for (const nb::OnlineSolve& s : solves)
     json["online_solves"].push_back(nlohmann::ordered_json{
-        {"frame", s.frame}, {"nodes", s.nodes}, {"loop_edges", s.loop_edges}, {"time_s", s.time_s}});
+        {"frame", s.frame}, {"nodes", s.nodes}, {"loop_edges", s.loop_edges}, {"time_s", s.time_s},
+        {"warm", s.warm}, {"iterations", s.iterations}});
   nb::write_file_atomic(path, [&](std::ostream& os) { os << json.dump(2) << '\n'; });
 }
 
@@ -230,7 +231,8 @@ int run(const Options& o) {
   // Each solve as it happens, so that a long online run shows its progress.
   const auto print_solve = [](const nb::OnlineSolve& s) {
     std::cout << "back-end: solve at frame " << s.frame << ": " << s.nodes << " nodes, " << s.loop_edges
-              << " loop edges, " << s.time_s << " s" << std::endl;
+              << " loop edges, " << (s.warm ? "warm, " : "") << s.iterations << " iterations, " << s.time_s << " s"
+              << std::endl;
   };
   if (o.online) {
     result = nb::optimise_online(odometry_graph, accepted, oo, print_solve);

@@ -1,6 +1,6 @@
 // The online back-end on real KITTI 07 ground truth with drifting window edges: a solve per accepted loop
 // over the frames seen so far, the same optimum as the batch solve when the loop is last, and later
-// frames carried by their odometry from the last optimised pose.
+// frames carried by their odometry from the last optimised pose, and warm starts within one revisit.
 #include <gtest/gtest.h>
 
 #include "infer/online_backend.h"
@@ -51,6 +51,8 @@ TEST(OnlineBackend, OneSolvePerLoopOverTheFramesSoFar) {
   // Last loop at the last frame: the final solve is the batch solve of the whole graph.
   const auto online = nb::optimise_online(d.odometry, {exact_loop(d, 2, 600), exact_loop(d, 0, 1095)}, o);
   ASSERT_EQ(online.solves.size(), 2u);
+  EXPECT_FALSE(online.solves[0].warm);
+  EXPECT_FALSE(online.solves[1].warm);  // a new revisit, metres off at the current estimate
   EXPECT_EQ(online.solves[0].frame, 600);
   EXPECT_EQ(online.solves[0].nodes, 601u);
   EXPECT_EQ(online.solves[1].nodes, 1096u);
@@ -87,6 +89,40 @@ TEST(OnlineBackend, ManySolvesStayRigid) {
     ASSERT_TRUE(T.matrix().allFinite()) << id;
     EXPECT_LT((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-6) << id;  // the chain's own
   }
+}
+
+// Loops every 10 frames of one revisit: after the first, each fits the estimate the last solve left, so the
+// solve starts there, and ends where solves from auto's own start (chordal here) end.
+TEST(OnlineBackend, LoopsOfOneRevisitStartWarmAtTheColdOptimum) {
+  NB_REQUIRE_SHARED_DATA();
+  const Drive d = drifting_drive(700);
+  std::vector<nb::AcceptedLoop> loops;
+  for (int t = 300; t < 500; t += 10) loops.push_back(exact_loop(d, t - 250, t));
+  nb::posegraph::OptimiserOptions cold;
+  cold.init = nb::posegraph::Initialisation::chordal;  // what auto chooses for each of these alone
+  const auto warm = nb::optimise_online(d.odometry, loops, nb::posegraph::OptimiserOptions{});
+  const auto reference = nb::optimise_online(d.odometry, loops, cold);
+  ASSERT_EQ(warm.solves.size(), loops.size());
+  EXPECT_FALSE(warm.solves[0].warm);
+  int warm_iterations = 0, cold_iterations = 0;
+  for (size_t k = 1; k < loops.size(); ++k) {
+    EXPECT_TRUE(warm.solves[k].warm) << k;
+    EXPECT_FALSE(reference.solves[k].warm) << k;
+    warm_iterations += warm.solves[k].iterations;
+    cold_iterations += reference.solves[k].iterations;
+  }
+  EXPECT_LT(warm_iterations, cold_iterations);
+  // Both converged (to Ceres' function tolerance): the same cost, the same poses to centimetres over 0.7 km
+  // (the drift they remove is metres).
+  EXPECT_NEAR(warm.last.final_chi2, reference.last.final_chi2, 1e-4 * reference.last.final_chi2);
+  double worst_m = 0, worst_rad = 0;
+  for (const auto& [id, T] : reference.graph.nodes) {
+    const nb::Pose delta = T.inverse() * warm.graph.nodes.at(id);
+    worst_m = std::max(worst_m, delta.translation().norm());
+    worst_rad = std::max(worst_rad, Eigen::AngleAxisd(delta.linear()).angle());
+  }
+  EXPECT_LT(worst_m, 0.03);  // measured 9 mm: the cost is flat to 1e-4 along the chain's long direction
+  EXPECT_LT(worst_rad, 2e-4);
 }
 
 TEST(OnlineBackend, LoopsOutOfOrderOrReachingAheadAreErrors) {
