@@ -46,8 +46,9 @@ OnlineResult optimise_online(const posegraph::PoseGraph& odometry, const std::ve
     for (const posegraph::Edge& e : seen.edges)
       if (!finite(e.T_from_to) || !e.information.allFinite())
         fail("online back-end: edge ", e.from, " -> ", e.to, " is not finite (solve at frame ", loop.frame, ")");
+    const double start_rotation_deg = rotation_error_deg(loop, seen.nodes);
     const bool warm = options.init == posegraph::Initialisation::automatic && !out.solves.empty() &&
-                      rotation_error_deg(loop, seen.nodes) <= kWarmStartMaxRotationDeg;
+                      start_rotation_deg <= kWarmStartMaxRotationDeg;
     posegraph::OptimiserOptions solve_options = options;
     if (warm) solve_options.init = posegraph::Initialisation::odometry;  // the poses as given
     const auto t0 = std::chrono::steady_clock::now();
@@ -57,7 +58,7 @@ OnlineResult optimise_online(const posegraph::PoseGraph& odometry, const std::ve
       if (!finite(T)) fail("online back-end: the solve at frame ", loop.frame, " gave a non-finite pose at node ", id);
     size_t loop_edges = 0;
     for (const posegraph::Edge& e : seen.edges) loop_edges += e.kind == posegraph::EdgeKind::loop;
-    out.solves.push_back({loop.frame, seen.nodes.size(), loop_edges, s, warm, out.last.iterations});
+    out.solves.push_back({loop.frame, seen.nodes.size(), loop_edges, s, start_rotation_deg, warm, out.last.iterations});
     if (on_solve) on_solve(out.solves.back());
     // Later frames keep their odometry relative to the last optimised frame, taken from the odometry
     // itself: composing the corrections of every solve would double the rotations' round-off each time.

@@ -10,9 +10,10 @@
 
 namespace nb {
 
-// Loops of one revisit, ~7 frames apart, sit ~0.1-0.4 deg off the last solve's estimate at a KITTI-like
-// 2-6 deg/100 m of drift; the first loop of a revisit after a few hundred metres, degrees.
-constexpr double kWarmStartMaxRotationDeg = 1.0;
+// A loop of the revisit the last solve closed sits off the estimate by its own error (the crossed-window
+// edges': ~0.5 deg median) and 7 frames of drift; the first loop of a revisit after a few hundred metres
+// at 2-6 deg/100 m of drift, by 10-30 deg. Local minima from a start take rotation errors well above 5 deg.
+constexpr double kWarmStartMaxRotationDeg = 5.0;
 
 struct AcceptedLoop {
   int frame = 0;                       // the frame at which the loop was accepted (its later frame)
@@ -23,8 +24,9 @@ struct OnlineSolve {
   int frame = 0;
   size_t nodes = 0, loop_edges = 0;
   double time_s = 0;
-  bool warm = false;   // started from the previous solve's estimate
-  int iterations = 0;  // Ceres iterations
+  double start_rotation_deg = 0;  // the new loop's largest rotation error at the estimate before the solve
+  bool warm = false;              // started from that estimate
+  int iterations = 0;             // Ceres iterations
 };
 
 struct OnlineResult {

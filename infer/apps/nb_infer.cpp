@@ -108,7 +108,7 @@ void write_metrics(const std::string& path, const Evaluation& ev, size_t accepte
   for (const nb::OnlineSolve& s : solves)
     json["online_solves"].push_back(nlohmann::ordered_json{
         {"frame", s.frame}, {"nodes", s.nodes}, {"loop_edges", s.loop_edges}, {"time_s", s.time_s},
-        {"warm", s.warm}, {"iterations", s.iterations}});
+        {"start_rotation_deg", s.start_rotation_deg}, {"warm", s.warm}, {"iterations", s.iterations}});
   nb::write_file_atomic(path, [&](std::ostream& os) { os << json.dump(2) << '\n'; });
 }
 
@@ -231,7 +231,8 @@ int run(const Options& o) {
   // Each solve as it happens, so that a long online run shows its progress.
   const auto print_solve = [](const nb::OnlineSolve& s) {
     std::cout << "back-end: solve at frame " << s.frame << ": " << s.nodes << " nodes, " << s.loop_edges
-              << " loop edges, " << (s.warm ? "warm, " : "") << s.iterations << " iterations, " << s.time_s << " s"
+              << " loop edges, " << s.start_rotation_deg << " deg off at the start" << (s.warm ? " (warm), " : ", ")
+              << s.iterations << " iterations, " << s.time_s << " s"
               << std::endl;
   };
   if (o.online) {

@@ -52,7 +52,8 @@ TEST(OnlineBackend, OneSolvePerLoopOverTheFramesSoFar) {
   const auto online = nb::optimise_online(d.odometry, {exact_loop(d, 2, 600), exact_loop(d, 0, 1095)}, o);
   ASSERT_EQ(online.solves.size(), 2u);
   EXPECT_FALSE(online.solves[0].warm);
-  EXPECT_FALSE(online.solves[1].warm);  // a new revisit, metres off at the current estimate
+  EXPECT_GT(online.solves[1].start_rotation_deg, nb::kWarmStartMaxRotationDeg);  // a new revisit: 0.1 rad of drift
+  EXPECT_FALSE(online.solves[1].warm);
   EXPECT_EQ(online.solves[0].frame, 600);
   EXPECT_EQ(online.solves[0].nodes, 601u);
   EXPECT_EQ(online.solves[1].nodes, 1096u);
@@ -107,6 +108,7 @@ TEST(OnlineBackend, LoopsOfOneRevisitStartWarmAtTheColdOptimum) {
   int warm_iterations = 0, cold_iterations = 0;
   for (size_t k = 1; k < loops.size(); ++k) {
     EXPECT_TRUE(warm.solves[k].warm) << k;
+    EXPECT_LT(warm.solves[k].start_rotation_deg, 1.0) << k;  // 0.66-0.77: the last optimum's own residual
     EXPECT_FALSE(reference.solves[k].warm) << k;
     warm_iterations += warm.solves[k].iterations;
     cold_iterations += reference.solves[k].iterations;
