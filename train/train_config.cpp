@@ -43,6 +43,7 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("loss.full_resolution", c.loss.full_resolution);
   v("loss.coarse_to_fine", c.coarse_to_fine);
   v("loss.coarse_to_fine_ends", c.coarse_to_fine_ends);
+  v("loss.temporal_starts", c.temporal_starts);
   v("loader.batch_size", c.loader.batch_size);
   v("loader.workers", c.loader.workers);
   v("loader.prefetch", c.loader.prefetch);
@@ -114,6 +115,7 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
     if (k > 0 && c.coarse_to_fine_ends[k] <= c.coarse_to_fine_ends[k - 1])
       top.error("'loss.coarse_to_fine_ends' must increase");
   }
+  check_range(top, "loss.temporal_starts", c.temporal_starts, 0.0, 0.99);
   for (const auto& [key, weight] : {std::pair{"loss.temporal", c.loss.temporal}, {"loss.stereo", c.loss.stereo},
                                      {"loss.cycle", c.loss.cycle}, {"loss.smoothness", c.loss.smoothness}})
     check_range(top, key, weight, 0.0, 1e6);  // 0 disables a term; a negative weight rewards the error

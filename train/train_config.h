@@ -27,6 +27,9 @@ struct TrainConfig {
   // coarse_to_fine_ends[k] of all iterations, then at the input size (see WindowLossOptions::temporal_level).
   std::vector<int> coarse_to_fine;
   std::vector<double> coarse_to_fine_ends;
+  // The temporal and cycle terms (and so the pose net) start at this fraction of the iterations; before
+  // it the depth net learns from the stereo term alone (0: from the start, the paper).
+  double temporal_starts = 0;
   double pose_lr_scale = 1;     // the pose net's lr relative to optim.lr (the paper: 1, one lr for both)
   double lr_halve_every = 0.2;  // fraction of all iterations after which lr is halved (the paper: 1/5)
   int epochs = 30;

@@ -193,6 +193,10 @@ int scheduled_temporal_level(const TrainConfig& c, long long step, long long tot
   return 0;
 }
 
+bool temporal_started(const TrainConfig& c, long long step, long long total) {
+  return static_cast<double>(step) >= c.temporal_starts * static_cast<double>(total);
+}
+
 namespace {
 
 // The nets and their optimiser, on the device, restored from the checkpoint when resuming.
@@ -277,6 +281,7 @@ StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch, c
   const auto poses = m.pose->forward(input.view({B, N * 3, H, W}));
   WindowLossOptions loss_options = c.loss;
   loss_options.temporal_level = scheduled_temporal_level(c, m.state.step, total);
+  if (!temporal_started(c, m.state.step, total)) loss_options.temporal = loss_options.cycle = 0;  // the pose net gets no gradient
   WindowLoss loss = window_loss(data, disps, poses, loss_options);
   double total_loss = loss.total.item<double>();
   if (dp.comm) mean_over_ranks(*dp.comm, total_loss, loss.terms);

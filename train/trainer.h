@@ -31,5 +31,7 @@ std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& config);
 double scheduled_lr(const TrainConfig& config, long long step, long long total);
 // Image pyramid level of the temporal term at `step` of `total` (loss.coarse_to_fine; 0 = input size).
 int scheduled_temporal_level(const TrainConfig& config, long long step, long long total);
+// Whether the temporal and cycle terms are on at `step` of `total` (loss.temporal_starts).
+bool temporal_started(const TrainConfig& config, long long step, long long total);
 
 }  // namespace nb

@@ -221,6 +221,15 @@ nb::TrainConfig tiny_config(const std::string& dir) {
   return nb::read_train_config(root, config_path.string());
 }
 
+// The largest change of any parameter between two copies of a net.
+double largest_move(const torch::nn::Module& before, const torch::nn::Module& after) {
+  double m = 0;
+  const auto a = after.parameters();
+  const auto b = before.parameters();
+  for (size_t k = 0; k < a.size(); ++k) m = std::max(m, (a[k] - b[k]).abs().max().item<double>());
+  return m;
+}
+
 }  // namespace
 
 // configs/tiny.yaml on a small synthetic world: the loss must fall and the pose net's consecutive-frame
@@ -298,13 +307,31 @@ TEST(Training, PoseLrScaleGivesThePoseNetItsOwnStepSize) {
   nb::DepthNet depth1(c.depth);
   nb::PoseNet pose1(c.pose);
   nb::load_checkpoint(c.out_dir, depth1, pose1, nullptr);
-  const auto largest_move = [](const torch::nn::Module& before, const torch::nn::Module& after) {
-    double m = 0;
-    const auto a = after.parameters();
-    const auto b = before.parameters();
-    for (size_t k = 0; k < a.size(); ++k) m = std::max(m, (a[k] - b[k]).abs().max().item<double>());
-    return m;
-  };
   EXPECT_NEAR(largest_move(*depth0, *depth1), c.lr, 0.01 * c.lr);
   EXPECT_NEAR(largest_move(*pose0, *pose1), 4 * c.lr, 0.01 * 4 * c.lr);
+}
+
+// loss.temporal_starts: before it the pose net gets no gradient (the stereo term alone trains the depth
+// net), so it does not move; at it, its first Adam step is a fresh one (lr, as above).
+TEST(Training, TemporalStartsHoldsThePoseNetUntilItsStep) {
+  nb::TrainConfig c = tiny_config(nb::test::temp_dir("torch_temporal_starts"));
+  c.val_sequences.clear();
+  c.lr = 1e-3;
+  c.temporal_starts = 0.5;
+  EXPECT_FALSE(nb::temporal_started(c, 0, 2));
+  EXPECT_TRUE(nb::temporal_started(c, 1, 2));
+  torch::manual_seed(c.seed);
+  nb::DepthNet depth0(c.depth);
+  nb::PoseNet pose0(c.pose);
+  for (long long steps : {1, 2}) {
+    c.max_steps = steps;  // 1 step: all of it before 0.5; 2 steps: the second after it
+    ASSERT_EQ(nb::train(c, false).steps, steps);
+    nb::DepthNet depth1(c.depth);
+    nb::PoseNet pose1(c.pose);
+    nb::load_checkpoint(c.out_dir, depth1, pose1, nullptr);
+    EXPECT_GT(largest_move(*depth0, *depth1), 0.5 * c.lr) << steps;
+    if (steps == 1) EXPECT_EQ(largest_move(*pose0, *pose1), 0.0);
+    else EXPECT_NEAR(largest_move(*pose0, *pose1), c.lr, 0.01 * c.lr);
+    std::filesystem::remove_all(c.out_dir);
+  }
 }
