@@ -16,6 +16,8 @@ data:
   right_camera: 3
   val_max_frames: 0
   depth_eval_frames: 20
+  strides: [1]             # e.g. [1, 2]: windows of every other frame as well (README, nb_train)
+  reverse: false           # windows reversed in time as well
 model:
   encoder_depth: 18
   scales: 2
@@ -37,6 +39,7 @@ loss:
   full_resolution: true    # photometric terms at the input size (Monodepth2); false: per-scale image pyramid
   coarse_to_fine: [3, 2]          # temporal term at 1/8 (32x8), then 1/4: turns are learned at 1/8 and
   coarse_to_fine_ends: [0.3, 1.0] # lost again at the input size (README, nb_train)
+  temporal_starts: 0.0     # > 0: the stereo term alone trains the depth net for this fraction of the steps
 loader:
   batch_size: 4
   workers: 1
