@@ -26,7 +26,8 @@ model:
   pose_widths: [16, 32, 64, 128, 256, 256, 256]
   pose_rotation_scale: 0.1     # turns of ~4 deg/frame: with 0.01 the raw output must reach ~7 and did not in 400 steps
   initial_depth: 10.0
-  pose_translation_scale: 0.3   # metric motions of ~0.7 m/frame need raw outputs of ~2, not ~70 (0.01)
+  pose_translation_scale: 1.0   # metric motions of ~0.7 m/frame from raw outputs of ~0.7, as the turns' at 0.1:
+                                # under Adam 0.3 learned the speed ~2x slower (README, nb_train)
   pose_mirror_symmetric: true   # without it no turn is learned (see README, nb_train)
 loss:
   ssim_weight: 0.25
@@ -52,7 +53,7 @@ loader:
   hue: 0.05
 optim:
   lr: 2.0e-4
-  pose_lr_scale: 1.0      # the pose net's lr relative to lr; README, nb_train, has the runs with 5 and 10
+  pose_lr_scale: 5.0      # the pose net's lr relative to lr: the loop route's error halves (README, nb_train)
   beta1: 0.9
   beta2: 0.999
   lr_halve_every: 0.34     # 2e-4, 1e-4, 5e-5: a calmer pose net at the end
