@@ -295,6 +295,10 @@ StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch, c
   if (dp.buckets) dp.buckets->begin_step();
   loss.total.backward();
   if (dp.buckets) dp.buckets->finish();
+  // Before loss.temporal_starts the pose net has no gradient, but the distributed reduction gives it
+  // zeros; Adam would count those steps and start the pose net with moments of ~0 (a first step ~3x lr).
+  if (!temporal_started(c, m.state.step, total))
+    for (auto& p : m.pose->parameters()) p.mutable_grad() = torch::Tensor();
   m.optimiser.step();
   ++m.state.step;
   StepResult r{loss.terms, lr};

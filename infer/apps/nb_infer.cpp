@@ -232,8 +232,7 @@ int run(const Options& o) {
   const auto print_solve = [](const nb::OnlineSolve& s) {
     std::cout << "back-end: solve at frame " << s.frame << ": " << s.nodes << " nodes, " << s.loop_edges
               << " loop edges, " << s.start_rotation_deg << " deg off at the start" << (s.warm ? " (warm), " : ", ")
-              << s.iterations << " iterations, " << s.time_s << " s"
-              << std::endl;
+              << s.iterations << " iterations, " << s.time_s << " s" << std::endl;
   };
   if (o.online) {
     result = nb::optimise_online(odometry_graph, accepted, oo, print_solve);
