@@ -9,9 +9,9 @@
 #include <cstdio>
 #include <random>
 
+#include "bench/fixed_depth.h"
 #include "nb/app/app.h"
 #include "nb/base/error.h"
-#include "nb/config/config_reader.h"
 #include "nb/eval/motion_probe.h"
 #include "nb/geometry/euler.h"
 #include "nb/losses/window_loss.h"
@@ -19,8 +19,6 @@
 #include "nb/models/pose_net.h"
 #include "nb/torch/window_dataset.h"
 #include "nb/torch/window_loader.h"
-#include "train/checkpoint.h"
-#include "train/train_config.h"
 
 int main(int argc, char** argv) {
   CLI::App cli("Pose-net learning probe: the pose net alone against a fixed depth source");
@@ -70,28 +68,7 @@ int main(int argc, char** argv) {
     const nb::KittiSequence& sequence = windows.sequence_of(0);
     if (!sequence.has_poses()) nb::fail(root, ": sequence ", seq, " has no ground-truth poses");
 
-    // The fixed depth of every frame, [1, H, W].
-    std::vector<torch::Tensor> depth;
-    if (depth_source == "gt" || depth_source == "gt-sky-far") {
-      const double no_depth = depth_source == "gt" ? min_depth : max_depth;
-      for (size_t f = 0; f < sequence.size(); ++f) {
-        if (!sequence.has_depth(2, f)) nb::fail(sequence.depth_path(2, f), ": missing (--depth gt needs depth_2/)");
-        const cv::Mat d = sequence.depth(2, f, width, height);
-        const auto t = torch::from_blob(const_cast<float*>(d.ptr<float>()), {1, height, width}, torch::kFloat32).clone();
-        depth.push_back(t.masked_fill(t <= 0, no_depth).clamp(min_depth, max_depth));
-      }
-    } else {
-      const nb::TrainConfig c = nb::read_train_config(nb::load_yaml_file(depth_source + "/config.yaml"), depth_source + "/config.yaml");
-      nb::DepthNet depth_net(c.depth);
-      nb::PoseNet unused(c.pose);
-      nb::load_checkpoint(depth_source, depth_net, unused, nullptr);
-      depth_net->eval();
-      torch::NoGradGuard no_grad;
-      for (size_t f = 0; f < sequence.size(); ++f) {
-        const auto image = nb::image_to_tensor(sequence.image(2, f, true, width, height)).unsqueeze(0);
-        depth.push_back(nb::disp_to_depth(depth_net->forward(image)[0], c.loss.min_depth, c.loss.max_depth).view({1, height, width}));
-      }
-    }
+    const std::vector<torch::Tensor> depth = nb::fixed_depth(sequence, depth_source, width, height, min_depth, max_depth);
 
     nb::PoseNetOptions po;
     po.rotation_scale = rotation_scale;
