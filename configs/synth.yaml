@@ -1,16 +1,15 @@
 # The synthetic stereo world (nb_synth), sized to learn within 30 minutes on 2 CPU cores: ResNet-18
-# depth net, 256x64 input, 2 disparity scales, window N = 3, batch 4. Make the data first: ten short
-# training routes (open and loop alternating; many short routes, not a few long ones, so that the speed
-# cannot be told from the streets: README, nb_train) and two held-out ones:
-#   for k in 0 1 2 3 4 5 6 7 8 9; do route=$([ $((k % 2)) = 0 ] && echo open || echo loop)
-#     nb_synth --out runs/synth --seq 0$k --frames 300 --seed $((21 + k)) --route $route --width 256 --height 64; done
+# depth net, 256x64 input, 2 disparity scales, window N = 3, batch 4. Make the data first: five training
+# routes, three loop and two open ones (the open ones added: the held-out open route 17 -> 11-14 %, README, nb_train):
+#   nb_synth --out runs/synth --seq 00 --frames 600 --seed 1 --width 256 --height 64   (and 01, 02 with seeds 2, 3)
+#   nb_synth --out runs/synth --seq 03 --frames 600 --seed 4 --route open --width 256 --height 64   (and 04 with seed 5)
 #   nb_synth --out runs/synth --seq 10 --frames 300 --seed 11 --route open --width 256 --height 64   (held out)
 #   nb_synth --out runs/synth --seq 11 --frames 400 --seed 12 --route loop --width 256 --height 64   (held out, turns)
 # Train (from the repository root): nb_train configs/synth.yaml --threads 2
 # Score on both held-out sequences: nb_train configs/synth.yaml --validate --set 'data.val_sequences=["10","11"]'
 data:
   root: runs/synth
-  train_sequences: ["00", "01", "02", "03", "04", "05", "06", "07", "08", "09"]
+  train_sequences: ["00", "01", "02", "03", "04"]
   val_sequences: ["10"]
   width: 256
   height: 64
