@@ -1,6 +1,6 @@
 # The synthetic stereo world (nb_synth), sized to learn within 30 minutes on 2 CPU cores: ResNet-18
 # depth net, 256x64 input, 2 disparity scales, window N = 3, batch 4. Make the data first: five training
-# routes, three loop and two open ones (the open ones added: the held-out open route 17 -> 11-14 %, README, nb_train):
+# routes, three loop and two open ones (the open ones added: the held-out open route 15-17 -> 11-16 %, README, nb_train):
 #   nb_synth --out runs/synth --seq 00 --frames 600 --seed 1 --width 256 --height 64   (and 01, 02 with seeds 2, 3)
 #   nb_synth --out runs/synth --seq 03 --frames 600 --seed 4 --route open --width 256 --height 64   (and 04 with seed 5)
 #   nb_synth --out runs/synth --seq 10 --frames 300 --seed 11 --route open --width 256 --height 64   (held out)
