@@ -70,7 +70,9 @@ int main(int argc, char** argv) {
     const nb::WindowDataset pairs(data);
     const nb::KittiSequence& sequence = pairs.sequence_of(0);
     if (!sequence.has_poses()) nb::fail(root, ": sequence ", seq, " has no ground-truth poses");
-    const std::vector<torch::Tensor> depth = nb::fixed_depth(sequence, depth_source, width, height, min_depth, max_depth);
+    std::vector<torch::Tensor> disp;  // [1, H, W] per frame
+    for (const auto& d : nb::fixed_depth(sequence, depth_source, width, height, min_depth, max_depth))
+      disp.push_back(nb::depth_to_disp(d, min_depth, max_depth));
     std::vector<double> ks;
     for (double k = k_min; k <= k_max + 1e-9; k += k_step) ks.push_back(k);
 
@@ -94,8 +96,7 @@ int main(int argc, char** argv) {
         const nb::Pose T_1_0 = sequence.poses()[f + 1].inverse() * sequence.poses()[f];
         const double speed = T_1_0.translation().norm();
         const nb::WindowBatch b = nb::collate({pairs.get(w)});
-        const std::vector<torch::Tensor> disps = {torch::stack(
-            {nb::depth_to_disp(depth[f], min_depth, max_depth), nb::depth_to_disp(depth[f + 1], min_depth, max_depth)})};
+        const std::vector<torch::Tensor> disps = {torch::stack({disp[f], disp[f + 1]})};
         std::vector<double> loss;
         for (const double k : ks) {
           const auto poses = torch::stack({pose_vector(T_1_0, k), pose_vector(T_1_0.inverse(), k)}).unsqueeze(0);
