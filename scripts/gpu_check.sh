@@ -49,7 +49,7 @@ for s in "00 1 600" "01 2 600" "10 11 300"; do
     --width 256 --height 64 $([ "$1" = 10 ] && echo "--route open") > "$out/synth_$1.log" 2>&1
 done
 train_args=("$root/configs/synth.yaml" --set "data.root=$data" --set 'data.train_sequences=["00","01"]'
-            --set 'data.val_sequences=["10"]' --set device=cuda --set "optim.max_steps=$steps" --set max_minutes=4
+            --set 'data.val_sequences=["10"]' --set 'data.select_sequences=[]' --set device=cuda --set "optim.max_steps=$steps" --set max_minutes=4
             --set loader.workers=4)
 "$out/build/train/nb_train" "${train_args[@]}" --set "out_dir=$out/train1" > "$out/train1.log" 2>&1 \
   || { tail -20 "$out/train1.log"; exit 1; }

@@ -49,7 +49,7 @@ void save_archive(torch::serialize::OutputArchive& archive, const std::string& t
 
 // What an archive holds besides the nets (config: none in archives older than the stored config).
 struct StoredState {
-  long long step = 0;
+  TrainState state;
   std::optional<std::string> config;
 };
 
@@ -69,11 +69,13 @@ StoredState read_stored_state(const std::string& dir) {
   torch::serialize::InputArchive root = open_archive(path);
   StoredState s;
   try {
-    torch::Tensor step;
+    torch::Tensor step, score;
     root.read("step", step);
-    s.step = step.item<int64_t>();
-    c10::IValue config;
+    s.state.step = step.item<int64_t>();
+    c10::IValue config, sequences;
     if (root.try_read("config", config)) s.config = config.toStringRef();
+    if (root.try_read("selection_t_err_pct", score)) s.state.selection_t_err_pct = score.item<double>();
+    if (root.try_read("selection_sequences", sequences)) s.state.selection_sequences = sequences.toStringRef();
   } catch (const c10::Error& e) {
     fail("cannot load checkpoint ", path, ": ", e.what_without_backtrace());
   }
@@ -170,6 +172,10 @@ void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, tor
   root.write("rng", at::detail::getDefaultCPUGenerator().get_state());
   // The config travels inside the archive: one rename switches nets, step and config together.
   root.write("config", c10::IValue(config));
+  if (!state.selection_sequences.empty()) {
+    root.write("selection_t_err_pct", torch::tensor(state.selection_t_err_pct, torch::kFloat64));
+    root.write("selection_sequences", c10::IValue(state.selection_sequences));
+  }
   write_path_atomic(path, [&](const std::string& tmp) { save_archive(root, tmp, path); });
   write_file_atomic(config_yaml_path(dir), [&](std::ostream& os) { os << config_file_text(state.step, config); });
 }
@@ -200,6 +206,8 @@ TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pos
   return state;
 }
 
+TrainState read_checkpoint_state(const std::string& dir) { return read_stored_state(dir).state; }
+
 YAML::Node read_checkpoint_config(const std::string& dir) { return stored_config(dir, read_stored_state(dir)); }
 
 void check_resume(const std::string& dir, const YAML::Node& resolved_config, bool repair_config_yaml) {
@@ -214,7 +222,7 @@ void check_resume(const std::string& dir, const YAML::Node& resolved_config, boo
     fail("cannot resume from ", checkpoint_path(dir), ": this run's networks differ from the checkpoint's: ", changed,
          "; nothing was written (keep the saved values or use a new out_dir)");
   if (!s.config || !repair_config_yaml) return;
-  const std::string text = config_file_text(s.step, *s.config);
+  const std::string text = config_file_text(s.state.step, *s.config);
   if (read_text(config_yaml_path(dir)) != text)
     write_file_atomic(config_yaml_path(dir), [&](std::ostream& os) { os << text; });
 }

@@ -3,6 +3,7 @@
 #pragma once
 #include <yaml-cpp/yaml.h>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,10 @@ namespace nb {
 
 struct TrainState {
   long long step = 0;  // optimiser steps done
+  // The kept checkpoint (best/, train/checkpoint_selection.h) only: the mean t_err that chose it and over
+  // which sequences ("05,06"); NaN and empty in the run's own checkpoint.
+  double selection_t_err_pct = std::numeric_limits<double>::quiet_NaN();
+  std::string selection_sequences{};
 };
 
 // The parameter groups of the optimiser whose state a checkpoint holds: group 0 the depth net's
@@ -27,6 +32,8 @@ void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, tor
                      const TrainState& state, const YAML::Node& resolved_config);
 // Restores what save_checkpoint wrote from <dir>/checkpoint.pt. Missing or unreadable: nb::Error with the path.
 TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam* optimiser);
+// The step and selection record of <dir>/checkpoint.pt, without loading the nets.
+TrainState read_checkpoint_state(const std::string& dir);
 // The resolved config stored in <dir>/checkpoint.pt (config.yaml for archives older than that).
 YAML::Node read_checkpoint_config(const std::string& dir);
 // Before a resume writes anything: refuses (nb::Error naming the keys) a config whose networks differ

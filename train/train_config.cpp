@@ -15,6 +15,7 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("data.root", c.data.root);
   v("data.train_sequences", c.train_sequences);
   v("data.val_sequences", c.val_sequences);
+  v("data.select_sequences", c.select_sequences);
   v("data.width", c.data.width);
   v("data.height", c.data.height);
   v("data.window", c.data.window);

@@ -16,6 +16,9 @@ namespace nb {
 struct TrainConfig {
   WindowDatasetOptions data;              // data.root, width, height, window, cameras
   std::vector<std::string> train_sequences, val_sequences;
+  // A validation split that chooses the kept checkpoint <out_dir>/best/ (train/checkpoint_selection.h):
+  // validated with val_sequences; empty: no selection, the last checkpoint is the result.
+  std::vector<std::string> select_sequences;
   int val_max_frames = 0;                 // 0 = whole val sequences
   int depth_eval_frames = 20;             // frames per val sequence scored against depth_2/ (0 = off)
   DepthNetOptions depth;

@@ -22,6 +22,7 @@
 #include "nb/io/pose_io.h"
 #include "nb/torch/runtime.h"
 #include "train/checkpoint.h"
+#include "train/checkpoint_selection.h"
 #include "train/communicator.h"
 #include "train/gradient_buckets.h"
 #include "nb/app/progress_bar.h"
@@ -163,6 +164,14 @@ ValidationInput validation_input(const TrainConfig& c, const c10::Device& device
   return in;
 }
 
+// data.val_sequences, then the data.select_sequences not among them.
+std::vector<std::string> validated_sequences(const TrainConfig& c) {
+  std::vector<std::string> names = c.val_sequences;
+  for (const auto& s : c.select_sequences)
+    if (std::find(names.begin(), names.end(), s) == names.end()) names.push_back(s);
+  return names;
+}
+
 }  // namespace
 
 std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& c) {
@@ -174,7 +183,7 @@ std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& c) {
   depth->to(device);
   pose->to(device);
   std::vector<SequenceValidation> out;
-  for (const auto& name : c.val_sequences) {
+  for (const auto& name : validated_sequences(c)) {
     out.push_back(validate_sequence(depth, pose, KittiSequence(c.data.root, name), validation_input(c, device)));
     print_validation(out.back());
     write_kitti_poses((std::filesystem::path(c.out_dir) / ("val_" + name + ".txt")).string(), out.back().trajectory);
@@ -468,7 +477,15 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   const long long total = c.max_steps > 0 ? c.max_steps : per_epoch * c.epochs;
   std::vector<std::unique_ptr<KittiSequence>> val_seqs;
   if (lead)
-    for (const auto& s : c.val_sequences) val_seqs.push_back(std::make_unique<KittiSequence>(c.data.root, s));
+    for (const auto& s : validated_sequences(c)) val_seqs.push_back(std::make_unique<KittiSequence>(c.data.root, s));
+  if (lead && !resume) remove_earlier_best(c.out_dir);
+  std::optional<CheckpointSelection> selection;
+  if (lead && !c.select_sequences.empty()) {
+    selection.emplace(c.select_sequences, c.out_dir);
+    for (const auto& seq : val_seqs)
+      if (std::count(c.select_sequences.begin(), c.select_sequences.end(), seq->name()))
+        CheckpointSelection::check_route(*seq, static_cast<size_t>(c.val_max_frames));
+  }
 
   Model m(c, device, resume);
   TrainState& state = m.state;
@@ -489,6 +506,26 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
     if (lead) save_checkpoint(c.out_dir, m.depth, m.pose, m.optimiser, state, resolved);
   };
   TrainResult result;
+  // After a validation: the nets are kept in best/ when their mean t_err on the selection split is the lowest yet.
+  const auto keep_best = [&](size_t epoch) {
+    const double score = selection->score(result.validation);
+    const bool best = selection->offer(state.step, score);
+    if (best) {
+      TrainState kept = state;
+      kept.selection_t_err_pct = score;
+      kept.selection_sequences = selection->names();
+      create_output_dir(selection->dir());
+      save_checkpoint(selection->dir(), m.depth, m.pose, m.optimiser, kept, resolved);
+    }
+    char line[256];
+    std::snprintf(line, sizeof line, "select: mean t_err %.2f%% on %s; kept: step %lld (%.2f%%)%s", score,
+                  selection->names().c_str(), selection->best_step(), selection->best_score(), best ? ", this one" : "");
+    std::cerr << line << '\n';
+    log->line({{"type", "select"}, {"step", state.step}, {"epoch", epoch}, {"sequences", selection->names()},
+               {"t_err_pct", score}, {"best_step", selection->best_step()}, {"best_t_err_pct", selection->best_score()}});
+    result.best_step = selection->best_step();
+    result.best_t_err_pct = selection->best_score();
+  };
   const auto validate = [&](size_t epoch) {
     result.validation.clear();
     for (const auto& seq : val_seqs) {
@@ -498,9 +535,10 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
       log->line(validation_json(state.step, epoch, v));
       result.validation.push_back(v);
     }
+    if (selection) keep_best(epoch);
     if (dp.comm) dp.comm->barrier("waiting for rank 0's validation");
   };
-  const bool validating = !c.val_sequences.empty();
+  const bool validating = !validated_sequences(c).empty();  // the same on every rank: they meet at its barrier
 
   const StopSignals stop;
   const auto start_time = std::chrono::steady_clock::now();
@@ -566,7 +604,11 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   const int signal = stopping ? (stop.received() ? stop.received() : SIGTERM) : 0;
   std::cerr << who << (signal == SIGTERM ? "terminated" : signal ? "interrupted" : budget_spent ? "time budget spent" : "done")
             << " at step " << state.step << " after " << minutes() << " min"
-            << (lead ? "; checkpoint " + checkpoint_path(c.out_dir) : std::string()) << "; peak memory " << peak << " MiB"
+            << (lead ? "; checkpoint " + checkpoint_path(c.out_dir) : std::string())
+            << (selection && selection->best_step() >= 0 ? "; kept (best on " + selection->names() + "): " +
+                    checkpoint_path(selection->dir()) + ", step " + std::to_string(selection->best_step())
+                                                         : std::string())
+            << "; peak memory " << peak << " MiB"
             << (dp.comm ? "; parameter checksum " + parameter_checksum(m) : std::string()) << "\n";
   result.steps = state.step;
   result.interrupted = signal != 0;

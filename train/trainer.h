@@ -15,7 +15,9 @@ struct TrainResult {
   bool interrupted = false;  // stopped by SIGINT (Ctrl-C) or SIGTERM, after saving a checkpoint
   int stop_signal = 0;       // that signal (0: not interrupted)
   std::vector<double> losses;                   // mean total loss of every log interval
-  std::vector<SequenceValidation> validation;   // the last validation, one per val sequence
+  std::vector<SequenceValidation> validation;   // the last validation, one per validated sequence
+  long long best_step = -1;                     // data.select_sequences: the step of the kept checkpoint (-1: none)
+  double best_t_err_pct = 0;                    // and its mean t_err on them
 };
 
 // Runs training as configured. resume: continue from <out_dir>/checkpoint.pt (must exist).
@@ -24,7 +26,7 @@ struct TrainResult {
 // training"): each rank trains on its shard with batch loader.batch_size, gradients averaged over ranks.
 TrainResult train(const TrainConfig& config, bool resume, const DistributedOptions& dist = {});
 
-// Scores the checkpoint in <out_dir> on the val sequences (prints and returns the results).
+// Scores the checkpoint in <out_dir> on the val and select sequences (prints and returns the results).
 std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& config);
 
 // Learning rate at `step` of `total`: lr halved after every lr_halve_every * total steps.

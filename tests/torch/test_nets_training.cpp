@@ -12,7 +12,7 @@
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
 #include "support/test_data.h"
-#include "support/tiny_world.h"
+#include "support/tiny_train_config.h"
 #include "train/checkpoint.h"
 #include "train/train_config.h"
 #include "nb/losses/window_loss.h"
@@ -211,16 +211,6 @@ TEST(Checkpoint, RoundTripRestoresNetsOptimiserAndStep) {
   EXPECT_TRUE(torch::equal(moment(adam, p), moment(grouped, p2)));
 }
 
-// configs/tiny.yaml on a tiny synthetic sequence written to dir/data, training into dir/run.
-nb::TrainConfig tiny_config(const std::string& dir) {
-  nb::test::write_tiny_sequence(dir + "/data");
-  const auto config_path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml";
-  YAML::Node root = nb::load_yaml_file(config_path.string());
-  nb::apply_yaml_override(root, "data.root=" + dir + "/data");
-  nb::apply_yaml_override(root, "out_dir=" + dir + "/run");
-  return nb::read_train_config(root, config_path.string());
-}
-
 // The largest change of any parameter between two copies of a net.
 double largest_move(const torch::nn::Module& before, const torch::nn::Module& after) {
   double m = 0;
@@ -236,7 +226,7 @@ double largest_move(const torch::nn::Module& before, const torch::nn::Module& af
 // translation error must drop well below the untrained net's (which predicts almost no motion).
 TEST(Training, TinyRunReducesLossAndPoseError) {
   const std::string dir = nb::test::temp_dir("torch_tiny_train");
-  const nb::TrainConfig c = tiny_config(dir);
+  const nb::TrainConfig c = nb::test::tiny_train_config(dir);
 
   // The untrained nets exactly as train() builds them (same seed).
   torch::manual_seed(c.seed);
@@ -295,7 +285,7 @@ TEST(Training, TinyRunReducesLossAndPoseError) {
 // optim.pose_lr_scale: Adam's first step moves every parameter with a non-zero gradient by lr * g / (|g| + eps),
 // so the largest move is the group's lr: optim.lr in the depth net, pose_lr_scale times it in the pose net.
 TEST(Training, PoseLrScaleGivesThePoseNetItsOwnStepSize) {
-  nb::TrainConfig c = tiny_config(nb::test::temp_dir("torch_pose_lr"));
+  nb::TrainConfig c = nb::test::tiny_train_config(nb::test::temp_dir("torch_pose_lr"));
   c.max_steps = 1;
   c.val_sequences.clear();
   c.lr = 1e-3;
@@ -314,7 +304,7 @@ TEST(Training, PoseLrScaleGivesThePoseNetItsOwnStepSize) {
 // loss.temporal_starts: before it the pose net gets no gradient (the stereo term alone trains the depth
 // net), so it does not move; at it, its first Adam step is a fresh one (lr, as above).
 TEST(Training, TemporalStartsHoldsThePoseNetUntilItsStep) {
-  nb::TrainConfig c = tiny_config(nb::test::temp_dir("torch_temporal_starts"));
+  nb::TrainConfig c = nb::test::tiny_train_config(nb::test::temp_dir("torch_temporal_starts"));
   c.val_sequences.clear();
   c.lr = 1e-3;
   c.temporal_starts = 0.5;
