@@ -18,7 +18,7 @@ run() {
   for ((r = 0; r < ranks; ++r)); do
     WORLD_SIZE=$ranks RANK=$r MASTER_ADDR=127.0.0.1 MASTER_PORT=$port OMP_NUM_THREADS=$threads OMP_WAIT_POLICY=passive \
       "$build/train/nb_train" "$root/configs/synth.yaml" --set "data.root=$out/data" --set 'data.train_sequences=["00"]' \
-      --set 'data.val_sequences=[]' --set "out_dir=$out/$name" --set "optim.max_steps=$steps" --set log_every=1 \
+      --set 'data.val_sequences=[]' --set 'data.select_sequences=[]' --set "out_dir=$out/$name" --set "optim.max_steps=$steps" --set log_every=1 \
       --set checkpoint_every=100000 --set max_minutes=0 --threads $threads > "$out/$name.rank$r.log" 2>&1 &
     pids+=($!)
   done

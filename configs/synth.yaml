@@ -10,7 +10,8 @@
 # Train (from the repository root): nb_train configs/synth.yaml --threads 2. The result is runs/synth_train/best/:
 # the nets of the validation with the lowest mean t_err on 05 and 06 (data.select_sequences; the held-out 10
 # and 11 never choose it). Export it with nb_export --checkpoint runs/synth_train/best.
-# Score on both held-out sequences: nb_train configs/synth.yaml --validate --set 'data.val_sequences=["10","11"]'
+# Score the kept nets on both held-out sequences: nb_train configs/synth.yaml --validate --set 'data.val_sequences=["10","11"]'
+#   --set out_dir=runs/synth_train/best
 data:
   root: runs/synth
   train_sequences: ["00", "01", "02", "03", "04"]

@@ -19,15 +19,22 @@ void remove_earlier_best(const std::string& out_dir) {
   std::filesystem::remove_all(dir);
 }
 
-CheckpointSelection::CheckpointSelection(std::vector<std::string> sequences, const std::string& out_dir)
-    : sequences_(std::move(sequences)), dir_(best_checkpoint_dir(out_dir)) {
+CheckpointSelection::CheckpointSelection(std::vector<std::string> sequences, const std::string& out_dir, int max_frames)
+    : sequences_(std::move(sequences)), dir_(best_checkpoint_dir(out_dir)), max_frames_(max_frames) {
+  std::sort(sequences_.begin(), sequences_.end());
+}
+
+void CheckpointSelection::restore(long long resumed_step) {
   if (!std::filesystem::exists(checkpoint_path(dir_))) return;
   const TrainState kept = read_checkpoint_state(dir_);
-  if (kept.selection_sequences != names() || !std::isfinite(kept.selection_t_err_pct)) {
-    std::cerr << "nb_train: " << checkpoint_path(dir_) << " was chosen on sequences '" << kept.selection_sequences
-              << "', this run selects on '" << names() << "': the next validation replaces it\n";
-    return;
-  }
+  const auto replaced = [&](const std::string& why) {
+    std::cerr << "nb_train: " << checkpoint_path(dir_) << " " << why << ": the next validation replaces it\n";
+  };
+  if (kept.selection_sequences != names())
+    return replaced("was chosen on '" + kept.selection_sequences + "', this run selects on '" + names() + "'");
+  if (!std::isfinite(kept.selection_t_err_pct)) return replaced("has no finite selection figure");
+  if (kept.step > resumed_step)
+    return replaced("is of step " + std::to_string(kept.step) + ", after the resumed step " + std::to_string(resumed_step));
   best_step_ = kept.step;
   best_score_ = kept.selection_t_err_pct;
 }
@@ -37,9 +44,9 @@ void CheckpointSelection::check_route(const KittiSequence& seq, size_t max_frame
   const size_t n = max_frames > 0 ? std::min(max_frames, gt.size()) : gt.size();
   double path = 0;
   for (size_t i = 1; i < n; ++i) path += (gt[i].translation() - gt[i - 1].translation()).norm();
-  if (path < 100)
+  if (path <= 100)
     fail("data.select_sequences: sequence ", seq.name(), " has ", path, " m of ground-truth path in ", n,
-         " frames; a selection route needs at least 100 m (the KITTI metric's shortest segment)");
+         " frames; a selection route needs more than 100 m (the KITTI metric's shortest segment)");
 }
 
 double CheckpointSelection::score(const std::vector<SequenceValidation>& validation) const {
@@ -62,7 +69,7 @@ bool CheckpointSelection::offer(long long step, double score) {
 std::string CheckpointSelection::names() const {
   std::string s;
   for (const auto& name : sequences_) s += (s.empty() ? "" : ",") + name;
-  return s;
+  return max_frames_ > 0 ? s + ", first " + std::to_string(max_frames_) + " frames" : s;
 }
 
 }  // namespace nb

@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   cli.add_option("config", config_path, "YAML config (configs/*.yaml)")->required();
   cli.add_option("--set", overrides, "Override a setting by its YAML key path, e.g. --set optim.lr=2e-4");
   cli.add_flag("--resume", resume, "Continue from <out_dir>/checkpoint.pt");
-  cli.add_flag("--validate", validate_only, "Only score <out_dir>/checkpoint.pt on the val sequences");
+  cli.add_flag("--validate", validate_only, "Only score <out_dir>/checkpoint.pt on the val and select sequences");
   auto* group = cli.add_option_group("Distributed (also WORLD_SIZE, RANK, LOCAL_RANK, MASTER_ADDR, MASTER_PORT)");
   group->add_option("--world-size", world_size, "Number of processes (ranks) in the run");
   group->add_option("--rank", rank, "This process's rank, 0..world-size-1 (rank 0 saves, logs, validates)");

@@ -1,5 +1,6 @@
 #include "train/train_config.h"
 
+#include <algorithm>
 #include <map>
 #include <utility>
 
@@ -117,6 +118,17 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
       top.error("'loss.coarse_to_fine_ends' must increase");
   }
   check_range(top, "loss.temporal_starts", c.temporal_starts, 0.0, 0.99);
+  for (size_t k = 0; k < c.select_sequences.size(); ++k) {
+    const std::string& s = c.select_sequences[k];
+    const auto listed = [&](const std::vector<std::string>& v) { return std::find(v.begin(), v.end(), s) != v.end(); };
+    if (std::find(c.select_sequences.begin(), c.select_sequences.begin() + k, s) != c.select_sequences.begin() + k)
+      top.error("'data.select_sequences' lists '" + s + "' twice");
+    // The selection split is validated anyway; a held-out route in it would choose the nets it scores.
+    if (listed(c.val_sequences))
+      top.error("'data.select_sequences' and 'data.val_sequences' both list '" + s + "': a selection route must not be a held-out one");
+    if (listed(c.train_sequences))
+      top.error("'data.select_sequences' and 'data.train_sequences' both list '" + s + "': a selection route must not be trained on");
+  }
   for (const auto& [key, weight] : {std::pair{"loss.temporal", c.loss.temporal}, {"loss.stereo", c.loss.stereo},
                                      {"loss.cycle", c.loss.cycle}, {"loss.smoothness", c.loss.smoothness}})
     check_range(top, key, weight, 0.0, 1e6);  // 0 disables a term; a negative weight rewards the error

@@ -475,17 +475,14 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   WindowLoader loader(dataset, loader_options);
   const long long per_epoch = static_cast<long long>(loader.batches_per_epoch());
   const long long total = c.max_steps > 0 ? c.max_steps : per_epoch * c.epochs;
+  const std::vector<std::string> validated = validated_sequences(c);
   std::vector<std::unique_ptr<KittiSequence>> val_seqs;
   if (lead)
-    for (const auto& s : validated_sequences(c)) val_seqs.push_back(std::make_unique<KittiSequence>(c.data.root, s));
-  if (lead && !resume) remove_earlier_best(c.out_dir);
-  std::optional<CheckpointSelection> selection;
-  if (lead && !c.select_sequences.empty()) {
-    selection.emplace(c.select_sequences, c.out_dir);
-    for (const auto& seq : val_seqs)
-      if (std::count(c.select_sequences.begin(), c.select_sequences.end(), seq->name()))
-        CheckpointSelection::check_route(*seq, static_cast<size_t>(c.val_max_frames));
-  }
+    for (const auto& s : validated) {
+      val_seqs.push_back(std::make_unique<KittiSequence>(c.data.root, s));
+      if (std::find(c.select_sequences.begin(), c.select_sequences.end(), s) != c.select_sequences.end())
+        CheckpointSelection::check_route(*val_seqs.back(), static_cast<size_t>(c.val_max_frames));
+    }
 
   Model m(c, device, resume);
   TrainState& state = m.state;
@@ -494,7 +491,13 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   if (lead) {
     create_output_dir(c.out_dir);
     remove_stale_temporaries(c.out_dir);
+    if (fs::is_directory(best_checkpoint_dir(c.out_dir))) remove_stale_temporaries(best_checkpoint_dir(c.out_dir));
     if (resume) truncate_log(log_path, state.step);
+  }
+  std::optional<CheckpointSelection> selection;
+  if (lead && !c.select_sequences.empty()) {
+    selection.emplace(c.select_sequences, c.out_dir, c.val_max_frames);
+    if (resume) selection->restore(state.step);
   }
 
   const std::string who = dp.comm ? "nb_train: rank " + std::to_string(rank) + " of " + std::to_string(world) + ": " : "nb_train: ";
@@ -502,15 +505,27 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
 
   std::optional<RunLog> log;
   if (lead) log.emplace(log_path);
+  // A fresh run removes an earlier run's best/ when it first saves (a run refused at start-up keeps it).
+  bool earlier_best = lead && !resume;
+  long long saved_step = resume ? state.step : -1;
   const auto save = [&] {
-    if (lead) save_checkpoint(c.out_dir, m.depth, m.pose, m.optimiser, state, resolved);
+    if (!lead || saved_step == state.step) return;
+    if (earlier_best) remove_earlier_best(c.out_dir);
+    earlier_best = false;
+    save_checkpoint(c.out_dir, m.depth, m.pose, m.optimiser, state, resolved);
+    saved_step = state.step;
   };
   TrainResult result;
+  if (selection) {
+    result.best_step = selection->best_step();
+    result.best_t_err_pct = selection->best_score();
+  }
   // After a validation: the nets are kept in best/ when their mean t_err on the selection split is the lowest yet.
   const auto keep_best = [&](size_t epoch) {
     const double score = selection->score(result.validation);
     const bool best = selection->offer(state.step, score);
     if (best) {
+      save();  // the run's checkpoint first: best/ is never of a later step than the one a resume starts from
       TrainState kept = state;
       kept.selection_t_err_pct = score;
       kept.selection_sequences = selection->names();
@@ -538,7 +553,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
     if (selection) keep_best(epoch);
     if (dp.comm) dp.comm->barrier("waiting for rank 0's validation");
   };
-  const bool validating = !validated_sequences(c).empty();  // the same on every rank: they meet at its barrier
+  const bool validating = !validated.empty();  // the same on every rank: they meet at its barrier
 
   const StopSignals stop;
   const auto start_time = std::chrono::steady_clock::now();
@@ -576,12 +591,12 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
           log->line(train_json(state.step, epoch, step.lr, step.lr * c.pose_lr_scale, means, bar->rate_per_second(), minutes()));
         }
       }
-      if (state.step % c.checkpoint_every == 0) save();
       if (c.validate_every > 0 && state.step % c.validate_every == 0 && validating) {
         break_line();
         validate(epoch);
         validated_last = true;
       }
+      if (state.step % c.checkpoint_every == 0) save();  // after the validation: a kill during it loses no candidate
       // Every rank stops at the same step: a signal on any rank, or any rank's clock past the budget.
       stopping = any_rank(dp.comm.get(), stop.received() != 0, "the stop-signal check");
       if (stopping) break;

@@ -1,6 +1,7 @@
 // The nb_train loop: data, nets, Adam with the step schedule, losses, logging (progress bar + JSONL),
 // atomic checkpoints, resume, SIGINT / SIGTERM (save and stop), NaN/Inf guard, wall-clock budget and per-epoch validation.
 #pragma once
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -17,7 +18,7 @@ struct TrainResult {
   std::vector<double> losses;                   // mean total loss of every log interval
   std::vector<SequenceValidation> validation;   // the last validation, one per validated sequence
   long long best_step = -1;                     // data.select_sequences: the step of the kept checkpoint (-1: none)
-  double best_t_err_pct = 0;                    // and its mean t_err on them
+  double best_t_err_pct = std::numeric_limits<double>::quiet_NaN();  // and its mean t_err on them
 };
 
 // Runs training as configured. resume: continue from <out_dir>/checkpoint.pt (must exist).

@@ -10,6 +10,7 @@
 
 #include "nb/base/error.h"
 #include "nb/synth/synth_writer.h"
+#include "support/error_message.h"
 #include "support/test_data.h"
 #include "support/tiny_train_config.h"
 #include "train/checkpoint.h"
@@ -43,13 +44,31 @@ long long argmin_step(const std::map<long long, double>& t_err) {
   return best->first;
 }
 
+// Each "select" line of log.jsonl names as kept the lowest validated t_err of `sequence` up to its step.
+void expect_running_minimum(const std::string& out_dir, const std::string& sequence) {
+  const auto t_err = logged_t_err(out_dir, sequence);
+  std::ifstream in(out_dir + "/log.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["type"] != "select") continue;
+    ++lines;
+    const long long step = j["step"].get<long long>();
+    std::map<long long, double> so_far(t_err.begin(), t_err.upper_bound(step));
+    EXPECT_EQ(j["best_step"].get<long long>(), argmin_step(so_far)) << "step " << step;
+    EXPECT_DOUBLE_EQ(j["best_t_err_pct"].get<double>(), so_far.at(argmin_step(so_far))) << "step " << step;
+  }
+  EXPECT_EQ(lines, static_cast<int>(t_err.size()));
+}
+
 }  // namespace
 
-TEST(CheckpointSelection, MeanOverTheSplitLowestKeptTiesKeepTheEarlier) {
+TEST(CheckpointSelection, MeanOverTheSplitLowestKeptTiesKeepTheEarlierNamesSorted) {
   const std::string dir = nb::test::temp_dir("selection_unit");
-  nb::CheckpointSelection s({"05", "06"}, dir);
+  nb::CheckpointSelection s({"06", "05"}, dir, 0);
   EXPECT_EQ(s.best_step(), -1);
   EXPECT_EQ(s.names(), "05,06");
+  EXPECT_EQ(nb::CheckpointSelection({"05"}, dir, 200).names(), "05, first 200 frames");
   EXPECT_DOUBLE_EQ(s.score({scored("10", 1.0), scored("05", 10.0), scored("06", 20.0)}), 15.0);  // 10 is not in the split
   EXPECT_THROW(s.score({scored("05", 10.0)}), nb::Error);
   EXPECT_TRUE(s.offer(100, 15.0));
@@ -72,17 +91,6 @@ TEST(CheckpointSelection, KeptNetsAreTheBestValidationsThroughAResume) {
   route.threads = 2;
   nb::synth::generate_sequence(route, c.data.root, "01");
 
-  // Too short a route is refused before training, naming it.
-  nb::TrainConfig short_route = c;
-  short_route.select_sequences = {"00"};
-  short_route.val_sequences.clear();
-  try {
-    nb::train(short_route, false);
-    ADD_FAILURE() << "a 40-frame selection route was accepted";
-  } catch (const nb::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("sequence 00"), std::string::npos) << e.what();
-  }
-
   c.val_sequences.clear();
   c.select_sequences = {"01"};
   c.max_steps = 6;
@@ -94,6 +102,7 @@ TEST(CheckpointSelection, KeptNetsAreTheBestValidationsThroughAResume) {
   const std::string best = nb::best_checkpoint_dir(c.out_dir);
   EXPECT_EQ(r.best_step, argmin_step(t_err));
   EXPECT_DOUBLE_EQ(r.best_t_err_pct, t_err.at(r.best_step));
+  expect_running_minimum(c.out_dir, "01");
   const nb::TrainState kept = nb::read_checkpoint_state(best);
   EXPECT_EQ(kept.step, r.best_step);
   EXPECT_EQ(kept.selection_sequences, "01");
@@ -114,11 +123,20 @@ TEST(CheckpointSelection, KeptNetsAreTheBestValidationsThroughAResume) {
   t_err = logged_t_err(c.out_dir, "01");
   ASSERT_EQ(t_err.size(), 4u);  // steps 2 ... 8
   EXPECT_GT(t_err.at(8), t_err.at(r.best_step));
+  expect_running_minimum(c.out_dir, "01");
   EXPECT_EQ(r2.best_step, r.best_step);
   EXPECT_EQ(nb::read_checkpoint_state(best).step, r.best_step);
   EXPECT_NEAR(nb::validate_checkpoint(again)[0].raw.t_err_pct, t_err.at(r.best_step), 1e-9 * t_err.at(r.best_step));
 
-  // A fresh run into the same out_dir removes the earlier run's best/ before it keeps its own.
+  // A fresh run refused at start-up (a selection route of ~30 m, under the metric's 100 m) names the
+  // route and keeps the earlier run's best/; one that trains removes it when it first saves.
+  nb::TrainConfig short_route = c;
+  short_route.select_sequences = {"00"};
+  short_route.train_sequences = {"01"};
+  EXPECT_NE(nb::test::error_message([&] { nb::train(short_route, false); })
+                .find("data.select_sequences: sequence 00 has"),
+            std::string::npos);
+  EXPECT_EQ(nb::read_checkpoint_state(best).step, r.best_step);
   c.select_sequences.clear();
   c.max_steps = 1;
   nb::train(c, false);

@@ -96,4 +96,19 @@ TEST(TrainConfig, NanInfAndNegativeCountsAreRejectedNamingTheKey) {
     EXPECT_EQ(error_with(section, key, "0"), "") << section << "." << key;
 }
 
+// data.select_sequences: a route listed twice, or also held out or trained on, is refused naming both keys.
+TEST(TrainConfig, SelectionSplitApartFromTheOthers) {
+  EXPECT_EQ(error_with("data", "select_sequences", "[\"05\", \"06\"]"), "");
+  EXPECT_NE(error_with("data", "select_sequences", "[\"05\", \"05\"]").find("lists '05' twice"), std::string::npos);
+  EXPECT_NE(error_with("data", "select_sequences", "[\"00\"]")
+                .find("'data.select_sequences' and 'data.train_sequences' both list '00'"),
+            std::string::npos);
+  YAML::Node root = YAML::Load(R"(
+data: {root: /nonexistent, train_sequences: ["00"], val_sequences: ["10"], select_sequences: ["10"], width: 128, height: 64}
+)");
+  EXPECT_NE(nb::test::error_message([&] { nb::read_train_config(root, "tiny.yaml"); })
+                .find("'data.select_sequences' and 'data.val_sequences' both list '10'"),
+            std::string::npos);
+}
+
 }  // namespace
