@@ -3,12 +3,14 @@
 # routes, three loop and two open ones (the open ones added: the held-out open route 15-17 -> 11-16 %, README, nb_train):
 #   nb_synth --out runs/synth --seq 00 --frames 600 --seed 1 --width 256 --height 64   (and 01, 02 with seeds 2, 3)
 #   nb_synth --out runs/synth --seq 03 --frames 600 --seed 4 --route open --width 256 --height 64   (and 04 with seed 5)
-#   nb_synth --out runs/synth --seq 05 --frames 300 --seed 6 --route open --width 256 --height 64   (selection split)
 #   nb_synth --out runs/synth --seq 06 --frames 400 --seed 7 --route loop --width 256 --height 64   (selection split)
+#   nb_synth --out runs/synth --seq 07 --frames 300 --seed 10 --route open --width 256 --height 64  (selection split: the
+#     first seed from 8 on whose mean speed, 0.66 m/frame, is within the training routes' 0.65-0.96; seed 6's open route,
+#     0.58 m/frame, chose under-trained nets: README, nb_train)
 #   nb_synth --out runs/synth --seq 10 --frames 300 --seed 11 --route open --width 256 --height 64   (held out)
 #   nb_synth --out runs/synth --seq 11 --frames 400 --seed 12 --route loop --width 256 --height 64   (held out, turns)
 # Train (from the repository root): nb_train configs/synth.yaml --threads 2. The result is runs/synth_train/best/:
-# the nets of the validation with the lowest mean t_err on 05 and 06 (data.select_sequences; the held-out 10
+# the nets of the validation with the lowest mean t_err on 06 and 07 (data.select_sequences; the held-out 10
 # and 11 never choose it). Export it with nb_export --checkpoint runs/synth_train/best.
 # Score the kept nets on both held-out sequences: nb_train configs/synth.yaml --validate --set 'data.val_sequences=["10","11"]'
 #   --set out_dir=runs/synth_train/best
@@ -16,7 +18,7 @@ data:
   root: runs/synth
   train_sequences: ["00", "01", "02", "03", "04"]
   val_sequences: ["10"]
-  select_sequences: ["05", "06"]   # validated too; their lowest mean t_err picks the kept checkpoint best/ ([]: none)
+  select_sequences: ["06", "07"]   # validated too; their lowest mean t_err picks the kept checkpoint best/ ([]: none)
   width: 256
   height: 64
   window: 3
