@@ -15,6 +15,7 @@
 #include "support/tiny_train_config.h"
 #include "train/checkpoint.h"
 #include "train/checkpoint_selection.h"
+#include "train/train_config.h"
 #include "train/trainer.h"
 
 namespace {
@@ -78,6 +79,31 @@ TEST(CheckpointSelection, MeanOverTheSplitLowestKeptTiesKeepTheEarlierNamesSorte
   EXPECT_FALSE(s.offer(500, 13.0));
   EXPECT_EQ(s.best_step(), 400);
   EXPECT_DOUBLE_EQ(s.best_score(), 12.5);
+}
+
+// restore() keeps best/'s figure only when it was chosen on the same split (and frames) and not after the
+// step a run resumes from; otherwise the next validation replaces it.
+TEST(CheckpointSelection, RestoreKeepsOnlyAMatchingEarlierChoice) {
+  const std::string dir = nb::test::temp_dir("selection_restore");
+  const nb::TrainConfig c = nb::test::tiny_train_config(dir);
+  nb::DepthNet depth(c.depth);
+  nb::PoseNet pose(c.pose);
+  torch::optim::Adam adam(nb::optimiser_groups(depth, pose), torch::optim::AdamOptions(1e-3));
+  nb::TrainState kept;
+  kept.step = 40;
+  kept.selection_t_err_pct = 12.5;
+  kept.selection_sequences = "05,06";
+  std::filesystem::create_directories(nb::best_checkpoint_dir(dir));
+  nb::save_checkpoint(nb::best_checkpoint_dir(dir), depth, pose, adam, kept, nb::train_config_to_yaml(c));
+  const auto restored = [&](std::vector<std::string> split, int max_frames, long long resumed_step) {
+    nb::CheckpointSelection s(std::move(split), dir, max_frames);
+    s.restore(resumed_step);
+    return std::pair{s.best_step(), s.best_score()};
+  };
+  EXPECT_EQ(restored({"06", "05"}, 0, 40), (std::pair{40LL, 12.5}));  // the same split in another order
+  EXPECT_EQ(restored({"05"}, 0, 40).first, -1);                       // another split
+  EXPECT_EQ(restored({"05", "06"}, 200, 40).first, -1);               // scored on fewer frames
+  EXPECT_EQ(restored({"05", "06"}, 0, 39).first, -1);                 // after the resumed step
 }
 
 TEST(CheckpointSelection, KeptNetsAreTheBestValidationsThroughAResume) {
