@@ -164,11 +164,10 @@ ValidationInput validation_input(const TrainConfig& c, const c10::Device& device
   return in;
 }
 
-// data.val_sequences, then the data.select_sequences not among them.
+// data.val_sequences, then data.select_sequences (read_train_config refuses a route in both).
 std::vector<std::string> validated_sequences(const TrainConfig& c) {
   std::vector<std::string> names = c.val_sequences;
-  for (const auto& s : c.select_sequences)
-    if (std::find(names.begin(), names.end(), s) == names.end()) names.push_back(s);
+  names.insert(names.end(), c.select_sequences.begin(), c.select_sequences.end());
   return names;
 }
 
@@ -491,7 +490,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   if (lead) {
     create_output_dir(c.out_dir);
     remove_stale_temporaries(c.out_dir);
-    if (fs::is_directory(best_checkpoint_dir(c.out_dir))) remove_stale_temporaries(best_checkpoint_dir(c.out_dir));
+    remove_stale_temporaries(best_checkpoint_dir(c.out_dir));  // no such folder: nothing to remove
     if (resume) truncate_log(log_path, state.step);
   }
   std::optional<CheckpointSelection> selection;
@@ -516,10 +515,6 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
     saved_step = state.step;
   };
   TrainResult result;
-  if (selection) {
-    result.best_step = selection->best_step();
-    result.best_t_err_pct = selection->best_score();
-  }
   // After a validation: the nets are kept in best/ when their mean t_err on the selection split is the lowest yet.
   const auto keep_best = [&](size_t epoch) {
     const double score = selection->score(result.validation);
@@ -538,8 +533,6 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
     std::cerr << line << '\n';
     log->line({{"type", "select"}, {"step", state.step}, {"epoch", epoch}, {"sequences", selection->names()},
                {"t_err_pct", score}, {"best_step", selection->best_step()}, {"best_t_err_pct", selection->best_score()}});
-    result.best_step = selection->best_step();
-    result.best_t_err_pct = selection->best_score();
   };
   const auto validate = [&](size_t epoch) {
     result.validation.clear();
@@ -626,6 +619,10 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
             << "; peak memory " << peak << " MiB"
             << (dp.comm ? "; parameter checksum " + parameter_checksum(m) : std::string()) << "\n";
   result.steps = state.step;
+  if (selection) {
+    result.best_step = selection->best_step();
+    result.best_t_err_pct = selection->best_score();
+  }
   result.interrupted = signal != 0;
   result.stop_signal = signal;
   return result;
