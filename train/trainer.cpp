@@ -321,8 +321,8 @@ void remove_stale_temporaries(const std::string& dir) {
     if (entry.path().filename().string().rfind(".tmp.", 0) == 0) std::filesystem::remove(entry.path(), ec);
 }
 
-// After a resume, log.jsonl keeps only the lines up to the checkpoint's step (a kill after the last
-// checkpoint leaves lines that the resumed run writes again).
+// log.jsonl keeps only the lines up to `step`: after a resume the checkpoint's (a kill after the last
+// checkpoint leaves lines that the resumed run writes again), -1 for a fresh run (an earlier run's lines go).
 void truncate_log(const std::string& path, long long step) {
   std::ifstream in(path);
   if (!in) return;
@@ -491,7 +491,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
     create_output_dir(c.out_dir);
     remove_stale_temporaries(c.out_dir);
     remove_stale_temporaries(best_checkpoint_dir(c.out_dir));  // no such folder: nothing to remove
-    if (resume) truncate_log(log_path, state.step);
+    truncate_log(log_path, resume ? state.step : -1);
   }
   std::optional<CheckpointSelection> selection;
   if (lead && !c.select_sequences.empty()) {

@@ -155,7 +155,8 @@ TEST(CheckpointSelection, KeptNetsAreTheBestValidationsThroughAResume) {
   EXPECT_NEAR(nb::validate_checkpoint(again)[0].raw.t_err_pct, t_err.at(r.best_step), 1e-9 * t_err.at(r.best_step));
 
   // A fresh run refused at start-up (a selection route of ~30 m, under the metric's 100 m) names the
-  // route and keeps the earlier run's best/; one that trains removes it when it first saves.
+  // route and keeps the earlier run's best/ and log; one that trains removes best/ when it first saves,
+  // and its log.jsonl holds its own lines only (no validation: max_steps 1, none selected).
   nb::TrainConfig short_route = c;
   short_route.select_sequences = {"00"};
   short_route.train_sequences = {"01"};
@@ -163,8 +164,14 @@ TEST(CheckpointSelection, KeptNetsAreTheBestValidationsThroughAResume) {
                 .find("data.select_sequences: sequence 00 has"),
             std::string::npos);
   EXPECT_EQ(nb::read_checkpoint_state(best).step, r.best_step);
+  EXPECT_EQ(logged_t_err(c.out_dir, "01").size(), 4u);
   c.select_sequences.clear();
   c.max_steps = 1;
   nb::train(c, false);
   EXPECT_FALSE(std::filesystem::exists(best));
+  EXPECT_TRUE(logged_t_err(c.out_dir, "01").empty());
+  std::ifstream log(c.out_dir + "/log.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(log, line); ++lines) EXPECT_LE(nlohmann::json::parse(line)["step"].get<long long>(), 1);
+  EXPECT_GT(lines, 0);
 }
