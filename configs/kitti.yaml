@@ -5,6 +5,7 @@ data:
   root: data/kitti
   train_sequences: ["00", "01", "02", "03", "04", "05", "06", "07", "08"]
   val_sequences: ["09", "10"]
+  select_sequences: []     # a validation split choosing the kept checkpoint best/ (README, nb_train); none: the last step
   width: 416
   height: 128
   window: 3
@@ -12,6 +13,8 @@ data:
   right_camera: 3
   val_max_frames: 0        # 0 = whole sequences
   depth_eval_frames: 20    # frames scored against depth_2/ where it exists
+  strides: [1]             # consecutive frames, as the paper
+  reverse: false
 model:
   encoder_depth: 50
   scales: 4
@@ -33,6 +36,7 @@ loss:
   full_resolution: true    # photometric terms at the input size (Monodepth2); false: per-scale image pyramid
   coarse_to_fine: []       # the paper's: temporal term at the input size throughout (synth.yaml: [3, 2])
   coarse_to_fine_ends: []
+  temporal_starts: 0.0     # every term from the first step
 loader:
   batch_size: 4
   workers: 2

@@ -4,6 +4,7 @@ data:
   root: runs/tiny
   train_sequences: ["00"]
   val_sequences: ["00"]
+  select_sequences: []
   width: 128
   height: 64
   window: 3

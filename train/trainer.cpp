@@ -476,12 +476,14 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   const long long total = c.max_steps > 0 ? c.max_steps : per_epoch * c.epochs;
   const std::vector<std::string> validated = validated_sequences(c);
   std::vector<std::unique_ptr<KittiSequence>> val_seqs;
-  if (lead)
-    for (const auto& s : validated) {
-      val_seqs.push_back(std::make_unique<KittiSequence>(c.data.root, s));
-      if (std::find(c.select_sequences.begin(), c.select_sequences.end(), s) != c.select_sequences.end())
-        CheckpointSelection::check_route(*val_seqs.back(), static_cast<size_t>(c.val_max_frames));
-    }
+  for (const auto& s : validated) {
+    const bool select = std::find(c.select_sequences.begin(), c.select_sequences.end(), s) != c.select_sequences.end();
+    if (!lead && !select) continue;
+    auto seq = std::make_unique<KittiSequence>(c.data.root, s);
+    // Every rank checks the selection routes, so each names a refusal (not only rank 0, leaving the others lost).
+    if (select) CheckpointSelection::check_route(*seq, static_cast<size_t>(c.val_max_frames));
+    if (lead) val_seqs.push_back(std::move(seq));
+  }
 
   Model m(c, device, resume);
   TrainState& state = m.state;

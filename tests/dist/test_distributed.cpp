@@ -217,6 +217,31 @@ TEST(Distributed, KilledRankStopsThePeerWithAnError) {
   EXPECT_NE(log.find("lost rank 1 during"), std::string::npos) << log;
 }
 
+// A selection route too short for the metric (the tiny route, ~30 m, as 01) is refused by every rank,
+// each naming it, well within the rendezvous timeout: not by rank 0 alone with the other one lost.
+TEST(Distributed, ShortSelectionRouteRefusedByEveryRank) {
+  const std::string dir = nb::test::temp_dir("dist_short_select");
+  fs::copy(tiny_data(), dir + "/data", fs::copy_options::recursive);
+  fs::copy(dir + "/data/sequences/00", dir + "/data/sequences/01", fs::copy_options::recursive);
+  fs::copy_file(dir + "/data/poses/00.txt", dir + "/data/poses/01.txt");
+  const int port = free_port();
+  const double timeout = 60;
+  const auto start = Clock::now();
+  std::vector<pid_t> pids;
+  for (int r = 0; r < 2; ++r) {
+    auto args = train_args(dir + "/run", 4, timeout);
+    for (const std::string& a : std::vector<std::string>{"--set", "data.root=" + dir + "/data", "--set", "data.select_sequences=[\"01\"]"})
+      args.push_back(a);
+    pids.push_back(spawn(args, rank_env(r, 2, port), dir + "/rank" + std::to_string(r) + ".log"));
+  }
+  for (int r = 0; r < 2; ++r) {
+    const std::string log = dir + "/rank" + std::to_string(r) + ".log";
+    EXPECT_EQ(wait_exit(pids[r], timeout + 30), 1) << read_file(log);
+    EXPECT_NE(read_file(log).find("data.select_sequences: sequence 01 has"), std::string::npos) << read_file(log);
+  }
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), timeout);
+}
+
 // The tiny preset's nets as train() builds them (same seed), their trainable parameters, and the
 // windows of the tiny sequence.
 struct TinyNets {

@@ -2,6 +2,7 @@
 // values the reader rejects naming the key instead of passing them on to libtorch.
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,32 @@ TEST(TrainConfig, KittiPresetsResolveAsTheirFullCopiesDid) {
   EXPECT_EQ(nocycle.out_dir, "runs/kitti_nocycle");
   EXPECT_EQ(nocycle.depth.encoder_depth, 50);
   EXPECT_EQ(mono.val_sequences, kitti.val_sequences);
+}
+
+// --set changes only a key its file names (a typo is refused): the presets users start from name every
+// setting the config has, so each can be set from the command line.
+TEST(TrainConfig, UserPresetsNameEverySetting) {
+  for (const std::string name : {"kitti.yaml", "kitti_mono.yaml", "kitti_nocycle.yaml", "synth.yaml"}) {
+    const YAML::Node file = nb::load_yaml_file(preset_path(name));
+    std::vector<std::string> missing;
+    const std::function<void(const YAML::Node&, const YAML::Node&, const std::string&)> walk =
+        [&](const YAML::Node& all, const YAML::Node& named, const std::string& prefix) {
+          for (const auto& kv : all) {
+            const std::string key = kv.first.as<std::string>();
+            if (!named.IsMap() || !named[key]) missing.push_back(prefix + key);
+            else if (kv.second.IsMap()) walk(kv.second, named[key], prefix + key + ".");
+          }
+        };
+    walk(nb::train_config_to_yaml(read_preset(name)), file, "");
+    EXPECT_TRUE(missing.empty()) << name << " does not name " << ::testing::PrintToString(missing);
+  }
+  // The keys kitti.yaml gained keep the paper's method: consecutive frames forward, every term from
+  // the start, the last step kept.
+  const nb::TrainConfig kitti = read_preset("kitti.yaml");
+  EXPECT_EQ(kitti.data.strides, (std::vector<int>{1}));
+  EXPECT_FALSE(kitti.data.reverse);
+  EXPECT_DOUBLE_EQ(kitti.temporal_starts, 0.0);
+  EXPECT_TRUE(kitti.select_sequences.empty());
 }
 
 // The message of reading a small valid config with section.key set to `value` (YAML text).
