@@ -29,7 +29,7 @@ std::vector<torch::Tensor> fixed_depth(const KittiSequence& sequence, const std:
   const TrainConfig c = read_train_config(load_yaml_file(source + "/config.yaml"), source + "/config.yaml");
   DepthNet depth_net(c.depth);
   PoseNet unused(c.pose);
-  load_checkpoint(source, depth_net, unused, nullptr);
+  load_checkpoint_nets(source, depth_net, unused);
   depth_net->eval();
   torch::NoGradGuard no_grad;
   for (size_t f = 0; f < sequence.size(); ++f) {

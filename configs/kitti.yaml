@@ -53,6 +53,7 @@ optim:
   beta1: 0.9
   beta2: 0.999
   lr_halve_every: 0.2
+  ema_decay: 0.0           # the last step's nets, as the paper (> 0: a moving average of the weights)
   epochs: 30
   max_steps: 0             # 0 = epochs x batches per epoch
 device: auto               # cpu | cuda | auto

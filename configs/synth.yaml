@@ -67,6 +67,7 @@ optim:
   beta1: 0.9
   beta2: 0.999
   lr_halve_every: 0.34     # 2e-4, 1e-4, 5e-5: a calmer pose net at the end
+  ema_decay: 0.0           # > 0: the nets validated, kept and exported are a moving average of the weights
   epochs: 100
   max_steps: 2000         # about what 30 minutes allow on 2 idle cores (README); max_minutes stops it in any case
 device: auto

@@ -64,9 +64,7 @@ torch::serialize::InputArchive open_archive(const std::string& path) {
   return root;
 }
 
-StoredState read_stored_state(const std::string& dir) {
-  const std::string path = checkpoint_path(dir);
-  torch::serialize::InputArchive root = open_archive(path);
+StoredState read_stored_state(torch::serialize::InputArchive& root, const std::string& path) {
   StoredState s;
   try {
     torch::Tensor step, score;
@@ -80,6 +78,12 @@ StoredState read_stored_state(const std::string& dir) {
     fail("cannot load checkpoint ", path, ": ", e.what_without_backtrace());
   }
   return s;
+}
+
+StoredState read_stored_state(const std::string& dir) {
+  const std::string path = checkpoint_path(dir);
+  torch::serialize::InputArchive root = open_archive(path);
+  return read_stored_state(root, path);
 }
 
 YAML::Node stored_config(const std::string& dir, const StoredState& s) {
@@ -156,17 +160,26 @@ std::vector<torch::optim::OptimizerParamGroup> optimiser_groups(DepthNet& depth,
 }
 
 void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimiser,
-                     const TrainState& state, const YAML::Node& resolved_config) {
+                     const TrainState& state, const YAML::Node& resolved_config, WeightAverage* average) {
   const std::string path = checkpoint_path(dir);
-  require_finite(*depth, "depth net", path, state.step);
-  require_finite(*pose, "pose net", path, state.step);
   const std::string config = YAML::Dump(resolved_config);
-  torch::serialize::OutputArchive root, depth_ar, pose_ar, optim_ar;
-  depth->save(depth_ar);
-  pose->save(pose_ar);
+  torch::serialize::OutputArchive root, optim_ar;
+  const auto write_nets = [&](DepthNet& d, PoseNet& p, const std::string& key, const std::string& what) {
+    require_finite(*d, (what + "depth net").c_str(), path, state.step);
+    require_finite(*p, (what + "pose net").c_str(), path, state.step);
+    torch::serialize::OutputArchive depth_ar, pose_ar;
+    d->save(depth_ar);
+    p->save(pose_ar);
+    root.write(key + "depth_net", depth_ar);
+    root.write(key + "pose_net", pose_ar);
+  };
+  if (average) {
+    write_nets(average->depth, average->pose, "", "averaged ");
+    write_nets(depth, pose, "trained_", "trained ");
+  } else {
+    write_nets(depth, pose, "", "");
+  }
   optimiser.save(optim_ar);
-  root.write("depth_net", depth_ar);
-  root.write("pose_net", pose_ar);
   root.write("optimiser", optim_ar);
   root.write("step", torch::tensor(static_cast<int64_t>(state.step)));
   root.write("rng", at::detail::getDefaultCPUGenerator().get_state());
@@ -180,30 +193,62 @@ void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, tor
   write_file_atomic(config_yaml_path(dir), [&](std::ostream& os) { os << config_file_text(state.step, config); });
 }
 
-TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam* optimiser) {
+namespace {
+
+// Loads the nets stored under `prefix` + "depth_net" / "pose_net"; false where the archive has none.
+bool read_nets(torch::serialize::InputArchive& root, const std::string& prefix, DepthNet& depth, PoseNet& pose) {
+  torch::serialize::InputArchive depth_ar, pose_ar;
+  if (!root.try_read(prefix + "depth_net", depth_ar)) return false;
+  root.read(prefix + "pose_net", pose_ar);
+  depth->load(depth_ar);
+  pose->load(pose_ar);
+  return true;
+}
+
+// The nets scored and exported ("depth_net", "pose_net": the average where the run kept one).
+void read_scored_nets(torch::serialize::InputArchive& root, DepthNet& depth, PoseNet& pose) {
+  if (read_nets(root, "", depth, pose)) return;
+  torch::serialize::InputArchive missing;
+  root.read("depth_net", missing);  // throws c10::Error naming the key
+}
+
+template <typename Load>
+void load_or_fail(const std::string& path, Load&& load) {
+  try {
+    load();
+  } catch (const c10::Error& e) {
+    fail("cannot load checkpoint ", path, " (does it match this config's networks?): ", e.what_without_backtrace());
+  }
+}
+
+}  // namespace
+
+TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimiser,
+                           WeightAverage* average) {
   const std::string path = checkpoint_path(dir);
   torch::serialize::InputArchive root = open_archive(path);
   TrainState state;
-  try {
-    torch::serialize::InputArchive depth_ar, pose_ar, optim_ar;
-    root.read("depth_net", depth_ar);
-    root.read("pose_net", pose_ar);
-    depth->load(depth_ar);
-    pose->load(pose_ar);
-    if (optimiser) {
-      root.read("optimiser", optim_ar);
-      load_optimiser(*optimiser, optim_ar);
-    }
+  load_or_fail(path, [&] {
+    if (!read_nets(root, "trained_", depth, pose)) read_scored_nets(root, depth, pose);
+    if (average) read_scored_nets(root, average->depth, average->pose);
+    torch::serialize::InputArchive optim_ar;
+    root.read("optimiser", optim_ar);
+    load_optimiser(optimiser, optim_ar);
     torch::Tensor step, rng;
     root.read("step", step);
     root.read("rng", rng);
     at::Generator generator = at::detail::getDefaultCPUGenerator();
     generator.set_state(rng);
     state.step = step.item<int64_t>();
-  } catch (const c10::Error& e) {
-    fail("cannot load checkpoint ", path, " (does it match this config's networks?): ", e.what_without_backtrace());
-  }
+  });
   return state;
+}
+
+TrainState load_checkpoint_nets(const std::string& dir, DepthNet& depth, PoseNet& pose) {
+  const std::string path = checkpoint_path(dir);
+  torch::serialize::InputArchive root = open_archive(path);
+  load_or_fail(path, [&] { read_scored_nets(root, depth, pose); });
+  return read_stored_state(root, path).state;
 }
 
 TrainState read_checkpoint_state(const std::string& dir) { return read_stored_state(dir).state; }

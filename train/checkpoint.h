@@ -11,6 +11,7 @@
 
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
+#include "train/weight_average.h"
 
 namespace nb {
 
@@ -28,10 +29,18 @@ std::vector<torch::optim::OptimizerParamGroup> optimiser_groups(DepthNet& depth,
 
 // Writes <dir>/checkpoint.pt, then its copy <dir>/config.yaml (both atomically). A write error (full
 // disk) or a non-finite parameter is an nb::Error naming the path; the previous checkpoint then stays.
+// With `average` (optim.ema_decay) the averaged nets are the archive's nets (what validation, nb_export
+// and nb_infer use) and the trained ones are stored beside them for a resume.
 void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimiser,
-                     const TrainState& state, const YAML::Node& resolved_config);
-// Restores what save_checkpoint wrote from <dir>/checkpoint.pt. Missing or unreadable: nb::Error with the path.
-TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam* optimiser);
+                     const TrainState& state, const YAML::Node& resolved_config, WeightAverage* average = nullptr);
+// Restores a run from <dir>/checkpoint.pt to resume it: the trained nets, Adam, step and RNG; `average`,
+// when given, gets the averaged nets (the trained ones where the run kept no average). Missing or
+// unreadable: nb::Error with the path.
+TrainState load_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimiser,
+                           WeightAverage* average = nullptr);
+// The nets a checkpoint is scored and exported by: the weight average where the run kept one, else the
+// trained nets; with the step and selection record.
+TrainState load_checkpoint_nets(const std::string& dir, DepthNet& depth, PoseNet& pose);
 // The step and selection record of <dir>/checkpoint.pt, without loading the nets.
 TrainState read_checkpoint_state(const std::string& dir);
 // The resolved config stored in <dir>/checkpoint.pt (config.yaml for archives older than that).

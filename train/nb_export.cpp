@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
     const nb::TrainConfig cfg = nb::read_train_config(resolved, nb::checkpoint_path(checkpoint));
     nb::DepthNet depth(cfg.depth);
     nb::PoseNet pose(cfg.pose);
-    const nb::TrainState state = nb::load_checkpoint(checkpoint, depth, pose, nullptr);
+    const nb::TrainState state = nb::load_checkpoint_nets(checkpoint, depth, pose);
     nb::export_models(depth, pose, {cfg.data.width, cfg.data.height}, resolved, out);
     if (calibrate) {
       calibration.width = cfg.data.width;

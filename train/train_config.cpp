@@ -60,6 +60,7 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("optim.beta1", c.beta1);
   v("optim.beta2", c.beta2);
   v("optim.lr_halve_every", c.lr_halve_every);
+  v("optim.ema_decay", c.ema_decay);
   v("optim.epochs", c.epochs);
   v("optim.max_steps", c.max_steps);
   v("device", c.device);
@@ -141,6 +142,7 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
   check_range(top, "optim.beta1", c.beta1, 0.0, 1.0 - 1e-9);
   check_range(top, "optim.beta2", c.beta2, 0.0, 1.0 - 1e-9);
   check_range(top, "optim.lr_halve_every", c.lr_halve_every, 1e-3, 1.0);
+  check_range(top, "optim.ema_decay", c.ema_decay, 0.0, 0.9999);
   // Counts and budgets whose 0 means "off" or "all"; a negative one has no meaning.
   check_range(top, "optim.max_steps", c.max_steps, 0LL, 1LL << 50);
   check_range(top, "data.val_max_frames", c.val_max_frames, 0, 1 << 30);

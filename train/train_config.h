@@ -35,6 +35,9 @@ struct TrainConfig {
   double temporal_starts = 0;
   double pose_lr_scale = 1;     // the pose net's lr relative to optim.lr (the paper: 1, one lr for both)
   double lr_halve_every = 0.2;  // fraction of all iterations after which lr is halved (the paper: 1/5)
+  // > 0: the nets validated, kept and exported are the exponential moving average of the weights with
+  // this decay per step (train/weight_average.h); 0: the last step's (the paper).
+  double ema_decay = 0;
   int epochs = 30;
   long long max_steps = 0;      // 0 = epochs x batches per epoch
   std::string device = "auto";

@@ -178,7 +178,7 @@ std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& c) {
   const c10::Device device = select_device(c.device);
   DepthNet depth(c.depth);
   PoseNet pose(c.pose);
-  load_checkpoint(c.out_dir, depth, pose, nullptr);
+  load_checkpoint_nets(c.out_dir, depth, pose);
   depth->to(device);
   pose->to(device);
   std::vector<SequenceValidation> out;
@@ -213,11 +213,16 @@ struct Model {
   PoseNet pose;
   torch::optim::Adam optimiser;
   TrainState state;
+  std::optional<WeightAverage> average;  // optim.ema_decay > 0, on the rank that validates and saves
 
-  Model(const TrainConfig& c, const c10::Device& device, bool resume)
+  Model(const TrainConfig& c, const c10::Device& device, bool resume, bool lead)
       : depth(c.depth), pose(c.pose), optimiser(param_groups(depth, pose, device), torch::optim::AdamOptions(c.lr).betas({c.beta1, c.beta2})) {
-    if (resume) state = load_checkpoint(c.out_dir, depth, pose, &optimiser);
+    if (lead && c.ema_decay > 0) average.emplace(depth, pose, device, c.ema_decay);
+    if (resume) state = load_checkpoint(c.out_dir, depth, pose, optimiser, average ? &*average : nullptr);
   }
+  // The nets that are validated and kept: the weight average where there is one.
+  DepthNet& scored_depth() { return average ? average->depth : depth; }
+  PoseNet& scored_pose() { return average ? average->pose : pose; }
   // Group 0 the depth net, group 1 the pose net (its lr is optim.pose_lr_scale times the depth net's).
   void set_lr(const TrainConfig& c, double lr) {
     auto& groups = optimiser.param_groups();
@@ -309,6 +314,7 @@ StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch, c
     for (auto& p : m.pose->parameters()) p.mutable_grad() = torch::Tensor();
   m.optimiser.step();
   ++m.state.step;
+  if (m.average) m.average->update(m.depth, m.pose, m.state.step);
   StepResult r{loss.terms, lr};
   r.terms["loss"] = total_loss;
   return r;
@@ -485,7 +491,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
     if (lead) val_seqs.push_back(std::move(seq));
   }
 
-  Model m(c, device, resume);
+  Model m(c, device, resume, lead);
   TrainState& state = m.state;
   if (dp.comm) start_data_parallel(dp, m, dataset.size());
   const std::string log_path = (fs::path(c.out_dir) / "log.jsonl").string();
@@ -513,7 +519,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
     if (!lead || saved_step == state.step) return;
     if (earlier_best) remove_earlier_best(c.out_dir);
     earlier_best = false;
-    save_checkpoint(c.out_dir, m.depth, m.pose, m.optimiser, state, resolved);
+    save_checkpoint(c.out_dir, m.depth, m.pose, m.optimiser, state, resolved, m.average ? &*m.average : nullptr);
     saved_step = state.step;
   };
   TrainResult result;
@@ -527,7 +533,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
       kept.selection_t_err_pct = score;
       kept.selection_sequences = selection->names();
       create_output_dir(selection->dir());
-      save_checkpoint(selection->dir(), m.depth, m.pose, m.optimiser, kept, resolved);
+      save_checkpoint(selection->dir(), m.depth, m.pose, m.optimiser, kept, resolved, m.average ? &*m.average : nullptr);
     }
     char line[256];
     std::snprintf(line, sizeof line, "select: mean t_err %.2f%% on %s; kept: step %lld (%.2f%%)%s", score,
@@ -539,7 +545,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   const auto validate = [&](size_t epoch) {
     result.validation.clear();
     for (const auto& seq : val_seqs) {
-      const auto v = validate_sequence(m.depth, m.pose, *seq, validation_input(c, device));
+      const auto v = validate_sequence(m.scored_depth(), m.scored_pose(), *seq, validation_input(c, device));
       print_validation(v);
       write_kitti_poses((fs::path(c.out_dir) / ("val_" + v.sequence + ".txt")).string(), v.trajectory);
       log->line(validation_json(state.step, epoch, v));

@@ -132,7 +132,7 @@ struct Restored {
         depth(config.depth),
         pose(config.pose),
         adam(nb::optimiser_groups(depth, pose), torch::optim::AdamOptions(config.lr)),
-        step(nb::load_checkpoint(out, depth, pose, &adam).step) {}
+        step(nb::load_checkpoint(out, depth, pose, adam).step) {}
 };
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }

@@ -186,15 +186,15 @@ TEST(Checkpoint, RoundTripRestoresNetsOptimiserAndStep) {
   depth->eval();
   depth2->eval();
   EXPECT_FALSE(torch::allclose(depth->forward(x)[0], depth2->forward(x)[0]));
-  EXPECT_EQ(nb::load_checkpoint(dir, depth2, pose2, &adam2).step, 42);
+  EXPECT_EQ(nb::load_checkpoint(dir, depth2, pose2, adam2).step, 42);
   EXPECT_TRUE(torch::allclose(depth->forward(x)[0], depth2->forward(x)[0]));
   EXPECT_EQ(adam2.state().size(), adam.state().size());
-  EXPECT_THROW(nb::load_checkpoint(dir + "/missing", depth2, pose2, nullptr), nb::Error);
+  EXPECT_THROW(nb::load_checkpoint_nets(dir + "/missing", depth2, pose2), nb::Error);
 
   // The trainer's two groups (depth net, pose net) take the one group of a checkpoint written before
   // optim.pose_lr_scale: the same moments on the same parameters.
   torch::optim::Adam grouped(nb::optimiser_groups(depth2, pose2), torch::optim::AdamOptions(1e-3));
-  EXPECT_EQ(nb::load_checkpoint(dir, depth2, pose2, &grouped).step, 42);
+  EXPECT_EQ(nb::load_checkpoint(dir, depth2, pose2, grouped).step, 42);
   ASSERT_EQ(grouped.state().size(), adam.state().size());
   const torch::Tensor p = pose->parameters().back();
   const torch::Tensor p2 = pose2->parameters().back();
@@ -264,7 +264,7 @@ TEST(Training, TinyRunReducesLossAndPoseError) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/run/log.jsonl"));
   nb::DepthNet depth1(c.depth);
   nb::PoseNet pose1(c.pose);
-  nb::load_checkpoint(c.out_dir, depth1, pose1, nullptr);
+  nb::load_checkpoint_nets(c.out_dir, depth1, pose1);
   const double loss_after = fixed_loss(depth1, pose1);
   std::cerr << "objective on fixed windows before " << loss_before << ", after " << loss_after << "\n";
   EXPECT_LT(loss_after, 0.8 * loss_before);
@@ -296,7 +296,7 @@ TEST(Training, PoseLrScaleGivesThePoseNetItsOwnStepSize) {
   ASSERT_EQ(nb::train(c, false).steps, 1);
   nb::DepthNet depth1(c.depth);
   nb::PoseNet pose1(c.pose);
-  nb::load_checkpoint(c.out_dir, depth1, pose1, nullptr);
+  nb::load_checkpoint_nets(c.out_dir, depth1, pose1);
   EXPECT_NEAR(largest_move(*depth0, *depth1), c.lr, 0.01 * c.lr);
   EXPECT_NEAR(largest_move(*pose0, *pose1), 4 * c.lr, 0.01 * 4 * c.lr);
 }
@@ -318,7 +318,7 @@ TEST(Training, TemporalStartsHoldsThePoseNetUntilItsStep) {
     ASSERT_EQ(nb::train(c, false).steps, steps);
     nb::DepthNet depth1(c.depth);
     nb::PoseNet pose1(c.pose);
-    nb::load_checkpoint(c.out_dir, depth1, pose1, nullptr);
+    nb::load_checkpoint_nets(c.out_dir, depth1, pose1);
     EXPECT_GT(largest_move(*depth0, *depth1), 0.5 * c.lr) << steps;
     if (steps == 1) EXPECT_EQ(largest_move(*pose0, *pose1), 0.0);
     else EXPECT_NEAR(largest_move(*pose0, *pose1), c.lr, 0.01 * c.lr);
