@@ -453,6 +453,8 @@ void print_start(const TrainConfig& c, const Model& m, const DataParallel& dp, c
                               std::to_string(world) + " ranks, " + std::to_string(dp.buckets->bucket_count()) +
                               " gradient buckets"
                         : std::string())
+            << (m.average ? "; validated, kept and saved: the weight average (optim.ema_decay " + std::to_string(c.ema_decay) + ")"
+                          : std::string())
             << "\n";
 }
 
