@@ -81,6 +81,42 @@ TEST(Cycle, ZeroForAConsistentGraphAndClosedFormOtherwise) {
   EXPECT_NEAR(nb::cycle_consistency_loss(T2, 2).item<double>(), 0.9 / 12, 1e-12);
 }
 
+// The cycle term of inconsistent edges (a consistent forward graph, 0.8 m a frame, each edge perturbed as a
+// net's prediction is) is A + s B when every translation is scaled by s: the rotation entries A do not
+// depend on it, the translation column is linear in it. So its derivative in s is its translation share
+// B > 0 at every scale: the term always pulls the window's motions shorter, more on faster windows.
+TEST(Cycle, PullsMotionsShorterByItsTranslationShare) {
+  torch::manual_seed(3);
+  const int n = 3;
+  for (int trial = 0; trial < 5; ++trial) {
+    auto world_from = torch::zeros({n, 6}, kF64);
+    for (int v = 0; v < n; ++v) {
+      world_from[v][2] = 0.8 * v;                        // forward (z)
+      world_from[v][4] = 0.05 * v * (trial - 2);         // some yaw
+    }
+    const auto poses = nb::torch_geo::pose_vec_to_matrix(world_from);
+    std::vector<torch::Tensor> edges;
+    for (const auto& [i, j] : nb::pose_edges(n)) {
+      const auto T = torch::mm(nb::torch_geo::inverse_rigid(poses[j].unsqueeze(0))[0], poses[i]);
+      const auto noise = nb::torch_geo::pose_vec_to_matrix((torch::randn({1, 6}, kF64) * 0.02))[0];
+      edges.push_back(torch::mm(noise, T));
+    }
+    const auto T = torch::stack(edges).unsqueeze(0);
+    const auto scaled = [&](double s) {
+      auto Ts = T.clone();
+      Ts.select(3, 3).slice(2, 0, 3).mul_(s);  // the translation column
+      return nb::cycle_consistency_loss(Ts, n).item<double>();
+    };
+    const double rotation_share = scaled(0.0), translation_share = scaled(1.0) - rotation_share;
+    EXPECT_GT(translation_share, 0.1 * scaled(1.0)) << trial;
+    for (double s : {0.5, 1.0, 1.5}) {
+      const double h = 1e-4, slope = (scaled(s + h) - scaled(s - h)) / (2 * h);
+      EXPECT_NEAR(slope, translation_share, 1e-9) << "trial " << trial << " scale " << s;
+      EXPECT_NEAR(scaled(s), rotation_share + s * translation_share, 1e-12) << "trial " << trial << " scale " << s;
+    }
+  }
+}
+
 TEST(Smoothness, ZeroForConstantDisparityAndScaleInvariant) {
   const auto img = torch::rand({2, 3, 6, 7}, kF64);
   EXPECT_LT(nb::edge_aware_smoothness(torch::full({2, 1, 6, 7}, 0.4, kF64), img).item<double>(), 1e-12);
