@@ -43,7 +43,7 @@ loss:
   ssim_weight: 0.25
   temporal: 1.0
   stereo: 1.0
-  cycle: 0.1
+  cycle: 0.1               # the paper's; 0 learned the speed better on two seeds (README, nb_train: the ablations)
   smoothness: 0.001
   min_reprojection: false
   automask: false
@@ -67,7 +67,8 @@ optim:
   beta1: 0.9
   beta2: 0.999
   lr_halve_every: 0.34     # 2e-4, 1e-4, 5e-5: a calmer pose net at the end
-  ema_decay: 0.0           # > 0: the nets validated, kept and exported are a moving average of the weights
+  ema_decay: 0.0           # > 0: the nets validated, kept and exported are a moving average of the weights;
+                           # 0.995 was better at the last step on both seeds (README); off until the demo is re-run with it
   epochs: 100
   max_steps: 2000         # about what 30 minutes allow on 2 idle cores (README); max_minutes stops it in any case
 device: auto
