@@ -3,22 +3,19 @@
 # routes, three loop and two open ones (the open ones added: the held-out open route 15-17 -> 11-16 %, README, nb_train):
 #   nb_synth --out runs/synth --seq 00 --frames 600 --seed 1 --width 256 --height 64   (and 01, 02 with seeds 2, 3)
 #   nb_synth --out runs/synth --seq 03 --frames 600 --seed 4 --route open --width 256 --height 64   (and 04 with seed 5)
-#   nb_synth --out runs/synth --seq 06 --frames 400 --seed 7 --route loop --width 256 --height 64   (selection split)
-#   nb_synth --out runs/synth --seq 07 --frames 300 --seed 10 --route open --width 256 --height 64  (selection split: the
-#     first seed from 8 on whose mean speed, 0.66 m/frame, is within the training routes' 0.65-0.96; seed 6's open route,
-#     0.58 m/frame, chose under-trained nets: README, nb_train)
+#   nb_synth --out runs/synth --seq 06 --frames 400 --seed 7 --route loop --width 256 --height 64   (only for a selection
+#   nb_synth --out runs/synth --seq 07 --frames 300 --seed 10 --route open --width 256 --height 64   split, data.select_sequences)
 #   nb_synth --out runs/synth --seq 10 --frames 300 --seed 11 --route open --width 256 --height 64   (held out)
 #   nb_synth --out runs/synth --seq 11 --frames 400 --seed 12 --route loop --width 256 --height 64   (held out, turns)
-# Train (from the repository root): nb_train configs/synth.yaml --threads 2. The result is runs/synth_train/best/:
-# the nets of the validation with the lowest mean t_err on 06 and 07 (data.select_sequences; the held-out 10
-# and 11 never choose it). Export it with nb_export --checkpoint runs/synth_train/best.
-# Score the kept nets on both held-out sequences: nb_train configs/synth.yaml --validate --set 'data.val_sequences=["10","11"]'
-#   --set out_dir=runs/synth_train/best
+# Train (from the repository root): nb_train configs/synth.yaml --threads 2. The result is runs/synth_train/: the weight
+# average of the last step (optim.ema_decay; with it the last step was better than the 06 + 07 selection, README).
+# Export it with nb_export --checkpoint runs/synth_train. Score it on both held-out sequences:
+#   nb_train configs/synth.yaml --validate --set 'data.val_sequences=["10","11"]'
 data:
   root: runs/synth
   train_sequences: ["00", "01", "02", "03", "04"]
   val_sequences: ["10"]
-  select_sequences: ["06", "07"]   # validated too; their lowest mean t_err picks the kept checkpoint best/ ([]: none)
+  select_sequences: []     # e.g. ["06", "07"]: validated too, their lowest mean t_err picks the kept checkpoint best/
   width: 256
   height: 64
   window: 3
@@ -43,7 +40,7 @@ loss:
   ssim_weight: 0.25
   temporal: 1.0
   stereo: 1.0
-  cycle: 0.1               # the paper's; 0 learned the speed better on two seeds (README, nb_train: the ablations)
+  cycle: 0.0               # the paper's 0.1 pulls every motion shorter; 0 learned the speed better on two seeds (README)
   smoothness: 0.001
   min_reprojection: false
   automask: false
@@ -67,8 +64,8 @@ optim:
   beta1: 0.9
   beta2: 0.999
   lr_halve_every: 0.34     # 2e-4, 1e-4, 5e-5: a calmer pose net at the end
-  ema_decay: 0.0           # > 0: the nets validated, kept and exported are a moving average of the weights;
-                           # 0.995 was better at the last step on both seeds (README); off until the demo is re-run with it
+  ema_decay: 0.995         # the nets validated, kept and exported are a moving average of the weights (~200 steps):
+                           # better at the last step on both seeds and routes, and steadier (README, nb_train)
   epochs: 100
   max_steps: 2000         # about what 30 minutes allow on 2 idle cores (README); max_minutes stops it in any case
 device: auto
