@@ -1,5 +1,7 @@
 #include "nb/geometry/window_edges.h"
 
+#include "nb/base/error.h"
+
 namespace nb {
 
 std::vector<std::pair<int, int>> pose_edges(int n) {
@@ -22,11 +24,16 @@ std::vector<std::vector<int>> crossed_windows(int a, int b, int N) {
 }
 
 std::vector<Pose> chain_window_odometry(const std::vector<WindowEdge>& edges, int window) {
-  std::vector<Pose> traj{Pose::Identity()};
   const size_t per_window = static_cast<size_t>(window) * (window - 1);
-  // Edge (1, 0) is index N - 1 in pose_edges order: T_t_{t+1}, points of t+1 into t.
-  for (size_t w = 0; w * per_window < edges.size(); ++w)
-    traj.push_back(traj.back() * edges[w * per_window + window - 1].T_to_from);
+  if (window < 2 || edges.empty() || edges.size() % per_window != 0)
+    fail("window edges do not form whole windows of ", window, " frames");
+  std::vector<Pose> traj{Pose::Identity()};
+  // Edge (p, 0) is index p (N - 1) in pose_edges order: T_t_{t+p}, points of t+p into t.
+  const auto edge_p0 = [&](size_t first, int p) { return edges[first + static_cast<size_t>(p) * (window - 1)].T_to_from; };
+  for (size_t first = 0; first < edges.size(); first += per_window) traj.push_back(traj.back() * edge_p0(first, 1));
+  const size_t last = edges.size() - per_window;
+  const Pose T_world_t0 = traj[traj.size() - 2];
+  for (int p = 2; p < window; ++p) traj.push_back(T_world_t0 * edge_p0(last, p));
   return traj;
 }
 

@@ -25,8 +25,9 @@ std::vector<std::vector<int>> crossed_windows(int a, int b, int N);
 // Whether an edge of a crossed window joins the two places: exactly one end is the window's first frame.
 inline bool joins_crossed_places(const WindowEdge& e) { return (e.from == e.window) != (e.to == e.window); }
 
-// Odometry T_world_cam (frame 0 = identity) chained from each window's edge (1, 0), T_t_{t+1}.
-// Covers frames 0 .. windows (the last N - 2 frames have no window starting at them).
+// Odometry T_world_cam (frame 0 = identity) of every frame the consecutive windows cover: chained from
+// each window's edge (1, 0), T_t_{t+1}; the last N - 2 frames, where no window starts, from the last
+// window's edges (p, 0), T_t0_{t0+p}. Fails unless the edges form whole windows of `window` frames.
 std::vector<Pose> chain_window_odometry(const std::vector<WindowEdge>& edges, int window);
 
 }  // namespace nb

@@ -5,6 +5,8 @@
 #include "backend/pose_graph/optimiser.h"
 #include "infer/loop_closing.h"
 #include "infer/window_graph.h"
+#include "nb/base/error.h"
+#include "nb/geometry/window_edges.h"
 #include "nb/eval/odometry_metrics.h"
 #include "nb/geometry/so3.h"
 #include "nb/io/pose_io.h"
@@ -47,6 +49,22 @@ TEST(WindowGraph, PerfectEdgesReproduceTheTrajectoryWithZeroError) {
       EXPECT_EQ(at_node, 12);
     }
   }
+}
+
+// The chain the validation scores and the graph's nodes start from: every frame, the last N - 2 (where no
+// window starts) through the last window's edges (p, 0); edges that are not whole windows are refused.
+TEST(WindowGraph, ChainedOdometryCoversEveryFrame) {
+  NB_REQUIRE_SHARED_DATA();
+  auto gt = nb::read_kitti_poses(nb::test::shared_data("kitti/poses/00.txt"));
+  gt = relative_to_first(std::vector<nb::Pose>(gt.begin(), gt.begin() + 60));
+  for (int N : {2, 3, 4, 5}) {
+    const auto edges = perfect_window_edges(gt, N);
+    const auto chain = nb::chain_window_odometry(edges, N);
+    ASSERT_EQ(chain.size(), gt.size()) << "N " << N;
+    for (size_t k = 0; k < gt.size(); ++k) EXPECT_LT((chain[k].matrix() - gt[k].matrix()).norm(), 1e-6) << "N " << N << " frame " << k;
+    EXPECT_THROW(nb::chain_window_odometry({edges.begin(), edges.end() - 1}, N), nb::Error) << "N " << N;
+  }
+  EXPECT_THROW(nb::chain_window_odometry({}, 3), nb::Error);
 }
 
 TEST(WindowGraph, LoopEdgeCorrectsDriftedOdometry) {

@@ -239,6 +239,7 @@ TEST(Training, TinyRunReducesLossAndPoseError) {
   in.depth_frames = 0;
   const nb::KittiSequence seq(c.data.root, "00");
   const auto before = nb::validate_sequence(depth0, pose0, seq, in);
+  ASSERT_EQ(before.trajectory.size(), seq.size()) << "validation scores every frame, the last N - 2 included";
   // The objective on fixed windows (no jitter), batch-norm in batch-statistics mode for both nets.
   nb::WindowDatasetOptions data = c.data;
   data.sequences = {"00"};
