@@ -40,10 +40,8 @@ void CheckpointSelection::restore(long long resumed_step) {
 }
 
 void CheckpointSelection::check_route(const KittiSequence& seq, size_t max_frames) {
-  const auto& gt = seq.poses();
-  const size_t n = max_frames > 0 ? std::min(max_frames, gt.size()) : gt.size();
-  double path = 0;
-  for (size_t i = 1; i < n; ++i) path += (gt[i].translation() - gt[i - 1].translation()).norm();
+  const size_t n = max_frames > 0 ? std::min(max_frames, seq.poses().size()) : seq.poses().size();
+  const double path = se3::path_length_m(seq.poses(), n);
   if (path <= 100)
     fail("data.select_sequences: sequence ", seq.name(), " has ", path, " m of ground-truth path in ", n,
          " frames; a selection route needs more than 100 m (the KITTI metric's shortest segment)");

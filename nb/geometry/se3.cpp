@@ -1,5 +1,7 @@
 #include "nb/geometry/se3.h"
 
+#include <algorithm>
+
 #include "nb/geometry/so3.h"
 
 namespace nb::se3 {
@@ -42,6 +44,13 @@ std::vector<Pose> relative_to_first(std::vector<Pose> T_world_cam) {
   const Pose T_first_world = T_world_cam.front().inverse();
   for (Pose& T : T_world_cam) T = T_first_world * T;
   return T_world_cam;
+}
+
+double path_length_m(const std::vector<Pose>& T_world_cam, size_t frames) {
+  const size_t n = frames > 0 ? std::min(frames, T_world_cam.size()) : T_world_cam.size();
+  double length = 0;
+  for (size_t i = 1; i < n; ++i) length += (T_world_cam[i].translation() - T_world_cam[i - 1].translation()).norm();
+  return length;
 }
 
 }  // namespace nb::se3

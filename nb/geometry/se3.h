@@ -25,6 +25,8 @@ Mat6 adjoint(const Pose& T);
 inline Pose between(const Pose& T_world_a, const Pose& T_world_b) { return T_world_a.inverse() * T_world_b; }
 // A trajectory T_world_cam re-expressed in its first camera's frame (the first pose becomes the identity).
 std::vector<Pose> relative_to_first(std::vector<Pose> T_world_cam);
+// Driven distance: the sum of the camera centres' steps over the first `frames` poses (0: all of them).
+double path_length_m(const std::vector<Pose>& T_world_cam, size_t frames = 0);
 
 }  // namespace se3
 }  // namespace nb

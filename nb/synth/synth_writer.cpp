@@ -78,7 +78,7 @@ SequenceInfo generate_sequence(const SynthOptions& options, const std::string& r
 
   SequenceInfo info;
   info.frames = scene.frames();
-  for (size_t f = 1; f < poses.size(); ++f) info.length_m += (poses[f].translation() - poses[f - 1].translation()).norm();
+  info.length_m = se3::path_length_m(poses);
   info.loop_pairs = same.size();
   info.opposite_pairs = opposite.size();
   info.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

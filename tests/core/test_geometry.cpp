@@ -103,6 +103,22 @@ TEST(Se3, AdjointMovesTwistsAcrossPoses) {
   EXPECT_LT((lhs - nb::se3::adjoint(T) * xi).norm(), 1e-12);
 }
 
+TEST(Se3, PathLengthSumsTheCameraCentresSteps) {
+  // Round a 3 x 4 rectangle (perimeter 14) with the camera turning at each corner: the rotation adds nothing.
+  std::vector<nb::Pose> T_world_cam;
+  const double corners[5][2] = {{0, 0}, {3, 0}, {3, 4}, {0, 4}, {0, 0}};
+  for (int k = 0; k < 5; ++k) {
+    nb::Pose T = nb::Pose::Identity();
+    T.linear() = Eigen::AngleAxisd(k * M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    T.translation() << corners[k][0], 0, corners[k][1];
+    T_world_cam.push_back(T);
+  }
+  EXPECT_NEAR(nb::se3::path_length_m(T_world_cam), 14.0, 1e-12);
+  EXPECT_NEAR(nb::se3::path_length_m(T_world_cam, 3), 7.0, 1e-12);  // the first three poses: 3 + 4
+  EXPECT_NEAR(nb::se3::path_length_m(T_world_cam, 99), 14.0, 1e-12);
+  EXPECT_EQ(nb::se3::path_length_m({}), 0.0);
+}
+
 TEST(Euler, ConventionIsRxRyRz) {
   const Vector3d e(0.1, -0.2, 0.3);
   const Matrix3d Rx = Eigen::AngleAxisd(0.1, Vector3d::UnitX()).toRotationMatrix();

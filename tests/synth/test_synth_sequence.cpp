@@ -175,9 +175,7 @@ TEST(SynthSequence, LoopRouteRevisitsInBothDirectionsOpenRouteNever) {
   wide.max_angle_deg = 180;
   EXPECT_TRUE(find_loop_pairs(open.kitti_poses(), wide).empty()) << "an open route never comes back near its past";
   EXPECT_FALSE(find_loop_pairs(P, wide).empty());
-  double length = 0;
-  for (size_t f = 1; f < open.frames(); ++f) length += (open.T_map_left()[f].translation() - open.T_map_left()[f - 1].translation()).norm();
-  EXPECT_GT(length, 1500 * 0.1 * 5.0);
+  EXPECT_GT(se3::path_length_m(open.T_map_left()), 1500 * 0.1 * 5.0);
 }
 
 }  // namespace
