@@ -3,7 +3,7 @@
 # nb_synth_lib: the synthetic stereo world (synth/) and its app nb_synth.
 add_library(nb_core STATIC
   app/app.cpp app/progress_bar.cpp
-  base/parallel_for.cpp
+  base/env_integer.cpp base/parallel_for.cpp
   config/config_reader.cpp
   data/depth_png.cpp data/frame_cache.cpp data/kitti_calib.cpp data/kitti_sequence.cpp data/pinhole_camera.cpp
   eval/edge_sigmas.cpp eval/eval_plots.cpp eval/loop_truth.cpp eval/metrics_report.cpp eval/motion_probe.cpp eval/odometry_metrics.cpp

@@ -21,10 +21,11 @@
 #include <chrono>
 #include <cstdlib>
 #include <exception>
+#include <limits>
 #include <map>
-#include <sstream>
 #include <thread>
 
+#include "nb/base/env_integer.h"
 #include "nb/base/error.h"
 
 namespace nb {
@@ -39,13 +40,9 @@ using Group = c10d::ProcessGroup;
 #endif
 using Clock = std::chrono::steady_clock;
 
-int env_int(const char* name, int fallback) {
-  const char* v = std::getenv(name);
-  if (!v || !*v) return fallback;
-  std::istringstream is(v);
-  int x = 0;
-  if (!(is >> x) || !is.eof()) fail("environment variable ", name, "=", v, " is not an integer");
-  return x;
+// A rank count, rank or port from the environment; validate() checks how they fit together.
+int env_int(const char* name, int fallback, int lo = 0) {
+  return static_cast<int>(env_integer(name, fallback, lo, std::numeric_limits<int>::max()));
 }
 
 // The first line of an exception's message (c10 errors carry a backtrace after it).
@@ -252,7 +249,7 @@ class C10dCommunicator : public Communicator {
     const char* ifname = std::getenv("GLOO_SOCKET_IFNAME");
     // Loopback only when every rank is on this machine (LOCAL_WORLD_SIZE, as torchrun and
     // train_distributed.sh set it, equals the world size); otherwise the address the host name resolves to.
-    const int local_world = env_int("LOCAL_WORLD_SIZE", world_);
+    const int local_world = env_int("LOCAL_WORLD_SIZE", world_, 1);
     options->devices.push_back(ifname && *ifname ? c10d::ProcessGroupGloo::createDeviceForInterface(ifname)
                                : is_loopback(master) && local_world == world_
                                    ? c10d::ProcessGroupGloo::createDeviceForHostname("127.0.0.1")
@@ -297,11 +294,11 @@ void C10dPending::wait() {
 
 DistributedOptions distributed_options_from_env() {
   DistributedOptions o;
-  o.world_size = env_int("WORLD_SIZE", o.world_size);
+  o.world_size = env_int("WORLD_SIZE", o.world_size, 1);
   o.rank = env_int("RANK", o.rank);
   o.local_rank = env_int("LOCAL_RANK", -1);  // unset: rank modulo the GPUs (see train())
   if (const char* a = std::getenv("MASTER_ADDR"); a && *a) o.master_addr = a;
-  o.master_port = env_int("MASTER_PORT", o.master_port);
+  o.master_port = env_int("MASTER_PORT", o.master_port, 1);
   return o;
 }
 

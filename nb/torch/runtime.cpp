@@ -3,10 +3,9 @@
 #include <ATen/Parallel.h>
 #include <torch/cuda.h>
 
-#include <cerrno>
-#include <cstdlib>
 #include <string>
 
+#include "nb/base/env_integer.h"
 #include "nb/base/error.h"
 #include "nb/torch/cpu_block_cache.h"
 
@@ -24,15 +23,7 @@ void set_torch_threads(int n) {
 }
 
 void install_cpu_block_cache_from_env() {
-  constexpr long long kDefaultMib = 4096, kMaxMib = 1ll << 30;
-  long long mib = kDefaultMib;
-  if (const char* v = std::getenv("NB_CPU_CACHE_MIB")) {
-    char* end = nullptr;
-    errno = 0;
-    mib = std::strtoll(v, &end, 10);
-    if (end == v || *end != '\0' || errno == ERANGE || mib < 0 || mib > kMaxMib)
-      fail("NB_CPU_CACHE_MIB: expected a whole number of MiB from 0 (no cache) to ", kMaxMib, ", got '", v, "'");
-  }
+  const long long mib = env_integer("NB_CPU_CACHE_MIB", 4096, 0, 1ll << 30, " of MiB (0: no cache)");
   if (mib > 0) install_cpu_block_cache(static_cast<size_t>(mib) << 20);
 }
 

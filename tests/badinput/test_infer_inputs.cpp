@@ -79,7 +79,7 @@ TEST(BadInputInfer, AMalformedCpuCacheSettingIsNamed) {
     EXPECT_TRUE(exits_with(run_command("NB_CPU_CACHE_MIB=" + value + " " + app("infer/nb_infer") +
                                        " --threads 1 --device cpu --model " + c.model + " --data " + c.data +
                                        " --seq 00 --out " + c.dir + "/out"),
-                           1, "NB_CPU_CACHE_MIB: expected a whole number of MiB from 0 (no cache) to 1073741824, got '" + value + "'"));
+                           1, "NB_CPU_CACHE_MIB: expected a whole number of MiB (0: no cache) from 0 to 1073741824, got '" + value + "'"));
 }
 
 TEST(BadInputTrain, NanCalibrationIsRefusedOnRead) {
