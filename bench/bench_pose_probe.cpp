@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   std::vector<int> levels;
   std::vector<int> level_ends;
   std::vector<int> strides = {1};
+  std::vector<int64_t> pose_widths = nb::PoseNetOptions{}.widths;
   bool reverse = false;
   cli.add_option("--root", root, "Dataset root (sequences/, poses/), e.g. runs/synth")->required();
   cli.add_option("--seq", seq, "Sequence with poses and (for --depth gt) depth_2/");
@@ -50,6 +51,7 @@ int main(int argc, char** argv) {
   cli.add_flag("--automask", automask, "Auto-masking in the temporal term");
   cli.add_flag("--min-reprojection", min_reprojection, "Per-pixel minimum reprojection");
   cli.add_flag("--mirror-symmetric", mirror_symmetric, "Mirror-symmetric pose net (model.pose_mirror_symmetric)");
+  cli.add_option("--pose-widths", pose_widths, "The 7 convolutions' widths (model.pose_widths)")->expected(7);
   cli.add_option("--levels", levels, "Coarse-to-fine: image pyramid levels of the temporal term ...");
   cli.add_option("--level-ends", level_ends, "... each up to this step, then the input size");
   cli.add_option("--strides", strides, "Training windows' frame strides (data.strides); scored on stride 1");
@@ -74,6 +76,7 @@ int main(int argc, char** argv) {
     po.rotation_scale = rotation_scale;
     po.translation_scale = translation_scale;
     po.mirror_symmetric = mirror_symmetric;
+    po.widths = pose_widths;
     torch::manual_seed(seed);
     nb::PoseNet pose(po);
     torch::optim::Adam adam(pose->parameters(), torch::optim::AdamOptions(lr));
