@@ -3,7 +3,6 @@
 #include <torch/nn/functional/pooling.h>
 #include <torch/nn/functional/upsampling.h>
 
-#include <limits>
 
 #include "nb/losses/cycle_consistency.h"
 #include "nb/losses/photometric.h"
@@ -62,8 +61,11 @@ std::vector<torch::Tensor> unwarped_errors(const WindowBatch& level, const Windo
 
 // The temporal photometric term at one level: for every edge (i, j), view i rebuilt from view j with D_i
 // and T_ij (T: [B, E, 4, 4]); the sum over edges of each edge's mean error over its valid pixels.
-// Auto-masking drops the pixels where the unwarped source (`unwarped`, per edge) already matches better
-// (static or textureless); minimum reprojection takes, per pixel of each target, the best of its sources.
+// Auto-masking (Monodepth2's) keeps per pixel the smaller of the warped and the unwarped source's error
+// (`unwarped`, per edge): where the unwarped image already matches (static or textureless) the pixel adds a
+// constant, so no gradient, and stays in the mean (leaving it out would reward motions that make pixels
+// unusable). Minimum reprojection takes, per pixel of each target, the best of its sources. These two paths
+// use every pixel, as Monodepth2 does (border padding); only the plain path drops those warped from outside.
 torch::Tensor temporal_term(const WindowBatch& level, const torch::Tensor& depth, const torch::Tensor& T,
                             const std::vector<torch::Tensor>& unwarped, const WindowLossOptions& o) {
   const int64_t N = level.frames.size(1);
@@ -79,28 +81,19 @@ torch::Tensor temporal_term(const WindowBatch& level, const torch::Tensor& depth
     }
     return sum;
   }
-  // Per target i: the errors of its sources and which pixels each may use ([B, 1, h, w] each).
-  std::vector<std::vector<torch::Tensor>> errors(static_cast<size_t>(N)), usable(static_cast<size_t>(N));
+  // Per target i, the errors of its sources ([B, 1, h, w] each).
+  std::vector<std::vector<torch::Tensor>> errors(static_cast<size_t>(N));
   for (size_t e = 0; e < edges.size(); ++e) {
     const auto [i, j] = edges[e];
     const auto syn = torch_geo::synthesise_view(frame(j), depth.select(1, i), T.select(1, static_cast<int64_t>(e)),
                                                 level.K, level.K_inv);
     const auto pe = photometric_error(syn.image, frame(i), o.ssim_weight);
-    const torch::Tensor use = o.automask ? unwarped[e] >= pe : torch::ones_like(pe, torch::kBool);
-    errors[i].push_back(pe);
-    usable[i].push_back(use);
+    errors[i].push_back(o.automask ? torch::minimum(pe, unwarped[e]) : pe);
   }
+  // Times the N - 1 sources: the same weight per edge as the plain path's sum of edge means.
   for (int64_t i = 0; i < N; ++i) {
-    const auto error = torch::cat(errors[i], 1), use = torch::cat(usable[i], 1);  // [B, N - 1, h, w]
-    if (!o.min_reprojection) {
-      sum = sum + masked_mean(error, use.to(error.scalar_type()));
-      continue;
-    }
-    // The best usable source per pixel; pixels without one leave the term.
-    const auto best = std::get<0>(error.masked_fill(use.logical_not(), std::numeric_limits<double>::infinity()).min(1, true));
-    const auto any = use.any(1, true);
-    sum = sum + masked_mean(torch::where(any, best, torch::zeros_like(best)), any.to(best.scalar_type())) *
-                    static_cast<double>(N - 1);
+    const auto error = torch::cat(errors[i], 1);  // [B, N - 1, h, w]
+    sum = sum + (o.min_reprojection ? std::get<0>(error.min(1, true)) : error).mean() * static_cast<double>(N - 1);
   }
   return sum;
 }

@@ -17,7 +17,7 @@ struct WindowLossOptions {
   double temporal = 1.0, stereo = 1.0, cycle = 0.1, smoothness = 1e-3;  // term weights (0 disables)
   double min_depth = 0.1, max_depth = 100.0;  // the depth net's range (disp_to_depth)
   bool min_reprojection = false;  // per-pixel minimum over the sources of each target instead of the sum
-  bool automask = false;          // drop pixels where the unwarped source matches better (static scenes)
+  bool automask = false;          // per pixel the smaller of the warped and the unwarped source's error (static scenes)
   bool full_resolution = true;    // photometric terms at the input size (Monodepth2); false: at each disparity's size
   // The temporal term on images downsampled 2^temporal_level times (box filter, intrinsics scaled, depth
   // resized). A turn shifts every pixel alike, far beyond the basin of the input-size error, whose pull

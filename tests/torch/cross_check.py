@@ -118,25 +118,19 @@ def masked_mean(e, m):
 
 
 def masked_temporal(frames, depth, T, K, a, n, automask, min_reprojection):
-    """Monodepth2's variants: per target, auto-masking keeps the pixels where the warped source beats the
-    unwarped one; minimum reprojection takes the best usable source per pixel (times N - 1 sources)."""
+    """Monodepth2's variants over every pixel: auto-masking takes per pixel the smaller of the warped and the
+    unwarped source's error; minimum reprojection the best source per pixel; times N - 1 sources."""
     total = 0.0
     for i in range(n):
-        errs, uses = [], []
+        errs = []
         for e, (ti, j) in enumerate(edges(n)):
             if ti != i:
                 continue
             img, _ = synthesise(frames[:, j], depth[:, i], T[:, e], K)
             pe = photometric(img, frames[:, i], a)
-            errs.append(pe)
-            uses.append(photometric(frames[:, j], frames[:, i], a) >= pe if automask else torch.ones_like(pe, dtype=torch.bool))
-        err, use = torch.cat(errs, 1), torch.cat(uses, 1)
-        if not min_reprojection:
-            total = total + masked_mean(err, use.to(err.dtype))
-            continue
-        best = torch.where(use, err, torch.full_like(err, float("inf"))).min(1, keepdim=True)[0]
-        anyuse = use.any(1, keepdim=True)
-        total = total + masked_mean(torch.where(anyuse, best, torch.zeros_like(best)), anyuse.to(err.dtype)) * (n - 1)
+            errs.append(torch.minimum(pe, photometric(frames[:, j], frames[:, i], a)) if automask else pe)
+        err = torch.cat(errs, 1)
+        total = total + (err.min(1, keepdim=True)[0] if min_reprojection else err).mean() * (n - 1)
     return total
 
 

@@ -213,8 +213,8 @@ TEST(CrossCheck, MatchesIndependentPythonImplementation) {
   o.automask = false;
   dump.add("out_window_loss_min_reprojection", nb::window_loss(batch, disps, poses, o).total);
   {
-    // Pixels without a usable source leave the minimum as +inf before they are dropped: no NaN may reach
-    // the gradients.
+    // Auto-masking's per-pixel minimum with the unwarped error, under minimum reprojection: finite gradients
+    // that still reach the poses and the depth.
     o.automask = true;
     auto p = poses.clone().requires_grad_(true);
     auto d = disps[0].clone().requires_grad_(true);
