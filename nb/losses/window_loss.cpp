@@ -3,7 +3,6 @@
 #include <torch/nn/functional/pooling.h>
 #include <torch/nn/functional/upsampling.h>
 
-
 #include "nb/losses/cycle_consistency.h"
 #include "nb/losses/photometric.h"
 #include "nb/losses/smoothness.h"
