@@ -18,6 +18,7 @@
 #include <sstream>
 #include <thread>
 
+#include "nb/base/error.h"
 #include "nb/config/config_reader.h"
 #include "nb/losses/window_loss.h"
 #include "nb/models/depth_net.h"
@@ -293,6 +294,24 @@ TEST(DistributedWorker, GradientProbe) {
   std::vector<torch::Tensor> grads;
   for (const auto& p : nets.params) grads.push_back(p.grad());
   torch::save(grads, out);
+}
+
+// The launcher's variables are read as whole numbers in range, each refused by name before any connection.
+TEST(Distributed, MalformedEnvironmentIsNamed) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"WORLD_SIZE", "two"}, {"WORLD_SIZE", "0"}, {"RANK", "-1"}, {"LOCAL_RANK", "1x"}, {"MASTER_PORT", "99999999999"}};
+  for (const auto& [name, value] : cases) {
+    setenv(name, value, 1);
+    const std::string lo = std::string(name) == "WORLD_SIZE" || std::string(name) == "MASTER_PORT" ? "1" : "0";
+    try {
+      nb::distributed_options_from_env();
+      ADD_FAILURE() << name << "=" << value << " accepted";
+    } catch (const nb::Error& e) {
+      EXPECT_EQ(std::string(e.what()), std::string(name) + ": expected a whole number from " + lo + " to 2147483647, got '" +
+                                           value + "'");
+    }
+    unsetenv(name);
+  }
 }
 
 TEST(Distributed, AllReducedGradientIsTheCombinedBatchGradient) {

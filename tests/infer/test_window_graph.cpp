@@ -6,9 +6,9 @@
 #include "infer/loop_closing.h"
 #include "infer/window_graph.h"
 #include "nb/base/error.h"
-#include "nb/geometry/window_edges.h"
 #include "nb/eval/odometry_metrics.h"
 #include "nb/geometry/so3.h"
+#include "nb/geometry/window_edges.h"
 #include "nb/io/pose_io.h"
 #include "support/test_data.h"
 
