@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   int steps = 500, every = 50, batch = 4, width = 256, height = 64;
   unsigned seed = 1;
   double lr = 2e-4, rotation_scale = 0.1, translation_scale = 0.3, min_depth = 0.5, max_depth = 80;
-  bool automask = false, min_reprojection = false, mirror_symmetric = false;
+  bool automask = false, min_reprojection = false, mirror_symmetric = false, coordinates = false;
   std::vector<int> levels;
   std::vector<int> level_ends;
   std::vector<int> strides = {1};
@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   cli.add_flag("--automask", automask, "Auto-masking in the temporal term");
   cli.add_flag("--min-reprojection", min_reprojection, "Per-pixel minimum reprojection");
   cli.add_flag("--mirror-symmetric", mirror_symmetric, "Mirror-symmetric pose net (model.pose_mirror_symmetric)");
+  cli.add_flag("--coordinates", coordinates, "Pixel x, y as two more pose-net inputs (model.pose_coordinates)");
   cli.add_option("--pose-widths", pose_widths, "The 7 convolutions' widths (model.pose_widths)")->expected(7);
   cli.add_option("--levels", levels, "Coarse-to-fine: image pyramid levels of the temporal term ...");
   cli.add_option("--level-ends", level_ends, "... each up to this step, then the input size");
@@ -76,6 +77,7 @@ int main(int argc, char** argv) {
     po.rotation_scale = rotation_scale;
     po.translation_scale = translation_scale;
     po.mirror_symmetric = mirror_symmetric;
+    po.coordinates = coordinates;
     po.widths = pose_widths;
     torch::manual_seed(seed);
     nb::PoseNet pose(po);

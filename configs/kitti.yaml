@@ -25,6 +25,7 @@ model:
   pose_rotation_scale: 0.01
   pose_translation_scale: 0.01
   pose_mirror_symmetric: false  # the paper's net; synth.yaml needs true to learn turns (README, nb_train)
+  pose_coordinates: false       # the paper's net: no pixel-coordinate input channels (README, nb_train)
 loss:
   ssim_weight: 0.25        # a in (1 - a) L1 + a (1 - SSIM) / 2
   temporal: 1.0

@@ -36,6 +36,7 @@ model:
   pose_translation_scale: 1.0   # metric motions of ~0.7 m/frame from raw outputs of ~0.7, as the turns' at 0.1:
                                 # under Adam 0.3 learned the speed ~2x slower (README, nb_train)
   pose_mirror_symmetric: true   # without it no turn is learned (see README, nb_train)
+  pose_coordinates: false       # pixel x, y as two more pose-net input channels (README, nb_train)
 loss:
   ssim_weight: 0.25
   temporal: 1.0

@@ -35,6 +35,7 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("model.pose_rotation_scale", c.pose.rotation_scale);
   v("model.pose_translation_scale", c.pose.translation_scale);
   v("model.pose_mirror_symmetric", c.pose.mirror_symmetric);
+  v("model.pose_coordinates", c.pose.coordinates);
   v("loss.ssim_weight", c.loss.ssim_weight);
   v("loss.temporal", c.loss.temporal);
   v("loss.stereo", c.loss.stereo);
