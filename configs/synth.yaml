@@ -68,7 +68,7 @@ optim:
   ema_decay: 0.995         # the nets validated, kept and exported are a moving average of the weights (~200 steps):
                            # better at the last step on both seeds and routes, and steadier (README, nb_train)
   epochs: 100
-  max_steps: 2000         # about what 30 minutes allow on 2 idle cores (README); max_minutes stops it in any case
+  max_steps: 2600         # within 30 minutes on 2 idle cores (README); 2000: route 10 9.9 / 11.7 %, 2600: 8.7 / 8.0 %
 device: auto
 threads: 0
 seed: 1

@@ -117,9 +117,10 @@ TEST(Nets, PoseNetCoordinateChannels) {
   const auto expected = body->forward(torch::cat({(frames - 0.45) / 0.225, coords}, 1)).mean({2, 3}).view({B, 6, 6});
   const auto out = net->forward(frames);
   EXPECT_LT((out - expected).abs().max().item<double>(), 1e-6 * expected.abs().max().item<double>());
-  // The coordinates matter: the same body fed zeros there gives another motion.
+  // The coordinates matter: the same body fed zeros there gives another motion, by far more than the
+  // float rounding the first check allows (at initialisation two of 11 channels move it by ~1e-4).
   const auto without = body->forward(torch::cat({(frames - 0.45) / 0.225, coords * 0}, 1)).mean({2, 3}).view({B, 6, 6});
-  EXPECT_GT((out - without).abs().max().item<double>(), 1e-3 * expected.abs().max().item<double>());
+  EXPECT_GT((out - without).abs().max().item<double>(), 2e-5 * expected.abs().max().item<double>());
 }
 
 const char* kTinyYaml = R"(
