@@ -35,10 +35,11 @@ echo "== training (configs/synth.yaml, $minutes min budget) -> $train"
 resume=()
 [[ -f "$train/checkpoint.pt" ]] && resume=(--resume)
 # The dataset's own training sequences (the preset names those of its header's dataset); it has no
-# selection split, so the demo exports the last checkpoint.
+# selection split, so the demo exports the last checkpoint. Its budget ends near step 1400: the schedule
+# (lr halvings, coarse-to-fine phases) stays laid over 2000 steps, as the demo's README figures were measured.
 train_seqs=$(sed 's/.*/"&"/' "$data/splits/train.txt" | paste -sd, -)
 "$build/train/nb_train" "$root/configs/synth.yaml" --set "data.root=$data" --set "data.train_sequences=[$train_seqs]" \
-  --set 'data.select_sequences=[]' --set "out_dir=$train" --set "max_minutes=$minutes" "${resume[@]}"
+  --set 'data.select_sequences=[]' --set optim.max_steps=2000 --set "out_dir=$train" --set "max_minutes=$minutes" "${resume[@]}"
 
 echo "== export (TorchScript) -> $out/model"
 "$build/train/nb_export" --checkpoint "$train" --out "$out/model" --calibrate
