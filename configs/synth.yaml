@@ -68,7 +68,7 @@ optim:
   ema_decay: 0.995         # the nets validated, kept and exported are a moving average of the weights (~200 steps):
                            # better at the last step on both seeds and routes, and steadier (README, nb_train)
   epochs: 100
-  max_steps: 2600         # within 30 minutes on 2 idle cores (README); 2000: route 10 9.9 / 11.7 %, 2600: 8.7 / 8.0 %
+  max_steps: 2600         # 26 min on 2 idle cores; route 10 at 2000: 9.9 / 11.7 % (seeds 1, 2), at 2600: 8.7 / 8.0 % (README)
 device: auto
 threads: 0
 seed: 1
