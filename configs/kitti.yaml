@@ -38,6 +38,11 @@ loss:
   coarse_to_fine: []       # the paper's: temporal term at the input size throughout (synth.yaml: [3, 2])
   coarse_to_fine_ends: []
   temporal_starts: 0.0     # every term from the first step
+refine:                    # the paper's inference: the pose net's edges as they are (synth.yaml refines them)
+  levels: []
+  iterations: 20
+  translation_step: 0.03
+  rotation_step: 1.0e-3
 loader:
   batch_size: 4
   workers: 2

@@ -4,13 +4,11 @@
 #include <c10/core/Device.h>
 #include <torch/types.h>
 
-#include <functional>
 #include <opencv2/core.hpp>
 
-namespace nb {
+#include "nb/models/pose_windows.h"
 
-// image [B, 3, H, W] RGB in [0, 1] -> depth in metres [B, 1, H, W].
-using DepthFunction = std::function<torch::Tensor(const torch::Tensor&)>;
+namespace nb {
 
 // bgr: 8-bit colour image of any size; (width, height): the net's input size.
 cv::Mat predict_depth_map(const DepthFunction& net, const cv::Mat& bgr, int width, int height, const c10::Device& device);

@@ -28,6 +28,21 @@ torch::jit::Module load_module(const std::string& path, const c10::Device& devic
   return m;
 }
 
+// A value of the training config in the metadata, `fallback` where the export has none (older configs).
+template <typename T>
+T training_setting(const nlohmann::json& meta, const char* section, const char* key, const T& fallback,
+                   const std::string& path) {
+  const auto& config = meta.value("training_config", nlohmann::json::object());
+  if (!config.is_object() || !config.contains(section) || !config[section].is_object() || !config[section].contains(key))
+    return fallback;
+  try {
+    return config[section][key].get<T>();
+  } catch (const nlohmann::json::exception&) {
+    fail(path, ": metadata training_config.", section, ".", key, " is ", config[section][key].dump(),
+         ", not a value of its type");
+  }
+}
+
 }  // namespace
 
 ExportedModels load_exported_models(const std::string& dir, const c10::Device& device) {
@@ -42,6 +57,15 @@ ExportedModels load_exported_models(const std::string& dir, const c10::Device& d
   m.min_depth = m.depth.attr("min_depth").toDouble();
   m.max_depth = m.depth.attr("max_depth").toDouble();
   m.metadata = m.pose.attr("metadata").toStringRef();
+  const auto meta = nlohmann::json::parse(m.metadata);
+  for (const double level : training_setting(meta, "refine", "levels", std::vector<double>{}, pose_path))
+    m.refine.levels.push_back(static_cast<int>(level));
+  m.refine.iterations = static_cast<int>(training_setting(meta, "refine", "iterations", static_cast<double>(m.refine.iterations), pose_path));
+  m.refine.translation_step = training_setting(meta, "refine", "translation_step", m.refine.translation_step, pose_path);
+  m.refine.rotation_step = training_setting(meta, "refine", "rotation_step", m.refine.rotation_step, pose_path);
+  m.photometric.ssim_weight = training_setting(meta, "loss", "ssim_weight", m.photometric.ssim_weight, pose_path);
+  m.photometric.min_reprojection = training_setting(meta, "loss", "min_reprojection", m.photometric.min_reprojection, pose_path);
+  m.photometric.automask = training_setting(meta, "loss", "automask", m.photometric.automask, pose_path);
   if (m.depth.attr("width").toInt() != m.width || m.depth.attr("height").toInt() != m.height)
     fail(depth_path, ": input size ", m.depth.attr("width").toInt(), "x", m.depth.attr("height").toInt(),
          " differs from ", pose_path, "'s ", m.width, "x", m.height);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "infer/depth_map.h"
+#include "nb/losses/pose_refinement.h"
 #include "nb/models/pose_windows.h"
 
 namespace nb {
@@ -16,6 +17,10 @@ struct ExportedModels {
   int width = 0, height = 0, window = 0;  // the input size and window both nets were exported with
   double min_depth = 0, max_depth = 0;
   std::string metadata;                   // JSON (train/model_export.h)
+  // The training config's test-time pose refinement (its `refine` section; off in exports without one)
+  // and the photometric term it minimises (`loss.ssim_weight`, `min_reprojection`, `automask`).
+  PoseRefinementOptions refine;
+  WindowLossOptions photometric;
 
   PoseFunction pose_function();    // [B, 3N, H, W] -> [B, N(N-1), 6]
   DepthFunction depth_function();  // [B, 3, H, W] -> metres [B, 1, H, W]

@@ -47,6 +47,10 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("loss.coarse_to_fine", c.coarse_to_fine);
   v("loss.coarse_to_fine_ends", c.coarse_to_fine_ends);
   v("loss.temporal_starts", c.temporal_starts);
+  v("refine.levels", c.refine.levels);
+  v("refine.iterations", c.refine.iterations);
+  v("refine.translation_step", c.refine.translation_step);
+  v("refine.rotation_step", c.refine.rotation_step);
   v("loader.batch_size", c.loader.batch_size);
   v("loader.workers", c.loader.workers);
   v("loader.prefetch", c.loader.prefetch);
@@ -120,6 +124,10 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
       top.error("'loss.coarse_to_fine_ends' must increase");
   }
   check_range(top, "loss.temporal_starts", c.temporal_starts, 0.0, 0.99);
+  for (const int level : c.refine.levels) check_range(top, "refine.levels", level, 0, 5);
+  check_range(top, "refine.iterations", c.refine.iterations, 0, 10000);
+  check_range(top, "refine.translation_step", c.refine.translation_step, 1e-9, 10.0);
+  check_range(top, "refine.rotation_step", c.refine.rotation_step, 1e-9, 1.0);
   for (size_t k = 0; k < c.select_sequences.size(); ++k) {
     const std::string& s = c.select_sequences[k];
     const auto listed = [&](const std::vector<std::string>& v) { return std::find(v.begin(), v.end(), s) != v.end(); };

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "nb/losses/pose_refinement.h"
 #include "nb/losses/window_loss.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
@@ -24,6 +25,7 @@ struct TrainConfig {
   DepthNetOptions depth;
   PoseNetOptions pose;
   WindowLossOptions loss;
+  PoseRefinementOptions refine;           // test-time pose refinement of the validated (and exported) odometry
   LoaderOptions loader;
   double lr = 1e-4, beta1 = 0.9, beta2 = 0.999;
   // Coarse-to-fine temporal term: on images downsampled 2^coarse_to_fine[k] times until the fraction

@@ -76,6 +76,7 @@ nlohmann::ordered_json validation_json(long long step, size_t epoch, const Seque
           {"step", step},
           {"epoch", epoch},
           {"sequence", v.sequence},
+          {"refined", v.refined},
           {"frames", v.raw.frames},
           {"t_err_pct", v.raw.t_err_pct},
           {"r_err_deg_per_100m", v.raw.r_err_deg_per_100m},
@@ -133,9 +134,9 @@ class Interval {
 void print_validation(const SequenceValidation& v) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "val %s (%zu frames): t_err %.2f%% r_err %.2f deg/100m ATE %.2f m | 7-DoF: t_err %.2f%% ATE %.2f m "
+                "val %s (%zu frames%s): t_err %.2f%% r_err %.2f deg/100m ATE %.2f m | 7-DoF: t_err %.2f%% ATE %.2f m "
                 "scale %.3f | zero-motion t_err %.2f%%, const-velocity t_err %.2f%%",
-                v.sequence.c_str(), v.raw.frames, v.raw.t_err_pct, v.raw.r_err_deg_per_100m, v.raw.ate_m,
+                v.sequence.c_str(), v.raw.frames, v.refined ? ", refined" : "", v.raw.t_err_pct, v.raw.r_err_deg_per_100m, v.raw.ate_m,
                 v.sim3.t_err_pct, v.sim3.ate_m, v.sim3.scale, v.zero_motion.t_err_pct, v.constant_velocity.t_err_pct);
   std::cerr << buf << '\n';
   std::snprintf(buf, sizeof buf,
@@ -152,7 +153,9 @@ void print_validation(const SequenceValidation& v) {
   }
 }
 
-ValidationInput validation_input(const TrainConfig& c, const c10::Device& device) {
+// `refined`: with the test-time pose refinement of c.refine (nb_train --validate); the periodic validations
+// of a training score the pose net alone, which costs seconds where the refinement costs minutes.
+ValidationInput validation_input(const TrainConfig& c, const c10::Device& device, bool refined) {
   ValidationInput in;
   in.width = c.data.width;
   in.height = c.data.height;
@@ -161,6 +164,8 @@ ValidationInput validation_input(const TrainConfig& c, const c10::Device& device
   in.max_frames = c.val_max_frames;
   in.depth_frames = c.depth_eval_frames;
   in.device = device;
+  if (refined) in.refine = c.refine;
+  in.loss = c.loss;
   return in;
 }
 
@@ -183,7 +188,7 @@ std::vector<SequenceValidation> validate_checkpoint(const TrainConfig& c) {
   pose->to(device);
   std::vector<SequenceValidation> out;
   for (const auto& name : validated_sequences(c)) {
-    out.push_back(validate_sequence(depth, pose, KittiSequence(c.data.root, name), validation_input(c, device)));
+    out.push_back(validate_sequence(depth, pose, KittiSequence(c.data.root, name), validation_input(c, device, true)));
     print_validation(out.back());
     write_kitti_poses((std::filesystem::path(c.out_dir) / ("val_" + name + ".txt")).string(), out.back().trajectory);
   }
@@ -547,7 +552,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   const auto validate = [&](size_t epoch) {
     result.validation.clear();
     for (const auto& seq : val_seqs) {
-      const auto v = validate_sequence(m.scored_depth(), m.scored_pose(), *seq, validation_input(c, device));
+      const auto v = validate_sequence(m.scored_depth(), m.scored_pose(), *seq, validation_input(c, device, false));
       print_validation(v);
       write_kitti_poses((fs::path(c.out_dir) / ("val_" + v.sequence + ".txt")).string(), v.trajectory);
       log->line(validation_json(state.step, epoch, v));

@@ -21,14 +21,18 @@ size_t frames_scored(const KittiSequence& seq, const ValidationInput& in) {
 
 }  // namespace
 
-std::vector<Pose> pose_net_trajectory(PoseNet& pose, const KittiSequence& seq, const ValidationInput& in) {
+std::vector<Pose> pose_net_trajectory(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, const ValidationInput& in) {
   const size_t n = frames_scored(seq, in);
   if (n < static_cast<size_t>(in.window))
     fail("sequence ", seq.name(), " has ", n, " frames, fewer than one window of ", in.window);
   // Each frame loaded once; windows overlap by N-1 frames.
   const std::vector<torch::Tensor> frames = sequence_tensors(seq, in.left_camera, n, in.width, in.height);
-  EvalMode eval(*pose);
-  const PoseFunction net = [&](const torch::Tensor& x) { return pose->forward(x); };
+  EvalMode eval(*pose), eval_depth(*depth);
+  const auto& o = depth->options();
+  const PoseFunction net = refined_pose_function(
+      [&](const torch::Tensor& x) { return pose->forward(x); },
+      [&](const torch::Tensor& x) { return disp_to_depth(depth->forward(x)[0], o.min_depth, o.max_depth); },
+      intrinsics_tensor(seq.camera(in.left_camera, in.width, in.height).K()), in.loss, in.refine);
   return chain_window_odometry(
       predict_window_edges(net, consecutive_windows(static_cast<int>(n), in.window), frames, in.device), in.window);
 }
@@ -94,7 +98,8 @@ SequenceValidation validate_sequence(DepthNet& depth, PoseNet& pose, const Kitti
                              kitti_pose_path("<root>", seq.name()), ")");
   SequenceValidation v;
   v.sequence = seq.name();
-  const auto est = pose_net_trajectory(pose, seq, in);
+  v.refined = in.refine.enabled();
+  const auto est = pose_net_trajectory(depth, pose, seq, in);
   // The ground truth relative to its first frame, as the estimate starts at identity.
   const std::vector<Pose> gt =
       se3::relative_to_first({seq.poses().begin(), seq.poses().begin() + static_cast<std::ptrdiff_t>(est.size())});

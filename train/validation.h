@@ -10,6 +10,7 @@
 #include "nb/data/kitti_sequence.h"
 #include "nb/eval/motion_probe.h"
 #include "nb/eval/odometry_metrics.h"
+#include "nb/losses/pose_refinement.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
 
@@ -20,6 +21,8 @@ struct ValidationInput {
   int max_frames = 0;         // 0 = all frames
   int depth_frames = 20;      // frames spread over the sequence for the depth error (0 = off)
   c10::Device device = c10::Device(c10::kCPU);
+  PoseRefinementOptions refine;  // off: the pose net's own edges
+  WindowLossOptions loss;        // the photometric term the refinement minimises
 };
 
 struct DepthErrors {
@@ -30,6 +33,7 @@ struct DepthErrors {
 
 struct SequenceValidation {
   std::string sequence;
+  bool refined = false;                      // the pose net's edges refined (ValidationInput::refine)
   OdometryMetrics raw, sim3;                 // no alignment (metric), and 7-DoF aligned
   OdometryMetrics zero_motion, constant_velocity;  // baselines, no alignment
   DepthErrors depth;
@@ -37,8 +41,9 @@ struct SequenceValidation {
   std::vector<Pose> trajectory;              // the pose net's T_world_cam, first frame = identity
 };
 
-// Trajectory T_world_cam (first frame = identity) from the pose net over frames 0..n-1, n = frames scored.
-std::vector<Pose> pose_net_trajectory(PoseNet& pose, const KittiSequence& seq, const ValidationInput& in);
+// Trajectory T_world_cam (first frame = identity) from the pose net over frames 0..n-1, n = frames scored;
+// with in.refine on, its edges refined under the depth net's depth first.
+std::vector<Pose> pose_net_trajectory(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, const ValidationInput& in);
 // Every frame at rest (identity).
 std::vector<Pose> zero_motion_trajectory(size_t frames);
 // Every step the mean ground-truth motion of the sequence (se(3) mean): knows the true average speed.

@@ -38,9 +38,11 @@ namespace {
 
 struct Options {
   std::string model, data, seq, vocab, loops_config, out = "out/infer", device = "auto";
-  std::string posegraph_config, robust, init, loop_edges = "crossed", information = "auto";
+  std::string posegraph_config, robust, init, loop_edges = "crossed", information = "auto", refine = "auto";
   size_t frames = 0;
   bool online = false;
+  std::vector<int> refine_levels;  // non-empty: these levels instead of the export's
+  int refine_iterations = 0;       // > 0: instead of the export's
   nb::EdgeNoise local{0.05, 0.005}, loop{0.2, 0.01};
 };
 
@@ -91,8 +93,9 @@ struct Evaluation {
 void write_metrics(const std::string& path, const Evaluation& ev, size_t accepted, size_t rejected,
                    const LoopEdgeErrors& loop_errors,
                    const std::vector<std::pair<std::string, double>>& timing, double frames_per_s,
-                   const std::vector<nb::OnlineSolve>& solves) {
+                   const std::vector<nb::OnlineSolve>& solves, const std::string& refinement) {
   nlohmann::ordered_json json;
+  json["pose_refinement"] = refinement;
   for (const auto& [name, none, seven] : {std::tuple{"odometry", &ev.odometry, &ev.odometry_7dof},
                                           std::tuple{"optimised", &ev.optimised, &ev.optimised_7dof}})
     json[name] = {{"none", nb::metrics_json(*none)}, {"7dof", nb::metrics_json(*seven)}};
@@ -178,21 +181,34 @@ int run(const Options& o) {
   if (!o.vocab.empty()) vocabulary = nb::place::load_vocabulary(o.vocab);
   nb::create_output_dir(o.out);
   nb::check_outputs(inputs, outputs);
+  // The pose net's edges refined against the depth net's depth (the export's training config), or the net alone.
+  nb::PoseRefinementOptions refine = models.refine;
+  if (!o.refine_levels.empty()) refine.levels = o.refine_levels;
+  if (o.refine_iterations > 0) refine.iterations = o.refine_iterations;
+  if (o.refine == "off") refine = nb::PoseRefinementOptions{};
+  std::string refinement = "off";
+  if (refine.enabled()) {
+    refinement = "levels";
+    for (const int level : refine.levels) refinement += " " + std::to_string(level);
+    refinement += ", " + std::to_string(refine.iterations) + " iterations each";
+  }
   std::cout << "nb_infer: sequence " << seq.dir() << ", " << n << " frames, model " << o.model << " (window " << N
             << ", input " << models.width << "x" << models.height << "), " << nb::describe_device(device)
-            << ", edge information " << information << "\n";
+            << ", edge information " << information << ", pose refinement " << refinement << "\n";
 
   Stopwatch watch;
   std::vector<std::pair<std::string, double>> timing;
   // Every frame at the net's size once: the windows overlap by N - 1 frames, crossed windows reuse them.
   const std::vector<torch::Tensor> frames = nb::sequence_tensors(seq, cam, n, models.width, models.height, true);
   timing.emplace_back("load_frames", watch.lap());
-  const nb::PoseFunction pose = models.pose_function();
+  const nb::PoseFunction pose = nb::refined_pose_function(
+      models.pose_function(), models.depth_function(),
+      nb::intrinsics_tensor(seq.camera(cam, models.width, models.height).K()), models.photometric, refine);
   const std::vector<nb::WindowEdge> edges =
       nb::predict_window_edges(pose, nb::consecutive_windows(static_cast<int>(n), N), frames, device);
   const nb::posegraph::PoseGraph odometry_graph = nb::build_window_graph(edges, N, local_info);
   const std::vector<nb::Pose> odometry = nb::posegraph::poses_in_id_order(odometry_graph);
-  timing.emplace_back("pose_net", watch.lap());
+  timing.emplace_back("pose_net", watch.lap());  // refinement included
   std::cout << "front-end: " << edges.size() << " window edges\n";
 
   // Loop closing: detection over all frames, then each accepted loop's edges.
@@ -277,7 +293,7 @@ int run(const Options& o) {
     std::cout << "loop edges: " << loop_errors.edges << ", median error " << loop_errors.median_trans_m << " m, "
               << loop_errors.median_rot_deg << " deg against the ground truth\n";
     write_metrics((out / "metrics.json").string(), ev, accepted.size(), rejected, loop_errors, timing, fps,
-                  result.solves);
+                  result.solves, refinement);
     nb::print_metrics_table(std::cout, {{"odometry", ev.odometry},
                                         {"optimised", ev.optimised},
                                         {"odometry+7dof", ev.odometry_7dof},
@@ -329,6 +345,14 @@ int main(int argc, char** argv) {
                  "(diagonal from the --*-sigma-* options) | identity (the paper) | auto (calibrated when the file "
                  "exists, else sigmas)")
       ->check(CLI::IsMember({"auto", "calibrated", "sigmas", "identity"}));
+  cli.add_option("--refine", o.refine,
+                 "Pose refinement: auto (the export's training config, its refine section) | off (the pose net alone)")
+      ->check(CLI::IsMember({"auto", "off"}));
+  cli.add_option("--refine-levels", o.refine_levels,
+                 "Refine at these levels (images 2^level smaller) instead of the export's, e.g. 2 1 0")
+      ->check(CLI::Range(0, 5));
+  cli.add_option("--refine-iterations", o.refine_iterations, "Refinement steps per level instead of the export's")
+      ->check(CLI::PositiveNumber);
   cli.add_option("--local-sigma-t", o.local.trans_sigma_m, "Window edge translation sigma (m)")->check(CLI::PositiveNumber);
   cli.add_option("--local-sigma-r", o.local.rot_sigma_rad, "Window edge rotation sigma (rad)")->check(CLI::PositiveNumber);
   cli.add_option("--loop-sigma-t", o.loop.trans_sigma_m, "Loop edge translation sigma (m)")->check(CLI::PositiveNumber);

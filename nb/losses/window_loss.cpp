@@ -13,10 +13,7 @@
 namespace nb {
 namespace F = torch::nn::functional;
 
-namespace {
-
-// The batch seen at 1/factor of its size: images box-filtered, intrinsics scaled as PinholeCamera::resized.
-WindowBatch downsampled(const WindowBatch& batch, int64_t factor) {
+WindowBatch downsampled_batch(const WindowBatch& batch, int64_t factor) {
   if (factor == 1) return batch;
   const auto pool = [&](const torch::Tensor& x) {
     auto shape = x.sizes().vec();
@@ -27,12 +24,14 @@ WindowBatch downsampled(const WindowBatch& batch, int64_t factor) {
   };
   WindowBatch out = batch;
   out.frames = pool(batch.frames);
-  out.right = pool(batch.right);
+  if (batch.right.defined()) out.right = pool(batch.right);
   out.K = batch.K.clone();
   out.K.narrow(1, 0, 2).div_(static_cast<double>(factor));
   out.K_inv = torch::linalg_inv(out.K);
   return out;
 }
+
+namespace {
 
 // Depth [B, N, 1, h, w] of the frames at the size of `level`'s images, from one scale's disparities
 // [B * N, 1, h', w'] (bilinear upsampling where the sizes differ).
@@ -47,8 +46,8 @@ torch::Tensor depth_at(const WindowBatch& level, const torch::Tensor& disp, cons
   return disp_to_depth(sized, o.min_depth, o.max_depth).view({B, N, 1, h, w});
 }
 
-// Auto-masking's per-edge error of the unwarped source at one level (no gradient); empty without
-// auto-masking. It depends on the images only, so it is computed once per image size.
+}  // namespace
+
 std::vector<torch::Tensor> unwarped_errors(const WindowBatch& level, const WindowLossOptions& o) {
   if (!o.automask || o.temporal <= 0) return {};
   torch::NoGradGuard no_grad;
@@ -58,14 +57,12 @@ std::vector<torch::Tensor> unwarped_errors(const WindowBatch& level, const Windo
   return out;
 }
 
-// The temporal photometric term at one level: for every edge (i, j), view i rebuilt from view j with D_i
-// and T_ij (T: [B, E, 4, 4]); the sum over edges of each edge's mean error over its valid pixels.
 // Auto-masking (Monodepth2's) keeps per pixel the smaller of the warped and the unwarped source's error
 // (`unwarped`, per edge): where the unwarped image already matches (static or textureless) the pixel adds a
 // constant, so no gradient, and stays in the mean (leaving it out would reward motions that make pixels
 // unusable). Minimum reprojection takes, per pixel of each target, the best of its sources. These two paths
 // use every pixel, as Monodepth2 does (border padding); only the plain path drops those warped from outside.
-torch::Tensor temporal_term(const WindowBatch& level, const torch::Tensor& depth, const torch::Tensor& T,
+torch::Tensor temporal_photometric_term(const WindowBatch& level, const torch::Tensor& depth, const torch::Tensor& T,
                             const std::vector<torch::Tensor>& unwarped, const WindowLossOptions& o) {
   const int64_t N = level.frames.size(1);
   const auto edges = pose_edges(static_cast<int>(N));
@@ -97,6 +94,8 @@ torch::Tensor temporal_term(const WindowBatch& level, const torch::Tensor& depth
   return sum;
 }
 
+namespace {
+
 // The stereo term: the first left frame rebuilt from its right image with D_0 (depth0: [B, 1, h, w]).
 torch::Tensor stereo_term(const WindowBatch& level, const torch::Tensor& depth0, double ssim_weight) {
   const auto syn = torch_geo::synthesise_view(level.right, depth0, level.T_right_left, level.K, level.K_inv);
@@ -112,7 +111,7 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
   const auto T = torch_geo::pose_vec_to_matrix(poses.reshape({B * E, 6})).view({B, E, 4, 4});
   const auto zero = torch::zeros({}, batch.frames.options());
   // The temporal term's own level (coarse-to-fine): every scale's depth resized to it.
-  const WindowBatch coarse = downsampled(batch, int64_t{1} << o.temporal_level);
+  const WindowBatch coarse = downsampled_batch(batch, int64_t{1} << o.temporal_level);
   const auto coarse_unwarped = unwarped_errors(coarse, o);  // the input size's when temporal_level is 0
 
   torch::Tensor temporal = zero, stereo = zero, smooth = zero;
@@ -121,12 +120,12 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
     // Full resolution (Monodepth2): disparity upsampled to the input. Pyramid (SfMLearner): images and
     // intrinsics downsampled to the disparity, which widens the basin of large image motions.
     const bool pyramid = !o.full_resolution && (disp.size(2) != H || disp.size(3) != W);
-    const WindowBatch level = pyramid ? downsampled(batch, H / disp.size(2)) : batch;
+    const WindowBatch level = pyramid ? downsampled_batch(batch, H / disp.size(2)) : batch;
     const auto depth = depth_at(level, disp, o);
     if (o.temporal > 0 && (o.temporal_level > 0 || !pyramid))
-      temporal = temporal + temporal_term(coarse, o.temporal_level > 0 ? depth_at(coarse, disp, o) : depth, T, coarse_unwarped, o);
+      temporal = temporal + temporal_photometric_term(coarse, o.temporal_level > 0 ? depth_at(coarse, disp, o) : depth, T, coarse_unwarped, o);
     else if (o.temporal > 0)
-      temporal = temporal + temporal_term(level, depth, T, unwarped_errors(level, o), o);
+      temporal = temporal + temporal_photometric_term(level, depth, T, unwarped_errors(level, o), o);
     if (o.stereo > 0) stereo = stereo + stereo_term(level, depth.select(1, 0), o.ssim_weight);
     if (o.smoothness > 0) {
       // At the disparity's own size, against the input images box-filtered to it.

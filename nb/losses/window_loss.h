@@ -31,6 +31,20 @@ struct WindowLoss {
   std::map<std::string, double> terms;   // weighted-before values of temporal, stereo, cycle, smoothness
 };
 
+// The batch seen at 1/factor of its size: images box-filtered (the right image where there is one),
+// intrinsics scaled as PinholeCamera::resized.
+WindowBatch downsampled_batch(const WindowBatch& batch, int64_t factor);
+
+// Auto-masking's per-edge error of the unwarped source at one level (no gradient); empty without
+// auto-masking. It depends on the images only, so it is computed once per image size.
+std::vector<torch::Tensor> unwarped_errors(const WindowBatch& level, const WindowLossOptions& options);
+
+// The temporal photometric term at one level: for every edge (i, j), view i rebuilt from view j with D_i
+// (depth: [B, N, 1, h, w] at the level's size) and T_ij (T: [B, E, 4, 4]); the sum over edges of each
+// edge's mean error over its valid pixels (or the per-target forms of min_reprojection / automask).
+torch::Tensor temporal_photometric_term(const WindowBatch& level, const torch::Tensor& depth, const torch::Tensor& T,
+                                        const std::vector<torch::Tensor>& unwarped, const WindowLossOptions& options);
+
 // disps: per scale, [B * N, 1, h, w] sigmoid disparities of the frames (frame-major within each window:
 // index b * N + i). poses: [B, N(N-1), 6] from the pose net.
 WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor>& disps, const torch::Tensor& poses,

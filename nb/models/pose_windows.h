@@ -14,6 +14,8 @@ namespace nb {
 
 // frames [B, 3N, H, W] in [0, 1] -> [B, N(N-1), 6] in pose_edges(N) order (nb/models/pose_net.h).
 using PoseFunction = std::function<torch::Tensor(const torch::Tensor&)>;
+// image [B, 3, H, W] RGB in [0, 1] -> depth in metres [B, 1, H, W] (the depth net's, or an exported one).
+using DepthFunction = std::function<torch::Tensor(const torch::Tensor&)>;
 
 // windows: the frame indices of each window (N each, the net's view order); images: per frame index
 // [3, H, W] in [0, 1]. Returns N(N-1) edges per window, windows in order and edges in pose_edges() order

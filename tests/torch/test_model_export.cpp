@@ -12,6 +12,7 @@
 
 #include "infer/exported_models.h"
 #include "nb/base/error.h"
+#include "support/error_message.h"
 #include "support/test_data.h"
 #include "train/model_export.h"
 
@@ -135,6 +136,39 @@ TEST(ModelExport, InferLoaderRefusesMissingAndForeignFiles) {
       EXPECT_NE(std::string(e.what()).find("pose_net.pt: unknown export format"), std::string::npos) << e.what();
     }
   }
+}
+
+// The test-time pose refinement nb_infer applies by default is the training config's `refine` section, read
+// from the export's metadata with the photometric term's form; exports without one refine nothing.
+TEST(ModelExport, InferLoaderReadsTheTrainingConfigsRefinement) {
+  const std::string dir = nb::test::temp_dir("model_export_refine");
+  const auto save = [&](const std::string& training_config) {
+    for (const char* file : {"pose_net.pt", "depth_net.pt"}) {
+      torch::jit::Module m("__torch__.Stand");
+      m.define("def forward(self, x):\n  return x\n");
+      for (const char* attr : {"height", "width"}) m.register_attribute(attr, c10::IntType::get(), int64_t{64});
+      m.register_attribute("window", c10::IntType::get(), int64_t{3});
+      for (const char* attr : {"min_depth", "max_depth"}) m.register_attribute(attr, c10::FloatType::get(), 1.0);
+      const std::string metadata = R"({"format": "neuralbundler-model-1")" +
+                                   (training_config.empty() ? "" : R"(, "training_config": )" + training_config) + "}";
+      m.register_attribute("metadata", c10::StringType::get(), metadata);
+      m.save(dir + "/" + file);
+    }
+    return nb::load_exported_models(dir, c10::Device(c10::kCPU));
+  };
+  EXPECT_FALSE(save("").refine.enabled());
+  EXPECT_FALSE(save(R"({"loss": {"ssim_weight": 0.5}})").refine.enabled());
+  const nb::ExportedModels m = save(R"({"refine": {"levels": [2, 0], "iterations": 7, "translation_step": 0.05,
+      "rotation_step": 0.002}, "loss": {"ssim_weight": 0.5, "automask": true, "min_reprojection": true}})");
+  EXPECT_EQ(m.refine.levels, (std::vector<int>{2, 0}));
+  EXPECT_EQ(m.refine.iterations, 7);
+  EXPECT_DOUBLE_EQ(m.refine.translation_step, 0.05);
+  EXPECT_DOUBLE_EQ(m.refine.rotation_step, 0.002);
+  EXPECT_DOUBLE_EQ(m.photometric.ssim_weight, 0.5);
+  EXPECT_TRUE(m.photometric.automask);
+  EXPECT_TRUE(m.photometric.min_reprojection);
+  const std::string error = nb::test::error_message([&] { save(R"({"refine": {"levels": "2 0"}})"); });
+  EXPECT_NE(error.find("pose_net.pt: metadata training_config.refine.levels is \"2 0\""), std::string::npos) << error;
 }
 
 }  // namespace

@@ -86,6 +86,9 @@ TEST(TrainConfig, UserPresetsNameEverySetting) {
   EXPECT_FALSE(kitti.data.reverse);
   EXPECT_DOUBLE_EQ(kitti.temporal_starts, 0.0);
   EXPECT_TRUE(kitti.select_sequences.empty());
+  EXPECT_FALSE(kitti.refine.enabled());  // the paper's inference: the pose net alone
+  const nb::TrainConfig synth = read_preset("synth.yaml");
+  EXPECT_EQ(synth.refine.levels, (std::vector<int>{2, 1, 0}));
 }
 
 // The message of reading a small valid config with section.key set to `value` (YAML text).
@@ -116,6 +119,10 @@ TEST(TrainConfig, NanInfAndNegativeCountsAreRejectedNamingTheKey) {
   EXPECT_NE(error_with("data", "val_max_frames", "-2").find("'data.val_max_frames' = -2"), std::string::npos);
   EXPECT_NE(error_with("data", "strides", "[1, 0]").find("'data.strides' = 0"), std::string::npos);
   EXPECT_NE(error_with("data", "strides", "[]").find("'data.strides' must list"), std::string::npos);
+  EXPECT_NE(error_with("refine", "levels", "[2, -1]").find("'refine.levels' = -1"), std::string::npos);
+  EXPECT_NE(error_with("refine", "iterations", "-3").find("'refine.iterations' = -3"), std::string::npos);
+  EXPECT_NE(error_with("refine", "translation_step", "0").find("'refine.translation_step' = 0"), std::string::npos);
+  EXPECT_NE(error_with("refine", "rotation_step", ".nan").find("'refine.rotation_step' must be finite"), std::string::npos);
   // 0 means "off" or "all" for these, and stays valid.
   for (const auto& [section, key] : std::vector<std::pair<std::string, std::string>>{
            {"optim", "max_steps"}, {"", "validate_every"}, {"", "max_minutes"}, {"data", "depth_eval_frames"},
