@@ -72,6 +72,22 @@ TEST(NbInferApp, LoopClosingOnAHeldOutLoopedRouteLowersTheAte) {
   EXPECT_GT(m.at("frames_per_s").get<double>(), 0);
 }
 
+// The pose refinement from the command line (tiny.yaml's export has none): stated in metrics.json, and the
+// odometry it gives is another than the net alone's.
+TEST(NbInferApp, RefinementFromTheCommandLineChangesTheOdometry) {
+  const Fixture& f = fixture();
+  const std::string common = bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --frames 30 ";
+  ASSERT_EQ(run(common + "--out " + f.dir + "/net_alone", f.dir + "/net_alone.log"), 0) << slurp(f.dir + "/net_alone.log");
+  ASSERT_EQ(run(common + "--refine-levels 1 0 --refine-iterations 5 --out " + f.dir + "/refined", f.dir + "/refined.log"), 0)
+      << slurp(f.dir + "/refined.log");
+  const auto alone = nlohmann::json::parse(slurp(f.dir + "/net_alone/metrics.json"));
+  const auto refined = nlohmann::json::parse(slurp(f.dir + "/refined/metrics.json"));
+  EXPECT_EQ(alone.at("pose_refinement"), "off");
+  EXPECT_EQ(refined.at("pose_refinement"), "levels 1 0, 5 iterations each");
+  EXPECT_NE(slurp(f.dir + "/net_alone/odometry.txt"), slurp(f.dir + "/refined/odometry.txt"));
+  EXPECT_NE(alone.at("odometry").at("none").at("ate_m"), refined.at("odometry").at("none").at("ate_m"));
+}
+
 TEST(NbInferApp, BadInputsAreNamedBeforeAnyWork) {
   const Fixture& f = fixture();
   const std::string infer = bin + "/infer/nb_infer --data " + f.data + " --seq 09 ", log = f.dir + "/bad.log";
