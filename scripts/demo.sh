@@ -42,7 +42,9 @@ train_seqs=$(sed 's/.*/"&"/' "$data/splits/train.txt" | paste -sd, -)
   --set 'data.select_sequences=[]' --set optim.max_steps=2000 --set "out_dir=$train" --set "max_minutes=$minutes" "${resume[@]}"
 
 echo "== export (TorchScript) -> $out/model"
-"$build/train/nb_export" --checkpoint "$train" --out "$out/model" --calibrate
+# The edge sigmas of the refined edges nb_infer uses (synth.yaml's refine section), on part of the training
+# routes: the refinement costs ~0.5 s a window on 2 cores.
+"$build/train/nb_export" --checkpoint "$train" --out "$out/model" --calibrate --calibration-frames 200 --calibration-loops 20
 
 echo "== odometry + loop closing + pose graph on held-out sequence 09 -> $out/infer"
 "$build/infer/nb_infer" --model "$out/model" --data "$data" --seq 09 --vocab "$vocab" \

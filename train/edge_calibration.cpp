@@ -22,7 +22,7 @@ void accumulate(const std::vector<WindowEdge>& edges, const std::vector<Pose>& T
 
 }  // namespace
 
-EdgeSigmas calibrate_edge_sigmas(const PoseFunction& net, const std::vector<const KittiSequence*>& sequences,
+EdgeSigmas calibrate_edge_sigmas(const SequencePoseFunction& net_for, const std::vector<const KittiSequence*>& sequences,
                                  const CalibrationInput& in) {
   Vec6 local_sq = Vec6::Zero(), loop_sq = Vec6::Zero();
   EdgeSigmas s;
@@ -31,6 +31,7 @@ EdgeSigmas calibrate_edge_sigmas(const PoseFunction& net, const std::vector<cons
     const size_t n = std::min(seq->size(), in.max_frames);
     const std::vector<Pose> T_world_cam(seq->poses().begin(), seq->poses().begin() + static_cast<long>(n));
     const std::vector<torch::Tensor> images = sequence_tensors(*seq, in.camera, n, in.width, in.height);
+    const PoseFunction net = net_for(*seq);
     accumulate(predict_window_edges(net, consecutive_windows(static_cast<int>(n), in.window), images, in.device),
                T_world_cam, local_sq, s.local_edges, false);
     const std::vector<LoopPair> pairs = find_loop_pairs(T_world_cam);

@@ -4,6 +4,7 @@
 #pragma once
 #include <c10/core/Device.h>
 
+#include <functional>
 #include <vector>
 
 #include "nb/data/kitti_sequence.h"
@@ -19,8 +20,11 @@ struct CalibrationInput {
   c10::Device device = c10::Device(c10::kCPU);
 };
 
+// The pose function nb_infer will run on a sequence (the net, refined with that sequence's intrinsics or not).
+using SequencePoseFunction = std::function<PoseFunction(const KittiSequence&)>;
+
 // Sequences without poses are an error; sequences without revisits add only local residuals.
-EdgeSigmas calibrate_edge_sigmas(const PoseFunction& net, const std::vector<const KittiSequence*>& sequences,
+EdgeSigmas calibrate_edge_sigmas(const SequencePoseFunction& net_for, const std::vector<const KittiSequence*>& sequences,
                                  const CalibrationInput& in);
 
 }  // namespace nb

@@ -7,6 +7,7 @@
 #include "nb/app/app.h"
 #include "nb/torch/runtime.h"
 #include "nb/models/eval_mode.h"
+#include "nb/torch/window_dataset.h"
 #include "train/checkpoint.h"
 #include "train/edge_calibration.h"
 #include "train/model_export.h"
@@ -20,8 +21,11 @@ int main(int argc, char** argv) {
   cli.add_option("--checkpoint", checkpoint, "Training output folder (its checkpoint.pt)")->required();
   cli.add_option("--out", out, "Model folder to write pose_net.pt and depth_net.pt into")->required();
   cli.add_flag("--calibrate", calibrate,
-               "Also write edge_sigmas.json: the pose net's residuals on the training sequences (ground truth)");
+               "Also write edge_sigmas.json: the residuals of the edges nb_infer uses (the pose net's, refined "
+               "where the training config's refine section says so) on the training sequences (ground truth)");
   cli.add_option("--calibration-frames", calibration.max_frames, "Frames per training sequence for --calibrate")
+      ->check(CLI::PositiveNumber);
+  cli.add_option("--calibration-loops", calibration.max_loops, "Ground-truth revisits per training sequence for --calibrate")
       ->check(CLI::PositiveNumber);
   return nb::run_app(cli, argc, argv, [&] {
     // The config stored in the checkpoint, not config.yaml: a kill between their renames leaves that stale.
@@ -42,9 +46,17 @@ int main(int argc, char** argv) {
         seqs.push_back(std::make_unique<nb::KittiSequence>(cfg.data.root, name));
         views.push_back(seqs.back().get());
       }
-      nb::EvalMode eval(*pose);
-      const nb::PoseFunction net = [&](const torch::Tensor& x) { return pose->forward(x); };
-      const nb::EdgeSigmas s = nb::calibrate_edge_sigmas(net, views, calibration);
+      nb::EvalMode eval(*pose), eval_depth(*depth);
+      // The edges nb_infer will use: refined as the export's config says (nb_infer --refine auto).
+      const auto& o = depth->options();
+      const auto net_for = [&](const nb::KittiSequence& seq) {
+        return nb::refined_pose_function(
+            [&](const torch::Tensor& x) { return pose->forward(x); },
+            [&](const torch::Tensor& x) { return nb::disp_to_depth(depth->forward(x)[0], o.min_depth, o.max_depth); },
+            nb::intrinsics_tensor(seq.camera(calibration.camera, calibration.width, calibration.height).K()), cfg.loss,
+            cfg.refine);
+      };
+      const nb::EdgeSigmas s = nb::calibrate_edge_sigmas(net_for, views, calibration);
       nb::write_edge_sigmas((std::filesystem::path(out) / "edge_sigmas.json").string(), s);
       std::cout << "nb_export: edge sigmas from " << s.local_edges << " window edges and " << s.loop_edges
                 << " crossed loop edges: local t " << s.local.head<3>().transpose() << " m, r "
