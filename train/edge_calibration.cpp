@@ -28,9 +28,11 @@ EdgeSigmas calibrate_edge_sigmas(const SequencePoseFunction& net_for, const std:
   EdgeSigmas s;
   for (const KittiSequence* seq : sequences) {
     if (!seq->has_poses()) fail("calibration sequence ", seq->dir(), " has no ground-truth poses");
-    const size_t n = std::min(seq->size(), in.max_frames);
-    const std::vector<Pose> T_world_cam(seq->poses().begin(), seq->poses().begin() + static_cast<long>(n));
-    const std::vector<torch::Tensor> images = sequence_tensors(*seq, in.camera, n, in.width, in.height);
+    // Window edges of the first max_frames frames; revisits from the whole sequence (a route's first
+    // frames seldom hold one).
+    const size_t all = seq->size(), n = std::min(all, in.max_frames);
+    const std::vector<Pose> T_world_cam(seq->poses().begin(), seq->poses().begin() + static_cast<long>(all));
+    const std::vector<torch::Tensor> images = sequence_tensors(*seq, in.camera, all, in.width, in.height);
     const PoseFunction net = net_for(*seq);
     accumulate(predict_window_edges(net, consecutive_windows(static_cast<int>(n), in.window), images, in.device),
                T_world_cam, local_sq, s.local_edges, false);
@@ -45,7 +47,11 @@ EdgeSigmas calibrate_edge_sigmas(const SequencePoseFunction& net_for, const std:
   }
   if (s.local_edges == 0) fail("calibration: no window edges (sequences shorter than a window?)");
   s.local = (local_sq / static_cast<double>(s.local_edges)).cwiseSqrt();
-  if (s.loop_edges > 0) s.loop = (loop_sq / static_cast<double>(s.loop_edges)).cwiseSqrt();
+  // Zero loop sigmas would be refused by nb_infer only after the export: refused here, where the cause is.
+  if (s.loop_edges == 0)
+    fail("calibration: the training sequences have no ground-truth revisits, so no loop edges to calibrate "
+         "(export without --calibrate; nb_infer --information sigmas or identity)");
+  s.loop = (loop_sq / static_cast<double>(s.loop_edges)).cwiseSqrt();
   return s;
 }
 

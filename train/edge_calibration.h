@@ -15,8 +15,8 @@ namespace nb {
 
 struct CalibrationInput {
   int width = 416, height = 128, window = 3, camera = 2;
-  size_t max_frames = 1000;  // frames per sequence (the first ones)
-  size_t max_loops = 200;    // ground-truth revisit pairs per sequence, spread over all of them
+  size_t max_frames = 1000;  // frames per sequence whose window edges are scored (the first ones)
+  size_t max_loops = 200;    // ground-truth revisit pairs per sequence, spread over the whole sequence
   c10::Device device = c10::Device(c10::kCPU);
 };
 

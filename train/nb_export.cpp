@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   cli.add_flag("--calibrate", calibrate,
                "Also write edge_sigmas.json: the residuals of the edges nb_infer uses (the pose net's, refined "
                "where the training config's refine section says so) on the training sequences (ground truth)");
-  cli.add_option("--calibration-frames", calibration.max_frames, "Frames per training sequence for --calibrate")
+  cli.add_option("--calibration-frames", calibration.max_frames, "Frames per training sequence whose window edges --calibrate scores")
       ->check(CLI::PositiveNumber);
   cli.add_option("--calibration-loops", calibration.max_loops, "Ground-truth revisits per training sequence for --calibrate")
       ->check(CLI::PositiveNumber);
