@@ -3,8 +3,8 @@
 # an ORB vocabulary, training from scratch (configs/synth.yaml), export of the nets as TorchScript
 # (OUT/model), then odometry + loop closing + global pose graph with the exported models on a held-out
 # sequence with loops (OUT/infer), evaluated with the KITTI metrics.
-# Usage: scripts/demo.sh [out-dir]   (default out/demo). NB_DEMO_MINUTES: training budget (default 14,
-# so that the demo takes about 20 minutes on 2 idle cores after the build).
+# Usage: scripts/demo.sh [out-dir]   (default out/demo). NB_DEMO_MINUTES: training budget (default 14 min of
+# training; with the test-time pose refinement the demo takes about 32 minutes on 2 idle cores after the build).
 # Re-running resumes: the dataset and vocabulary are kept, training continues from its checkpoint.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
