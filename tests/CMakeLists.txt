@@ -35,7 +35,7 @@ nb_test_group(synth LIBS nb_synth_lib SOURCES
   test_synth_consistency.cpp test_synth_effects.cpp test_synth_geometry.cpp test_synth_sequence.cpp)
 if(NB_WITH_TORCH)
   nb_test_group(torch LIBS nb_torch nb_synth_lib nb_train_lib nb_infer_lib SOURCES
-    test_checkpoint_faults.cpp test_checkpoint_selection.cpp test_cpu_block_cache.cpp test_frame_cache.cpp test_losses.cpp test_model_export.cpp test_nets_training.cpp test_pose_refinement.cpp test_torch_geometry.cpp test_train_config.cpp test_weight_average.cpp)
+    test_checkpoint_faults.cpp test_checkpoint_selection.cpp test_cpu_block_cache.cpp test_edge_calibration.cpp test_frame_cache.cpp test_losses.cpp test_model_export.cpp test_nets_training.cpp test_pose_refinement.cpp test_torch_geometry.cpp test_train_config.cpp test_weight_average.cpp)
   nb_test_group(dist SERIAL LIBS nb_train_lib nb_synth_lib SOURCES test_distributed.cpp)
   add_dependencies(nb_tests_dist nb_train)  # the tests run the built nb_train
   nb_test_group(infer LIBS nb_infer_lib SOURCES

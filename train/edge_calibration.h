@@ -23,7 +23,8 @@ struct CalibrationInput {
 // The pose function nb_infer will run on a sequence (the net, refined with that sequence's intrinsics or not).
 using SequencePoseFunction = std::function<PoseFunction(const KittiSequence&)>;
 
-// Sequences without poses are an error; sequences without revisits add only local residuals.
+// Sequences without poses are an error; sequences without revisits add only local residuals (none with
+// one at all: an error, as there would be no loop sigmas).
 EdgeSigmas calibrate_edge_sigmas(const SequencePoseFunction& net_for, const std::vector<const KittiSequence*>& sequences,
                                  const CalibrationInput& in);
 

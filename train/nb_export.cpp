@@ -7,11 +7,11 @@
 #include "nb/app/app.h"
 #include "nb/torch/runtime.h"
 #include "nb/models/eval_mode.h"
-#include "nb/torch/window_dataset.h"
 #include "train/checkpoint.h"
 #include "train/edge_calibration.h"
 #include "train/model_export.h"
 #include "train/train_config.h"
+#include "train/validation.h"
 
 int main(int argc, char** argv) {
   CLI::App cli("Export trained nets as TorchScript modules for nb_infer and Python", "nb_export");
@@ -48,13 +48,9 @@ int main(int argc, char** argv) {
       }
       nb::EvalMode eval(*pose), eval_depth(*depth);
       // The edges nb_infer will use: refined as the export's config says (nb_infer --refine auto).
-      const auto& o = depth->options();
       const auto net_for = [&](const nb::KittiSequence& seq) {
-        return nb::refined_pose_function(
-            [&](const torch::Tensor& x) { return pose->forward(x); },
-            [&](const torch::Tensor& x) { return nb::disp_to_depth(depth->forward(x)[0], o.min_depth, o.max_depth); },
-            nb::intrinsics_tensor(seq.camera(calibration.camera, calibration.width, calibration.height).K()), cfg.loss,
-            cfg.refine);
+        return nb::nets_pose_function(depth, pose, seq, calibration.camera, calibration.width, calibration.height,
+                                      cfg.loss, cfg.refine);
       };
       const nb::EdgeSigmas s = nb::calibrate_edge_sigmas(net_for, views, calibration);
       nb::write_edge_sigmas((std::filesystem::path(out) / "edge_sigmas.json").string(), s);

@@ -21,6 +21,15 @@ size_t frames_scored(const KittiSequence& seq, const ValidationInput& in) {
 
 }  // namespace
 
+PoseFunction nets_pose_function(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, int camera, int width,
+                                int height, const WindowLossOptions& loss, const PoseRefinementOptions& refine) {
+  const auto& o = depth->options();
+  return refined_pose_function(
+      [pose](const torch::Tensor& x) mutable { return pose->forward(x); },
+      [depth, o](const torch::Tensor& x) mutable { return disp_to_depth(depth->forward(x)[0], o.min_depth, o.max_depth); },
+      intrinsics_tensor(seq.camera(camera, width, height).K()), loss, refine);
+}
+
 std::vector<Pose> pose_net_trajectory(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, const ValidationInput& in) {
   const size_t n = frames_scored(seq, in);
   if (n < static_cast<size_t>(in.window))
@@ -28,11 +37,8 @@ std::vector<Pose> pose_net_trajectory(DepthNet& depth, PoseNet& pose, const Kitt
   // Each frame loaded once; windows overlap by N-1 frames.
   const std::vector<torch::Tensor> frames = sequence_tensors(seq, in.left_camera, n, in.width, in.height);
   EvalMode eval(*pose), eval_depth(*depth);
-  const auto& o = depth->options();
-  const PoseFunction net = refined_pose_function(
-      [&](const torch::Tensor& x) { return pose->forward(x); },
-      [&](const torch::Tensor& x) { return disp_to_depth(depth->forward(x)[0], o.min_depth, o.max_depth); },
-      intrinsics_tensor(seq.camera(in.left_camera, in.width, in.height).K()), in.loss, in.refine);
+  const PoseFunction net =
+      nets_pose_function(depth, pose, seq, in.left_camera, in.width, in.height, in.loss, in.refine);
   return chain_window_odometry(
       predict_window_edges(net, consecutive_windows(static_cast<int>(n), in.window), frames, in.device), in.window);
 }

@@ -41,6 +41,12 @@ struct SequenceValidation {
   std::vector<Pose> trajectory;              // the pose net's T_world_cam, first frame = identity
 };
 
+// The training module's nets as the pose function nb_infer runs from their export: the pose net, refined
+// (`refine`, the photometric form of `loss`) under the depth net's depth with the sequence's intrinsics at
+// (width, height). The caller puts the nets in eval mode.
+PoseFunction nets_pose_function(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, int camera, int width,
+                                int height, const WindowLossOptions& loss, const PoseRefinementOptions& refine);
+
 // Trajectory T_world_cam (first frame = identity) from the pose net over frames 0..n-1, n = frames scored;
 // with in.refine on, its edges refined under the depth net's depth first.
 std::vector<Pose> pose_net_trajectory(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, const ValidationInput& in);
