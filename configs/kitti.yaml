@@ -39,8 +39,10 @@ loss:
   coarse_to_fine_ends: []
   temporal_starts: 0.0     # every term from the first step
 refine:                    # the paper's inference: the pose net's edges as they are (synth.yaml refines them)
+  method: direct
   levels: []
-  iterations: 20
+  iterations: 10
+  brightness: true
   translation_step: 0.03
   rotation_step: 1.0e-3
 loader:

@@ -49,11 +49,13 @@ loss:
   coarse_to_fine: [3, 2]          # temporal term at 1/8 (32x8), then 1/4: turns are learned at 1/8 and
   coarse_to_fine_ends: [0.3, 1.0] # lost again at the input size (README, nb_train)
   temporal_starts: 0.0     # > 0: the stereo term alone trains the depth net for this fraction of the steps
-refine:                    # test-time (nb_train --validate, nb_infer): each window's edges moved to the temporal
-  levels: [2, 1, 0]        # term's minimum under the depth net's depth, at 1/4, 1/2, then the input size (20 Adam
-  iterations: 20           # steps each): route 10 11.33 / 10.51 % -> 4.50 / 4.39 % (README, nb_train)
-  translation_step: 0.03   # metres, Adam's first step (decays to 1/10)
-  rotation_step: 1.0e-3    # radians
+refine:                    # test-time (nb_train --validate, nb_infer): the pose net's edges moved to the photometric
+  method: direct           # minimum under the depth net's depth; direct: Levenberg-Marquardt per frame pair on
+  levels: [2, 1, 0]        # high-gradient pixels (docs: README, bench_refine); adam: the first, slow reference
+  iterations: 10           # steps per level (direct stops early on a small step)
+  brightness: true         # direct: affine brightness per frame pair (exposure changes)
+  translation_step: 0.03   # adam only: metres, its first step (decays to 1/10)
+  rotation_step: 1.0e-3    # adam only: radians
 loader:
   batch_size: 4
   workers: 1

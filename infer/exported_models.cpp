@@ -60,6 +60,10 @@ ExportedModels load_exported_models(const std::string& dir, const c10::Device& d
   const auto meta = nlohmann::json::parse(m.metadata);
   for (const double level : training_setting(meta, "refine", "levels", std::vector<double>{}, pose_path))
     m.refine.levels.push_back(static_cast<int>(level));
+  // Exports from before the direct alignment name no method: they get today's default.
+  m.refine.method = training_setting(meta, "refine", "method", m.refine.method, pose_path);
+  check_refinement_method(m.refine.method, pose_path + ": metadata training_config.refine.method");
+  m.refine.brightness = training_setting(meta, "refine", "brightness", m.refine.brightness, pose_path);
   m.refine.iterations = static_cast<int>(training_setting(meta, "refine", "iterations", static_cast<double>(m.refine.iterations), pose_path));
   m.refine.translation_step = training_setting(meta, "refine", "translation_step", m.refine.translation_step, pose_path);
   m.refine.rotation_step = training_setting(meta, "refine", "rotation_step", m.refine.rotation_step, pose_path);

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "infer/depth_map.h"
-#include "nb/losses/pose_refinement.h"
+#include "nb/refine/pose_refinement.h"
 #include "nb/models/pose_windows.h"
 
 namespace nb {

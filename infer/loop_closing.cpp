@@ -11,7 +11,8 @@ LoopEdgeSource parse_loop_edge_source(const std::string& name) {
   if (name == "crossed") return LoopEdgeSource::crossed;
   if (name == "pnp") return LoopEdgeSource::pnp;
   if (name == "both") return LoopEdgeSource::both;
-  fail("unknown loop edge source '", name, "' (crossed | pnp | both)");
+  if (name == "refined") return LoopEdgeSource::refined;
+  fail("unknown loop edge source '", name, "' (crossed | pnp | both | refined)");
 }
 
 LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth, const place::Vocabulary& vocabulary,

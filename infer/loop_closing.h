@@ -1,6 +1,6 @@
 // Loop closing for the front-end: the bag-of-words loop detector over the left images (temporal and
 // geometric checks), and the loop edges it gives the pose graph: from the crossed windows (the paper),
-// from PnP on the depth net's metric depth, or both.
+// from PnP on the depth net's metric depth, both, or the crossed windows aligned from the PnP pose.
 #pragma once
 #include <c10/core/Device.h>
 
@@ -14,8 +14,10 @@
 
 namespace nb {
 
-enum class LoopEdgeSource { crossed, pnp, both };
-LoopEdgeSource parse_loop_edge_source(const std::string& name);  // crossed | pnp | both
+// refined: the crossed windows' joining edges started from the PnP pose and the odometry, then aligned
+// directly (nb/refine/pose_refinement.h) as the odometry's edges are.
+enum class LoopEdgeSource { crossed, pnp, both, refined };
+LoopEdgeSource parse_loop_edge_source(const std::string& name);  // crossed | pnp | both | refined
 
 struct LoopClosingInput {
   int camera = 2;                         // left camera of the sequence

@@ -21,7 +21,7 @@ function(nb_test_group group)
 endfunction()
 
 nb_test_group(core LIBS nb_core SOURCES
-  test_config.cpp test_env_integer.cpp test_geometry.cpp test_kitti_sequence.cpp test_motion_probe.cpp test_odometry_metrics.cpp
+  test_config.cpp test_direct_alignment.cpp test_env_integer.cpp test_geometry.cpp test_kitti_sequence.cpp test_motion_probe.cpp test_odometry_metrics.cpp
   test_parallel_for.cpp test_pose_io.cpp)
 nb_test_group(posegraph LIBS nb_posegraph nb_test_support GTest::gmock SOURCES
   test_chordal_init.cpp test_g2o_io.cpp test_information.cpp test_nb_posegraph_app.cpp test_optimiser.cpp

@@ -47,8 +47,10 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("loss.coarse_to_fine", c.coarse_to_fine);
   v("loss.coarse_to_fine_ends", c.coarse_to_fine_ends);
   v("loss.temporal_starts", c.temporal_starts);
+  v("refine.method", c.refine.method);
   v("refine.levels", c.refine.levels);
   v("refine.iterations", c.refine.iterations);
+  v("refine.brightness", c.refine.brightness);
   v("refine.translation_step", c.refine.translation_step);
   v("refine.rotation_step", c.refine.rotation_step);
   v("loader.batch_size", c.loader.batch_size);
@@ -124,6 +126,8 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
       top.error("'loss.coarse_to_fine_ends' must increase");
   }
   check_range(top, "loss.temporal_starts", c.temporal_starts, 0.0, 0.99);
+  if (c.refine.method != "direct" && c.refine.method != "adam")
+    top.error("'refine.method' = '" + c.refine.method + "' (must be direct or adam)");
   for (const int level : c.refine.levels) check_range(top, "refine.levels", level, 0, 5);
   check_range(top, "refine.iterations", c.refine.iterations, 0, 10000);
   check_range(top, "refine.translation_step", c.refine.translation_step, 1e-9, 10.0);

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "nb/losses/pose_refinement.h"
+#include "nb/refine/pose_refinement.h"
 #include "nb/losses/window_loss.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"

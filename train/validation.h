@@ -10,7 +10,7 @@
 #include "nb/data/kitti_sequence.h"
 #include "nb/eval/motion_probe.h"
 #include "nb/eval/odometry_metrics.h"
-#include "nb/losses/pose_refinement.h"
+#include "nb/refine/pose_refinement.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
 

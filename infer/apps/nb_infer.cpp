@@ -29,6 +29,7 @@
 #include "nb/io/atomic_file.h"
 #include "nb/io/path_checks.h"
 #include "nb/io/pose_io.h"
+#include "nb/refine/pose_refinement.h"
 #include "nb/torch/runtime.h"
 #include "nb/torch/window_dataset.h"
 
@@ -115,6 +116,31 @@ void write_metrics(const std::string& path, const Evaluation& ev, size_t accepte
   nb::write_file_atomic(path, [&](std::ostream& os) { os << json.dump(2) << '\n'; });
 }
 
+// Each loop's crossed-window joining edges started from its PnP pose and aligned directly, all loops
+// together (each frame's depth once); they are measured as the window edges are and get their information.
+std::vector<nb::AcceptedLoop> refined_loops(const std::vector<nb::place::Loop>& loops, const std::vector<nb::Pose>& odometry,
+                                            int N, const std::vector<torch::Tensor>& frames, const nb::DepthFunction& depth,
+                                            const Eigen::Matrix3d& K, const nb::DirectAlignmentOptions& options,
+                                            const nb::Mat6& information, const c10::Device& device) {
+  std::vector<nb::WindowEdge> starts;
+  std::vector<size_t> first{0};
+  for (const nb::place::Loop& loop : loops) {
+    const auto e = nb::crossed_edges_from_loop_pose(loop.earlier, loop.later, loop.T_earlier_later, odometry, N);
+    starts.insert(starts.end(), e.begin(), e.end());
+    first.push_back(starts.size());
+  }
+  const std::vector<nb::WindowEdge> refined = nb::refine_window_edges(starts, frames, depth, K, options, device);
+  std::vector<nb::AcceptedLoop> out;
+  for (size_t k = 0; k < loops.size(); ++k) {
+    nb::AcceptedLoop a;
+    a.frame = loops[k].later;
+    a.edges = nb::crossed_loop_edges({refined.begin() + static_cast<long>(first[k]), refined.begin() + static_cast<long>(first[k + 1])},
+                                     information);
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
 int run(const Options& o) {
   // Everything that can be wrong with the inputs is checked before any work starts.
   const c10::Device device = nb::select_device(o.device, "--device");
@@ -186,12 +212,8 @@ int run(const Options& o) {
   if (!o.refine_levels.empty()) refine.levels = o.refine_levels;
   if (o.refine_iterations > 0) refine.iterations = o.refine_iterations;
   if (o.refine == "off") refine = nb::PoseRefinementOptions{};
-  std::string refinement = "off";
-  if (refine.enabled()) {
-    refinement = "levels";
-    for (const int level : refine.levels) refinement += " " + std::to_string(level);
-    refinement += ", " + std::to_string(refine.iterations) + " iterations each";
-  }
+  if (o.refine == "direct" || o.refine == "adam") refine.method = o.refine;
+  const std::string refinement = refine.describe();
   std::cout << "nb_infer: sequence " << seq.dir() << ", " << n << " frames, model " << o.model << " (window " << N
             << ", input " << models.width << "x" << models.height << "), " << nb::describe_device(device)
             << ", edge information " << information << ", pose refinement " << refinement << "\n";
@@ -201,14 +223,27 @@ int run(const Options& o) {
   // Every frame at the net's size once: the windows overlap by N - 1 frames, crossed windows reuse them.
   const std::vector<torch::Tensor> frames = nb::sequence_tensors(seq, cam, n, models.width, models.height, true);
   timing.emplace_back("load_frames", watch.lap());
-  const nb::PoseFunction pose = nb::refined_pose_function(
-      models.pose_function(), models.depth_function(),
-      nb::intrinsics_tensor(seq.camera(cam, models.width, models.height).K()), models.photometric, refine);
-  const std::vector<nb::WindowEdge> edges =
-      nb::predict_window_edges(pose, nb::consecutive_windows(static_cast<int>(n), N), frames, device);
+  // Direct alignment refines the consecutive windows' edges pair by pair (each frame's depth once); the
+  // crossed loop windows, and Adam, window by window through the refined pose function.
+  const bool direct = refine.enabled() && refine.method == "direct";
+  const Eigen::Matrix3d K = seq.camera(cam, models.width, models.height).K();
+  const nb::PoseFunction pose = nb::refined_pose_function(models.pose_function(), models.depth_function(),
+                                                          nb::intrinsics_tensor(K), models.photometric, refine);
+  const auto windows = nb::consecutive_windows(static_cast<int>(n), N);
+  std::vector<nb::WindowEdge> edges =
+      nb::predict_window_edges(direct ? models.pose_function() : pose, windows, frames, device);
+  timing.emplace_back("pose_net", watch.lap());  // Adam's refinement included
+  if (direct) {
+    nb::RefinementTiming t;
+    edges = nb::refine_window_edges(edges, frames, models.depth_function(), K, refine.direct(), device, &t);
+    timing.emplace_back("refinement_depth_net", t.depth_s);
+    timing.emplace_back("refinement_alignment", t.align_s);
+    watch.lap();
+    std::cout << "front-end: " << t.pairs << " frame pairs aligned, depth net on " << t.depth_frames << " frames ("
+              << t.depth_s << " s), alignment " << t.align_s << " s\n";
+  }
   const nb::posegraph::PoseGraph odometry_graph = nb::build_window_graph(edges, N, local_info);
   const std::vector<nb::Pose> odometry = nb::posegraph::poses_in_id_order(odometry_graph);
-  timing.emplace_back("pose_net", watch.lap());  // refinement included
   std::cout << "front-end: " << edges.size() << " window edges\n";
 
   // Loop closing: detection over all frames, then each accepted loop's edges.
@@ -225,7 +260,11 @@ int run(const Options& o) {
     const nb::DepthFunction depth = models.depth_function();
     found = nb::detect_loops(seq, source == nb::LoopEdgeSource::crossed ? nullptr : &depth, *vocabulary, lc, in);
     timing.emplace_back("loop_detection", watch.lap());
+    if (source == nb::LoopEdgeSource::refined)
+      accepted = refined_loops(found.loops, odometry, N, frames, models.depth_function(), K,
+                               direct ? refine.direct() : nb::DirectAlignmentOptions{}, local_info, device);
     for (const nb::place::Loop& loop : found.loops) {
+      if (source == nb::LoopEdgeSource::refined) break;
       nb::AcceptedLoop a;
       a.frame = loop.later;
       if (source != nb::LoopEdgeSource::pnp) {
@@ -328,8 +367,10 @@ int main(int argc, char** argv) {
   cli.add_option("--seq", o.seq, "Sequence name, e.g. 09")->required();
   cli.add_option("--vocab", o.vocab, "ORB vocabulary (nb_vocab binary or DBoW2 text); without it no loop closing");
   cli.add_option("--loops-config", o.loops_config, "Loop detector YAML (configs/loops.yaml)");
-  cli.add_option("--loop-edges", o.loop_edges, "Loop edges: crossed (the paper's crossed windows) | pnp | both")
-      ->check(CLI::IsMember({"crossed", "pnp", "both"}));
+  cli.add_option("--loop-edges", o.loop_edges,
+                 "Loop edges: crossed (the paper's crossed windows) | pnp | both | refined (the crossed windows aligned "
+                 "directly from the PnP pose)")
+      ->check(CLI::IsMember({"crossed", "pnp", "both", "refined"}));
   cli.add_flag("--online", o.online, "Optimise the graph of the frames so far at every accepted loop (the paper)");
   cli.add_option("--out", o.out, "Output folder");
   cli.add_option("--frames", o.frames, "Use only the first N frames (0 = all)");
@@ -346,8 +387,9 @@ int main(int argc, char** argv) {
                  "exists, else sigmas)")
       ->check(CLI::IsMember({"auto", "calibrated", "sigmas", "identity"}));
   cli.add_option("--refine", o.refine,
-                 "Pose refinement: auto (the export's training config, its refine section) | off (the pose net alone)")
-      ->check(CLI::IsMember({"auto", "off"}));
+                 "Pose refinement: auto (the export's training config, its refine section) | off (the pose net alone) | "
+                 "direct | adam (that method at the export's levels)")
+      ->check(CLI::IsMember({"auto", "off", "direct", "adam"}));
   cli.add_option("--refine-levels", o.refine_levels,
                  "Refine at these levels (images 2^level smaller) instead of the export's, e.g. 2 1 0")
       ->check(CLI::Range(0, 5));

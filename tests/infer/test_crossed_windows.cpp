@@ -72,4 +72,29 @@ TEST(CrossedWindows, PerfectEdgesOnKittiGroundTruthHaveZeroLoopError) {
   }
 }
 
+// The refinement's starts from a loop pose: exact on exact odometry and an exact loop pose, and a loop pose
+// off by a known motion moves every joining edge by that motion (none comes from the net).
+TEST(CrossedWindows, EdgesFromTheLoopPoseComposeItWithTheOdometry) {
+  NB_REQUIRE_SHARED_DATA();
+  auto gt = nb::read_kitti_poses(nb::test::shared_data("kitti/poses/00.txt"));
+  for (auto& p : gt) p.linear() = nb::so3::project_to_rotation(p.linear());
+  const int a = 5, b = 4455, N = 3;
+  const nb::Pose T_a_b = gt[a].inverse() * gt[b];
+  const auto edges = nb::crossed_edges_from_loop_pose(a, b, T_a_b, gt, N);
+  ASSERT_EQ(edges.size(), 2u * 2 * (N - 1));
+  for (const auto& e : edges) {
+    EXPECT_TRUE(nb::joins_crossed_places(e));
+    const nb::Pose truth = gt[static_cast<size_t>(e.to)].inverse() * gt[static_cast<size_t>(e.from)];
+    EXPECT_LT(nb::se3::log(e.T_to_from.inverse() * truth).norm(), 1e-6) << e.from << " -> " << e.to;
+  }
+  nb::Vec6 off;
+  off << 0.5, 0, -0.3, 0, 0.02, 0;
+  const auto shifted = nb::crossed_edges_from_loop_pose(a, b, T_a_b * nb::se3::exp(off), gt, N);
+  for (size_t k = 0; k < edges.size(); ++k) {
+    const nb::Pose d = edges[k].T_to_from.inverse() * shifted[k].T_to_from;  // in the earlier side's or later's frame
+    EXPECT_NEAR(nb::so3::angle(d.linear()), 0.02, 1e-9);
+    EXPECT_GT(d.translation().norm(), 0.1);
+  }
+}
+
 }  // namespace

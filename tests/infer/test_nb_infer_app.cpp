@@ -83,7 +83,7 @@ TEST(NbInferApp, RefinementFromTheCommandLineChangesTheOdometry) {
   const auto alone = nlohmann::json::parse(slurp(f.dir + "/net_alone/metrics.json"));
   const auto refined = nlohmann::json::parse(slurp(f.dir + "/refined/metrics.json"));
   EXPECT_EQ(alone.at("pose_refinement"), "off");
-  EXPECT_EQ(refined.at("pose_refinement"), "levels 1 0, 5 iterations each");
+  EXPECT_EQ(refined.at("pose_refinement"), "direct, levels 1 0, 5 iterations each, affine brightness");
   EXPECT_NE(slurp(f.dir + "/net_alone/odometry.txt"), slurp(f.dir + "/refined/odometry.txt"));
   EXPECT_NE(alone.at("odometry").at("none").at("ate_m"), refined.at("odometry").at("none").at("ate_m"));
 }

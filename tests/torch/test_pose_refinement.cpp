@@ -1,4 +1,4 @@
-// Test-time pose refinement (nb/losses/pose_refinement.h) against the renderer's truth: frames, depth and
+// Test-time pose refinement (nb/refine/pose_refinement.h) against the renderer's truth: frames, depth and
 // poses of the tiny synthetic world, the start perturbed as the pose net errs (motion too short, a yaw off).
 #include <gtest/gtest.h>
 #include <torch/torch.h>
@@ -6,7 +6,8 @@
 #include "nb/data/kitti_sequence.h"
 #include "nb/geometry/euler.h"
 #include "nb/geometry/window_edges.h"
-#include "nb/losses/pose_refinement.h"
+#include "nb/refine/pose_refinement.h"
+#include "nb/torch/geometry.h"
 #include "nb/torch/window_dataset.h"
 #include "support/test_data.h"
 #include "support/tiny_world.h"
@@ -20,6 +21,7 @@ struct Window {
   torch::Tensor depth;    // [N, 1, H, W] the renderer's, metres (sky: far)
   torch::Tensor truth;    // [1, E, 6] T_j_i of every edge (i, j) as pose vectors
   torch::Tensor K;        // [3, 3] at (W, H)
+  Eigen::Matrix3d K_matrix;
 };
 
 const Window& tiny_window() {
@@ -44,7 +46,8 @@ const Window& tiny_window() {
     out.images = torch::cat(views, 0).unsqueeze(0);
     out.depth = torch::cat(depths, 0);
     out.truth = torch::stack(edges).unsqueeze(0);
-    out.K = nb::intrinsics_tensor(seq.camera(2, kWidth, kHeight).K());
+    out.K_matrix = seq.camera(2, kWidth, kHeight).K();
+    out.K = nb::intrinsics_tensor(out.K_matrix);
     return out;
   }();
   return w;
@@ -58,8 +61,9 @@ torch::Tensor perturbed(const torch::Tensor& truth) {
   return p;
 }
 
-nb::PoseRefinementOptions preset_options() {
+nb::PoseRefinementOptions preset_options(const std::string& method = "direct") {
   nb::PoseRefinementOptions o;
+  o.method = method;
   o.levels = {2, 1, 0};
   o.iterations = 20;
   o.translation_step = 0.03;
@@ -86,12 +90,14 @@ std::pair<torch::Tensor, torch::Tensor> errors(const torch::Tensor& poses, const
 
 }  // namespace
 
-TEST(PoseRefinement, MovesAShortAndTurnedStartToTheRenderersMotion) {
+class PoseRefinement : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PoseRefinement, MovesAShortAndTurnedStartToTheRenderersMotion) {
   const Window& w = tiny_window();
   ASSERT_GT(w.truth.narrow(2, 0, 3).norm(2, 2).min().item<double>(), 0.3);  // the world moves: speeds to recover
   const auto start = perturbed(w.truth);
   nb::WindowLossOptions loss;
-  const auto refine = nb::refined_pose_function(constant(start), renderer_depth(), w.K, loss, preset_options());
+  const auto refine = nb::refined_pose_function(constant(start), renderer_depth(), w.K, loss, preset_options(GetParam()));
   const auto refined = refine(w.images);
   ASSERT_EQ(refined.sizes(), w.truth.sizes());
   const auto [t0, r0] = errors(start, w.truth);
@@ -103,20 +109,79 @@ TEST(PoseRefinement, MovesAShortAndTurnedStartToTheRenderersMotion) {
   EXPECT_FALSE(refined.requires_grad());
 }
 
-TEST(PoseRefinement, StaysAtTheTruthAndIsTheNetItselfWhenOff) {
+TEST_P(PoseRefinement, StaysAtTheTruthAndIsTheNetItselfWhenOff) {
   const Window& w = tiny_window();
   nb::WindowLossOptions loss;
-  const auto refined = nb::refined_pose_function(constant(w.truth), renderer_depth(), w.K, loss, preset_options())(w.images);
+  const auto refined =
+      nb::refined_pose_function(constant(w.truth), renderer_depth(), w.K, loss, preset_options(GetParam()))(w.images);
   const auto [t, r] = errors(refined, w.truth);
   // The objective's minimum under exact depth is the true motion, to the renderer's rounding.
   EXPECT_LT(t.max().item<double>(), 0.03) << t;
   EXPECT_LT(r.max().item<double>(), 1e-3) << r;
 
-  nb::PoseRefinementOptions off = preset_options();
+  nb::PoseRefinementOptions off = preset_options(GetParam());
   off.levels.clear();
   const auto start = perturbed(w.truth);
   EXPECT_TRUE(torch::equal(nb::refined_pose_function(constant(start), renderer_depth(), w.K, loss, off)(w.images), start));
-  off = preset_options();
+  off = preset_options(GetParam());
   off.iterations = 0;
   EXPECT_TRUE(torch::equal(nb::refined_pose_function(constant(start), renderer_depth(), w.K, loss, off)(w.images), start));
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, PoseRefinement, ::testing::Values("direct", "adam"));
+
+// Frames 1 and 2 of the window 1.25x and 0.8x as bright (an exposure change): the direct alignment's affine
+// brightness keeps every edge at the motion.
+TEST(PoseRefinementDirect, RecoversTheMotionThroughAnExposureChange) {
+  const Window& w = tiny_window();
+  auto images = w.images.clone();
+  images.narrow(1, 3, 3).mul_(1.25).clamp_(0, 1);
+  images.narrow(1, 6, 3).mul_(0.8);
+  nb::WindowLossOptions loss;
+  const auto refined =
+      nb::refined_pose_function(constant(perturbed(w.truth)), renderer_depth(), w.K, loss, preset_options())(images);
+  const auto [t, r] = errors(refined, w.truth);
+  EXPECT_LT(t.max().item<double>(), 0.05) << t;
+  EXPECT_LT(r.max().item<double>(), 2e-3) << r;
+}
+
+// The sequence path nb_infer takes: every distinct frame pair of the windows aligned once, each frame's depth
+// computed once, the same motion as the window by window path.
+TEST(PoseRefinementDirect, SequenceWindowsAlignEachPairOnceToTheMotion) {
+  const Window& w = tiny_window();
+  std::vector<torch::Tensor> images(kFirst + kN, torch::zeros({3, kHeight, kWidth}));
+  for (int i = 0; i < kN; ++i) images[static_cast<size_t>(kFirst + i)] = w.images[0].narrow(0, 3 * i, 3);
+  // Two windows over the three frames: (10, 11, 12) and its reverse (12, 11, 10) share every pair.
+  std::vector<nb::WindowEdge> edges;
+  const auto start = perturbed(w.truth);
+  const auto T = nb::torch_geo::pose_vec_to_matrix(start[0]).to(torch::kFloat64);
+  const auto pairs = nb::pose_edges(kN);
+  for (size_t e = 0; e < pairs.size(); ++e)
+    edges.push_back({kFirst, kFirst + pairs[e].first, kFirst + pairs[e].second, nb::tensor_to_pose(T[static_cast<int64_t>(e)])});
+  for (size_t e = 0; e < pairs.size(); ++e) edges.push_back({kFirst + 2, edges[e].from, edges[e].to, nb::Pose::Identity()});
+  int depth_calls = 0;
+  const nb::DepthFunction depth = [&](const torch::Tensor& x) {
+    ++depth_calls;
+    std::vector<torch::Tensor> d;
+    for (int64_t k = 0; k < x.size(0); ++k)
+      for (int i = 0; i < kN; ++i)
+        if (torch::equal(x[k], images[static_cast<size_t>(kFirst + i)])) d.push_back(w.depth[i]);
+    EXPECT_EQ(d.size(), static_cast<size_t>(x.size(0)));
+    return torch::stack(d);
+  };
+  const auto truth_T = nb::torch_geo::pose_vec_to_matrix(w.truth[0]).to(torch::kFloat64);
+  nb::RefinementTiming timing;
+  const auto refined =
+      nb::refine_window_edges(edges, images, depth, w.K_matrix, preset_options().direct(), torch::kCPU, &timing);
+  EXPECT_EQ(timing.pairs, pairs.size());
+  EXPECT_EQ(timing.depth_frames, static_cast<size_t>(kN));
+  EXPECT_EQ(depth_calls, 1);
+  ASSERT_EQ(refined.size(), edges.size());
+  for (size_t e = 0; e < refined.size(); ++e) {
+    const auto [i, j] = pairs[e % pairs.size()];
+    const nb::Pose truth = nb::tensor_to_pose(truth_T[static_cast<int64_t>(e % pairs.size())]);
+    const nb::Pose err = refined[e].T_to_from.inverse() * truth;
+    EXPECT_LT(err.translation().norm(), 0.05 * truth.translation().norm()) << "edge " << i << j;
+    EXPECT_TRUE(refined[e].T_to_from.isApprox(refined[e % pairs.size()].T_to_from)) << "pair aligned once";
+  }
 }

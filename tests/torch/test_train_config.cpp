@@ -89,6 +89,8 @@ TEST(TrainConfig, UserPresetsNameEverySetting) {
   EXPECT_FALSE(kitti.refine.enabled());  // the paper's inference: the pose net alone
   const nb::TrainConfig synth = read_preset("synth.yaml");
   EXPECT_EQ(synth.refine.levels, (std::vector<int>{2, 1, 0}));
+  EXPECT_EQ(synth.refine.method, "direct");
+  EXPECT_TRUE(synth.refine.brightness);
 }
 
 // The message of reading a small valid config with section.key set to `value` (YAML text).
@@ -120,6 +122,8 @@ TEST(TrainConfig, NanInfAndNegativeCountsAreRejectedNamingTheKey) {
   EXPECT_NE(error_with("data", "strides", "[1, 0]").find("'data.strides' = 0"), std::string::npos);
   EXPECT_NE(error_with("data", "strides", "[]").find("'data.strides' must list"), std::string::npos);
   EXPECT_NE(error_with("refine", "levels", "[2, -1]").find("'refine.levels' = -1"), std::string::npos);
+  EXPECT_NE(error_with("refine", "method", "gauss").find("'refine.method' = 'gauss' (must be direct or adam)"),
+            std::string::npos);
   EXPECT_NE(error_with("refine", "iterations", "-3").find("'refine.iterations' = -3"), std::string::npos);
   EXPECT_NE(error_with("refine", "translation_step", "0").find("'refine.translation_step' = 0"), std::string::npos);
   EXPECT_NE(error_with("refine", "rotation_step", ".nan").find("'refine.rotation_step' must be finite"), std::string::npos);

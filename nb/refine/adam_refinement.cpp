@@ -1,4 +1,4 @@
-#include "nb/losses/pose_refinement.h"
+#include "nb/refine/adam_refinement.h"
 
 #include <torch/nn/functional/upsampling.h>
 #include <torch/optim/adam.h>
@@ -23,9 +23,9 @@ torch::Tensor depth_resized(const torch::Tensor& depth, int64_t h, int64_t w) {
 
 }  // namespace
 
-torch::Tensor refine_window_poses(const torch::Tensor& frames, const torch::Tensor& K, const torch::Tensor& depth,
-                                  const torch::Tensor& poses, const WindowLossOptions& loss,
-                                  const PoseRefinementOptions& o) {
+torch::Tensor adam_refined_poses(const torch::Tensor& frames, const torch::Tensor& K, const torch::Tensor& depth,
+                                 const torch::Tensor& poses, const WindowLossOptions& loss,
+                                 const PoseRefinementOptions& o) {
   if (!o.enabled()) return poses.detach();
   const int64_t B = poses.size(0), E = poses.size(1);
   torch::AutoGradMode grad(true);
@@ -54,19 +54,6 @@ torch::Tensor refine_window_poses(const torch::Tensor& frames, const torch::Tens
     }
   }
   return (start + u * step).detach();
-}
-
-PoseFunction refined_pose_function(PoseFunction net, DepthFunction depth, torch::Tensor K, const WindowLossOptions& loss,
-                                   const PoseRefinementOptions& options) {
-  if (!options.enabled()) return net;
-  return [net = std::move(net), depth = std::move(depth), K = std::move(K), loss, options](const torch::Tensor& x) {
-    const int64_t B = x.size(0), C = x.size(1), H = x.size(2), W = x.size(3), N = C / 3;
-    const auto poses = net(x);
-    const auto frames = x.view({B, N, 3, H, W});
-    const auto d = depth(frames.reshape({B * N, 3, H, W})).view({B, N, 1, H, W});
-    const auto Kb = K.to(x.device(), x.scalar_type()).unsqueeze(0).expand({B, 3, 3}).contiguous();
-    return refine_window_poses(frames, Kb, d, poses, loss, options);
-  };
 }
 
 }  // namespace nb
