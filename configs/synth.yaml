@@ -51,7 +51,7 @@ loss:
   temporal_starts: 0.0     # > 0: the stereo term alone trains the depth net for this fraction of the steps
 refine:                    # test-time (nb_train --validate, nb_infer): the pose net's edges moved to the photometric
   method: direct           # minimum under the depth net's depth; direct: Levenberg-Marquardt per frame pair on
-  levels: [2, 1, 0]        # high-gradient pixels (docs: README, bench_refine); adam: the first, slow reference
+  levels: [2, 0]           # high-gradient pixels (docs/refinement.md); adam: the first, slow reference
   iterations: 10           # steps per level (direct stops early on a small step)
   brightness: true         # direct: affine brightness per frame pair (exposure changes)
   translation_step: 0.03   # adam only: metres, its first step (decays to 1/10)

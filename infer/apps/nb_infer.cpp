@@ -44,6 +44,7 @@ struct Options {
   bool online = false;
   std::vector<int> refine_levels;  // non-empty: these levels instead of the export's
   int refine_iterations = 0;       // > 0: instead of the export's
+  std::string refine_brightness = "auto";
   nb::EdgeNoise local{0.05, 0.005}, loop{0.2, 0.01};
 };
 
@@ -213,6 +214,7 @@ int run(const Options& o) {
   if (o.refine_iterations > 0) refine.iterations = o.refine_iterations;
   if (o.refine == "off") refine = nb::PoseRefinementOptions{};
   if (o.refine == "direct" || o.refine == "adam") refine.method = o.refine;
+  if (o.refine_brightness != "auto") refine.brightness = o.refine_brightness == "on";
   const std::string refinement = refine.describe();
   std::cout << "nb_infer: sequence " << seq.dir() << ", " << n << " frames, model " << o.model << " (window " << N
             << ", input " << models.width << "x" << models.height << "), " << nb::describe_device(device)
@@ -395,6 +397,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 5));
   cli.add_option("--refine-iterations", o.refine_iterations, "Refinement steps per level instead of the export's")
       ->check(CLI::PositiveNumber);
+  cli.add_option("--refine-brightness", o.refine_brightness,
+                 "Direct refinement's affine brightness per frame pair: auto (the export's) | on | off")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   cli.add_option("--local-sigma-t", o.local.trans_sigma_m, "Window edge translation sigma (m)")->check(CLI::PositiveNumber);
   cli.add_option("--local-sigma-r", o.local.rot_sigma_rad, "Window edge rotation sigma (rad)")->check(CLI::PositiveNumber);
   cli.add_option("--loop-sigma-t", o.loop.trans_sigma_m, "Loop edge translation sigma (m)")->check(CLI::PositiveNumber);

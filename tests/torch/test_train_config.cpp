@@ -88,7 +88,7 @@ TEST(TrainConfig, UserPresetsNameEverySetting) {
   EXPECT_TRUE(kitti.select_sequences.empty());
   EXPECT_FALSE(kitti.refine.enabled());  // the paper's inference: the pose net alone
   const nb::TrainConfig synth = read_preset("synth.yaml");
-  EXPECT_EQ(synth.refine.levels, (std::vector<int>{2, 1, 0}));
+  EXPECT_EQ(synth.refine.levels, (std::vector<int>{2, 0}));
   EXPECT_EQ(synth.refine.method, "direct");
   EXPECT_TRUE(synth.refine.brightness);
 }
