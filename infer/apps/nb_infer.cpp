@@ -39,7 +39,7 @@ namespace {
 
 struct Options {
   std::string model, data, seq, vocab, loops_config, out = "out/infer", device = "auto";
-  std::string posegraph_config, robust, init, loop_edges = "crossed", information = "auto", refine = "auto";
+  std::string posegraph_config, robust, init, loop_edges = "auto", information = "auto", refine = "auto";
   size_t frames = 0;
   bool online = false;
   std::vector<int> refine_levels;  // non-empty: these levels instead of the export's
@@ -76,7 +76,8 @@ LoopEdgeErrors loop_edge_errors(const std::vector<nb::AcceptedLoop>& loops, cons
       const nb::Pose truth = gt[static_cast<size_t>(e.from)].inverse() * gt[static_cast<size_t>(e.to)];
       const nb::Pose err = e.T_from_to.inverse() * truth;
       t.push_back(err.translation().norm());
-      r.push_back(nb::so3::angle(err.linear()) * 180 / M_PI);
+      // The ground truth's rotations are rounded (KITTI text): projected, so that small errors do not read 0.
+      r.push_back(nb::so3::angle(nb::so3::project_to_rotation(err.linear())) * 180 / M_PI);
     }
   LoopEdgeErrors out;
   out.edges = t.size();
@@ -178,7 +179,6 @@ int run(const Options& o) {
   std::vector<nb::NamedPath> outputs;
   for (const char* file : {"odometry.txt", "optimised.txt", "loops.txt", "graph.g2o", "metrics.json", "top_view.png"})
     outputs.push_back({"--out", (out / file).string()});
-  const nb::LoopEdgeSource source = nb::parse_loop_edge_source(o.loop_edges);
   nb::Mat6 local_info = o.local.information(), loop_info = o.loop.information();
   std::string information = o.information == "identity" ? "identity" : "sigmas";
   if (o.information == "identity") local_info = loop_info = nb::Mat6::Identity();
@@ -216,6 +216,10 @@ int run(const Options& o) {
   if (o.refine == "direct" || o.refine == "adam") refine.method = o.refine;
   if (o.refine_brightness != "auto") refine.brightness = o.refine_brightness == "on";
   const std::string refinement = refine.describe();
+  const bool direct = refine.enabled() && refine.method == "direct";
+  // Loop edges as good as the odometry where the direct refinement runs; the paper's crossed windows otherwise.
+  const std::string loop_edges = o.loop_edges != "auto" ? o.loop_edges : direct ? "refined" : "crossed";
+  const nb::LoopEdgeSource source = nb::parse_loop_edge_source(loop_edges);
   std::cout << "nb_infer: sequence " << seq.dir() << ", " << n << " frames, model " << o.model << " (window " << N
             << ", input " << models.width << "x" << models.height << "), " << nb::describe_device(device)
             << ", edge information " << information << ", pose refinement " << refinement << "\n";
@@ -227,7 +231,6 @@ int run(const Options& o) {
   timing.emplace_back("load_frames", watch.lap());
   // Direct alignment refines the consecutive windows' edges pair by pair (each frame's depth once); the
   // crossed loop windows, and Adam, window by window through the refined pose function.
-  const bool direct = refine.enabled() && refine.method == "direct";
   const Eigen::Matrix3d K = seq.camera(cam, models.width, models.height).K();
   const nb::PoseFunction pose = nb::refined_pose_function(models.pose_function(), models.depth_function(),
                                                           nb::intrinsics_tensor(K), models.photometric, refine);
@@ -279,7 +282,7 @@ int run(const Options& o) {
       accepted.push_back(std::move(a));
     }
     timing.emplace_back("loop_edges", watch.lap());
-    std::cout << "loop closing: " << found.loops.size() << " loops (" << o.loop_edges << " edges; depth net on "
+    std::cout << "loop closing: " << found.loops.size() << " loops (" << loop_edges << " edges; depth net on "
               << found.depth_frames << " frames; " << found.non_metric << " without metric pose left out)\n";
   }
 
@@ -371,8 +374,8 @@ int main(int argc, char** argv) {
   cli.add_option("--loops-config", o.loops_config, "Loop detector YAML (configs/loops.yaml)");
   cli.add_option("--loop-edges", o.loop_edges,
                  "Loop edges: crossed (the paper's crossed windows) | pnp | both | refined (the crossed windows aligned "
-                 "directly from the PnP pose)")
-      ->check(CLI::IsMember({"crossed", "pnp", "both", "refined"}));
+                 "directly from the PnP pose) | auto (refined with the direct refinement on, else crossed)")
+      ->check(CLI::IsMember({"auto", "crossed", "pnp", "both", "refined"}));
   cli.add_flag("--online", o.online, "Optimise the graph of the frames so far at every accepted loop (the paper)");
   cli.add_option("--out", o.out, "Output folder");
   cli.add_option("--frames", o.frames, "Use only the first N frames (0 = all)");
