@@ -3,13 +3,13 @@
 # an ORB vocabulary, training from scratch (configs/synth.yaml), export of the nets as TorchScript
 # (OUT/model), then odometry + loop closing + global pose graph with the exported models on a held-out
 # sequence with loops (OUT/infer), evaluated with the KITTI metrics.
-# Usage: scripts/demo.sh [out-dir]   (default out/demo). NB_DEMO_MINUTES: training budget (default 14 min of
-# training; with the test-time pose refinement the demo takes about 32 minutes on 2 idle cores after the build).
+# Usage: scripts/demo.sh [out-dir]   (default out/demo). NB_DEMO_MINUTES: training budget (default 11 min of
+# training; the whole demo takes about 15 minutes on 2 idle cores after the build).
 # Re-running resumes: the dataset and vocabulary are kept, training continues from its checkpoint.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out="${1:-$root/out/demo}"
-minutes="${NB_DEMO_MINUTES:-14}"
+minutes="${NB_DEMO_MINUTES:-11}"
 # OpenMP threads that sleep instead of spinning between ops: the loader workers' spinning crowds out
 # training once threads outnumber cores (README, nb_prepare: tiny.yaml 0.24 min with it, 0.48-0.60 without).
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
@@ -35,7 +35,7 @@ echo "== training (configs/synth.yaml, $minutes min budget) -> $train"
 resume=()
 [[ -f "$train/checkpoint.pt" ]] && resume=(--resume)
 # The dataset's own training sequences (the preset names those of its header's dataset); it has no
-# selection split, so the demo exports the last checkpoint. Its budget ends near step 1400: the schedule
+# selection split, so the demo exports the last checkpoint. Its budget ends near step 1100: the schedule
 # (lr halvings, coarse-to-fine phases) stays laid over 2000 steps, as the demo's README figures were measured.
 train_seqs=$(sed 's/.*/"&"/' "$data/splits/train.txt" | paste -sd, -)
 "$build/train/nb_train" "$root/configs/synth.yaml" --set "data.root=$data" --set "data.train_sequences=[$train_seqs]" \
@@ -43,7 +43,7 @@ train_seqs=$(sed 's/.*/"&"/' "$data/splits/train.txt" | paste -sd, -)
 
 echo "== export (TorchScript) -> $out/model"
 # The edge sigmas of the refined edges nb_infer uses (synth.yaml's refine section), on part of the training
-# routes: the refinement costs ~0.5 s a window on 2 cores.
+# routes (~40 s).
 "$build/train/nb_export" --checkpoint "$train" --out "$out/model" --calibrate --calibration-frames 200 --calibration-loops 20
 
 echo "== odometry + loop closing + pose graph on held-out sequence 09 -> $out/infer"

@@ -143,6 +143,26 @@ std::vector<nb::AcceptedLoop> refined_loops(const std::vector<nb::place::Loop>& 
   return out;
 }
 
+// The front-end's edges: the pose net (with Adam's refinement inside `net` when that is the method) over the
+// consecutive windows, then, with the direct method, each frame pair aligned once with each frame's depth once.
+std::vector<nb::WindowEdge> odometry_edges(nb::ExportedModels& models, const nb::PoseFunction& net,
+                                           const std::vector<torch::Tensor>& frames, const Eigen::Matrix3d& K,
+                                           const nb::PoseRefinementOptions& refine, const c10::Device& device,
+                                           Stopwatch& watch, std::vector<std::pair<std::string, double>>& timing) {
+  const auto windows = nb::consecutive_windows(static_cast<int>(frames.size()), models.window);
+  std::vector<nb::WindowEdge> edges = nb::predict_window_edges(net, windows, frames, device);
+  timing.emplace_back("pose_net", watch.lap());  // Adam's refinement included
+  if (!refine.enabled() || refine.method != "direct") return edges;
+  nb::RefinementTiming t;
+  edges = nb::refine_window_edges(edges, frames, models.depth_function(), K, refine.direct(), device, &t);
+  timing.emplace_back("refinement_depth_net", t.depth_s);
+  timing.emplace_back("refinement_alignment", t.align_s);
+  watch.lap();
+  std::cout << "front-end: " << t.pairs << " frame pairs aligned, depth net on " << t.depth_frames << " frames ("
+            << t.depth_s << " s), alignment " << t.align_s << " s\n";
+  return edges;
+}
+
 int run(const Options& o) {
   // Everything that can be wrong with the inputs is checked before any work starts.
   const c10::Device device = nb::select_device(o.device, "--device");
@@ -234,19 +254,8 @@ int run(const Options& o) {
   const Eigen::Matrix3d K = seq.camera(cam, models.width, models.height).K();
   const nb::PoseFunction pose = nb::refined_pose_function(models.pose_function(), models.depth_function(),
                                                           nb::intrinsics_tensor(K), models.photometric, refine);
-  const auto windows = nb::consecutive_windows(static_cast<int>(n), N);
-  std::vector<nb::WindowEdge> edges =
-      nb::predict_window_edges(direct ? models.pose_function() : pose, windows, frames, device);
-  timing.emplace_back("pose_net", watch.lap());  // Adam's refinement included
-  if (direct) {
-    nb::RefinementTiming t;
-    edges = nb::refine_window_edges(edges, frames, models.depth_function(), K, refine.direct(), device, &t);
-    timing.emplace_back("refinement_depth_net", t.depth_s);
-    timing.emplace_back("refinement_alignment", t.align_s);
-    watch.lap();
-    std::cout << "front-end: " << t.pairs << " frame pairs aligned, depth net on " << t.depth_frames << " frames ("
-              << t.depth_s << " s), alignment " << t.align_s << " s\n";
-  }
+  const std::vector<nb::WindowEdge> edges = odometry_edges(models, direct ? models.pose_function() : pose, frames, K,
+                                                          refine, device, watch, timing);
   const nb::posegraph::PoseGraph odometry_graph = nb::build_window_graph(edges, N, local_info);
   const std::vector<nb::Pose> odometry = nb::posegraph::poses_in_id_order(odometry_graph);
   std::cout << "front-end: " << edges.size() << " window edges\n";
