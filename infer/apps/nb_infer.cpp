@@ -233,7 +233,12 @@ int run(const Options& o) {
   if (!o.refine_levels.empty()) refine.levels = o.refine_levels;
   if (o.refine_iterations > 0) refine.iterations = o.refine_iterations;
   if (o.refine == "off") refine = nb::PoseRefinementOptions{};
-  if (o.refine == "direct" || o.refine == "adam") refine.method = o.refine;
+  if (o.refine == "direct" || o.refine == "adam") {
+    refine.method = o.refine;
+    if (refine.levels.empty())
+      nb::fail("--refine ", o.refine, ": ", o.model, "'s export refines at no level (its training config's refine.levels "
+               "is empty): give --refine-levels, e.g. 2 0");
+  }
   if (o.refine_brightness != "auto") refine.brightness = o.refine_brightness == "on";
   const std::string refinement = refine.describe();
   const bool direct = refine.enabled() && refine.method == "direct";

@@ -79,8 +79,8 @@ struct Estimate {
   double log_gain, offset;
 };
 
-// Gauss-Newton system of the Huber cost at `x`; a point that leaves the image costs a residual at the
-// threshold, so that moving points out of view is not a way to lower the cost.
+// Gauss-Newton system of the Huber cost at `x`; a point that leaves the image costs as much as a residual at
+// the threshold, so that inliers gain nothing by leaving the view (an outlier still costs less outside).
 Linearisation linearise(const std::vector<RefPoint>& points, const Estimate& x, const ImagePyramid& target, int level,
                         const Eigen::Matrix3d& K, double k) {
   Linearisation L;
@@ -137,6 +137,8 @@ int align_level(const std::vector<RefPoint>& points, const ImagePyramid& target,
 
 ImagePyramid image_pyramid(const cv::Mat& grey, int levels) {
   if (grey.type() != CV_32F) fail("image_pyramid: the image must be CV_32F");
+  if ((grey.cols >> (levels - 1)) < 3 || (grey.rows >> (levels - 1)) < 3)
+    fail("image pyramid: ", levels, " levels of a ", grey.cols, "x", grey.rows, " image leave fewer than 3 pixels a side");
   ImagePyramid p;
   for (int l = 0; l < levels; ++l) {
     p.intensity.push_back(l == 0 ? grey : halved(p.intensity.back()));

@@ -39,9 +39,9 @@ Eigen::Matrix3d intrinsics_at_level(const Eigen::Matrix3d& K, int level);
 struct AlignmentResult {
   Pose T_target_ref = Pose::Identity();
   double log_gain = 0, offset = 0;  // target intensity e^a I + b matches the reference
-  int pixels = 0;                   // pixels used at the finest level
+  int pixels = 0;                   // pixels used at the last level aligned
   int iterations = 0;               // accepted and rejected steps over all levels
-  double rms = 0;                   // final root mean square residual at the finest level (valid pixels)
+  double rms = 0;                   // final root mean square residual at the last level (visible pixels)
 };
 
 // One pixel's residual r = e^a I_t(pi(K T X)) + b - I_r with X its reference point, and dr/d[delta; a; b]

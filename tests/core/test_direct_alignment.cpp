@@ -66,7 +66,7 @@ TEST(DirectAlignment, ResidualJacobianMatchesNumericalDerivatives) {
   const Eigen::Matrix3d K = small_camera();
   const nb::Pose T = motion();
   const double a = 0.2, b = -0.05;
-  for (const Eigen::Vector3d X : {Eigen::Vector3d(0.3, -0.2, 3.0), Eigen::Vector3d(-0.5, 0.1, 2.0)}) {
+  for (const Eigen::Vector3d& X : {Eigen::Vector3d(0.3, -0.2, 3.0), Eigen::Vector3d(-0.5, 0.1, 2.0)}) {
     nb::PhotometricResidual pr;
     ASSERT_TRUE(nb::photometric_residual(X, 0.3, T, a, b, p.intensity[0], p.grad_x[0], p.grad_y[0], K, pr));
     const auto f = [&](const Vec8& d) {

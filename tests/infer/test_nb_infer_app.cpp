@@ -86,6 +86,10 @@ TEST(NbInferApp, RefinementFromTheCommandLineChangesTheOdometry) {
   EXPECT_EQ(refined.at("pose_refinement"), "direct, levels 1 0, 5 iterations each, affine brightness");
   EXPECT_NE(slurp(f.dir + "/net_alone/odometry.txt"), slurp(f.dir + "/refined/odometry.txt"));
   EXPECT_NE(alone.at("odometry").at("none").at("ate_m"), refined.at("odometry").at("none").at("ate_m"));
+  // A method without levels (the export has none) is refused by name, not run as off.
+  ASSERT_EQ(run(common + "--refine adam --out " + f.dir + "/no_levels", f.dir + "/no_levels.log"), 1);
+  EXPECT_NE(slurp(f.dir + "/no_levels.log").find("--refine adam: " + f.model + "'s export refines at no level"),
+            std::string::npos) << slurp(f.dir + "/no_levels.log");
 }
 
 TEST(NbInferApp, BadInputsAreNamedBeforeAnyWork) {

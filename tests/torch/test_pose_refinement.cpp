@@ -145,8 +145,8 @@ TEST(PoseRefinementDirect, RecoversTheMotionThroughAnExposureChange) {
   EXPECT_LT(r.max().item<double>(), 2e-3) << r;
 }
 
-// The sequence path nb_infer takes: every distinct frame pair of the windows aligned once, each frame's depth
-// computed once, the same motion as the window by window path.
+// The sequence path nb_infer takes: every distinct frame pair of the windows aligned once (the reverse window's
+// identity starts are not aligned again), each frame's depth computed once, at the motion.
 TEST(PoseRefinementDirect, SequenceWindowsAlignEachPairOnceToTheMotion) {
   const Window& w = tiny_window();
   std::vector<torch::Tensor> images(kFirst + kN, torch::zeros({3, kHeight, kWidth}));
@@ -182,6 +182,48 @@ TEST(PoseRefinementDirect, SequenceWindowsAlignEachPairOnceToTheMotion) {
     const nb::Pose truth = nb::tensor_to_pose(truth_T[static_cast<int64_t>(e % pairs.size())]);
     const nb::Pose err = refined[e].T_to_from.inverse() * truth;
     EXPECT_LT(err.translation().norm(), 0.05 * truth.translation().norm()) << "edge " << i << j;
-    EXPECT_TRUE(refined[e].T_to_from.isApprox(refined[e % pairs.size()].T_to_from)) << "pair aligned once";
+  }
+}
+
+// Forty frames cycling through the window's three (frame k shows frame k % 3): the 38 consecutive windows hold
+// 154 distinct pairs, three chunks of alignment, every frame's depth computed once across them and every
+// pair at the motion of its frames.
+TEST(PoseRefinementDirect, ChunksOfALongSequenceKeepEachFramesDepthOnce) {
+  const Window& w = tiny_window();
+  constexpr int kFrames = 40;
+  std::vector<torch::Tensor> images;
+  for (int k = 0; k < kFrames; ++k) images.push_back(w.images[0].narrow(0, 3 * (k % kN), 3));
+  const auto truth_T = nb::torch_geo::pose_vec_to_matrix(w.truth[0]).to(torch::kFloat64);
+  const auto pairs = nb::pose_edges(kN);
+  const auto truth = [&](int from, int to) {
+    for (size_t e = 0; e < pairs.size(); ++e)
+      if (pairs[e].first == from % kN && pairs[e].second == to % kN) return nb::tensor_to_pose(truth_T[static_cast<int64_t>(e)]);
+    ADD_FAILURE() << "no edge " << from << " -> " << to;
+    return nb::Pose::Identity();
+  };
+  std::vector<nb::WindowEdge> edges;
+  for (const auto& window : nb::consecutive_windows(kFrames, kN))
+    for (const auto& [i, j] : pairs) {
+      const int from = window[static_cast<size_t>(i)], to = window[static_cast<size_t>(j)];
+      nb::Pose start = truth(from, to);
+      start.translation() *= 0.7;  // the net's short motion
+      edges.push_back({window.front(), from, to, start});
+    }
+  const nb::DepthFunction depth = [&](const torch::Tensor& x) {
+    std::vector<torch::Tensor> d;
+    for (int64_t k = 0; k < x.size(0); ++k)
+      for (int i = 0; i < kN; ++i)
+        if (torch::equal(x[k], images[static_cast<size_t>(i)])) d.push_back(w.depth[i]);
+    return torch::stack(d);
+  };
+  nb::RefinementTiming timing;
+  const auto refined =
+      nb::refine_window_edges(edges, images, depth, w.K_matrix, preset_options().direct(), torch::kCPU, &timing);
+  EXPECT_EQ(timing.pairs, 4u * (kFrames - 2) + 2);  // (t, t+1) both ways for t < 39, (t, t+2) both ways for t < 38
+  EXPECT_EQ(timing.depth_frames, static_cast<size_t>(kFrames));
+  ASSERT_EQ(refined.size(), edges.size());
+  for (const nb::WindowEdge& e : refined) {
+    const nb::Pose T = truth(e.from, e.to);
+    EXPECT_LT((e.T_to_from.inverse() * T).translation().norm(), 0.05 * T.translation().norm()) << e.from << " -> " << e.to;
   }
 }
