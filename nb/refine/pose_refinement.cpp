@@ -80,8 +80,10 @@ std::vector<WindowEdge> refine_window_edges(const std::vector<WindowEdge>& edges
     }
   RefinementTiming t;
   t.pairs = pairs.size();
-  // Chunks of pairs in order of first appearance; frames still needed move on to the next chunk.
+  // Chunks of pairs in order of first appearance; a frame is held from its first chunk to its last.
   constexpr size_t kChunk = 64;
+  std::map<int, size_t> last_chunk;
+  for (size_t p = 0; p < pairs.size(); ++p) last_chunk[pairs[p].first] = last_chunk[pairs[p].second] = p / kChunk;
   std::map<int, AlignmentFrame> held;
   for (size_t c0 = 0; c0 < pairs.size(); c0 += kChunk) {
     const size_t c1 = std::min(pairs.size(), c0 + kChunk);
@@ -91,8 +93,8 @@ std::vector<WindowEdge> refine_window_edges(const std::vector<WindowEdge>& edges
     for (const int f : needed) {
       auto it = held.find(f);
       frames[f] = it != held.end() ? std::move(it->second) : AlignmentFrame{};
+      if (it != held.end()) held.erase(it);
     }
-    held.clear();
     std::vector<int> depth_todo;
     for (size_t p = c0; p < c1; ++p)
       if (frames[pairs[p].first].depth.empty()) depth_todo.push_back(pairs[p].first);
@@ -115,7 +117,8 @@ std::vector<WindowEdge> refine_window_edges(const std::vector<WindowEdge>& edges
       refined[c0 + k] = align_frames(ref.image, ref.depth, target.image, K, refined[c0 + k], options).T_target_ref;
     });
     t.align_s += seconds_since(t0);
-    held = std::move(frames);
+    for (auto& [f, frame] : frames)
+      if (last_chunk.at(f) > c0 / kChunk) held[f] = std::move(frame);
   }
   std::vector<WindowEdge> out = edges;
   for (WindowEdge& e : out) e.T_to_from = refined[index.at({e.from, e.to})];

@@ -31,9 +31,8 @@ struct RefinementTiming {
 // Edges of any windows of a sequence (predict_window_edges' output) refined by direct alignment, each distinct
 // (from, to) pair aligned once (consecutive windows of N = 3 hold 4 pairs per frame), started at its first
 // edge's pose: edge (from, to) aligns `to` to `from`'s pixels under `from`'s depth. Pairs go in chunks of 64
-// in order of first appearance and a frame is kept into the next chunk only: for consecutive windows each
-// frame's depth is computed once; scattered pairs (loops) may compute a frame again. images: per frame
-// [3, H, W] in [0, 1]; K at (W, H).
+// in order of first appearance; a frame is held from its first chunk to its last, so each frame's depth is
+// computed once. images: per frame [3, H, W] in [0, 1]; K at (W, H).
 std::vector<WindowEdge> refine_window_edges(const std::vector<WindowEdge>& edges, const std::vector<torch::Tensor>& images,
                                             const DepthFunction& depth, const Eigen::Matrix3d& K,
                                             const DirectAlignmentOptions& options, const c10::Device& device,
