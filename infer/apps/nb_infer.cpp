@@ -282,19 +282,19 @@ int run(const Options& o) {
     if (source == nb::LoopEdgeSource::refined)
       accepted = refined_loops(found.loops, odometry, N, frames, models.depth_function(), K,
                                direct ? refine.direct() : nb::DirectAlignmentOptions{}, local_info, device);
-    for (const nb::place::Loop& loop : found.loops) {
-      if (source == nb::LoopEdgeSource::refined) break;
-      nb::AcceptedLoop a;
-      a.frame = loop.later;
-      if (source != nb::LoopEdgeSource::pnp) {
-        const auto windows = nb::crossed_windows(loop.earlier, loop.later, N);
-        a.edges = nb::crossed_loop_edges(nb::predict_window_edges(pose, windows, frames, device), loop_info);
+    else
+      for (const nb::place::Loop& loop : found.loops) {
+        nb::AcceptedLoop a;
+        a.frame = loop.later;
+        if (source != nb::LoopEdgeSource::pnp) {
+          const auto windows = nb::crossed_windows(loop.earlier, loop.later, N);
+          a.edges = nb::crossed_loop_edges(nb::predict_window_edges(pose, windows, frames, device), loop_info);
+        }
+        if (source != nb::LoopEdgeSource::crossed) {
+          a.edges.push_back(nb::pnp_loop_edge(loop, loop_info));
+        }
+        accepted.push_back(std::move(a));
       }
-      if (source != nb::LoopEdgeSource::crossed) {
-        a.edges.push_back(nb::pnp_loop_edge(loop, loop_info));
-      }
-      accepted.push_back(std::move(a));
-    }
     timing.emplace_back("loop_edges", watch.lap());
     std::cout << "loop closing: " << found.loops.size() << " loops (" << loop_edges << " edges; depth net on "
               << found.depth_frames << " frames; " << found.non_metric << " without metric pose left out)\n";
