@@ -3,7 +3,7 @@
 find_package(Ceres REQUIRED)
 
 add_library(nb_posegraph STATIC
-  pose_graph/chordal_init.cpp pose_graph/g2o_io.cpp pose_graph/information.cpp pose_graph/online_backend.cpp pose_graph/optimiser.cpp
+  pose_graph/chordal_init.cpp pose_graph/g2o_io.cpp pose_graph/information.cpp pose_graph/keyframe_graph.cpp pose_graph/online_backend.cpp pose_graph/optimiser.cpp
   pose_graph/optimiser_config.cpp pose_graph/pose_graph.cpp pose_graph/relative_pose_error.cpp
   pose_graph/report_json.cpp pose_graph/robust.cpp pose_graph/se3_jacobian.cpp pose_graph/se3_manifold.cpp)
 target_link_libraries(nb_posegraph PUBLIC nb_core Ceres::ceres)

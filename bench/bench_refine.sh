@@ -1,20 +1,27 @@
 #!/usr/bin/env bash
 # bench_refine: the test-time pose refinement's methods side by side on held-out sequences, with nb_infer as a
 # user runs it (odometry only, no loop closing): the pose net alone (--refine off), the first refinement
-# (Adam through autograd, the reference: levels 2 1 0, 20 steps each, as synth.yaml had it) and direct
-# alignment (Levenberg-Marquardt per frame pair, synth.yaml's levels 2 0, at most 10 steps each), whatever the
-# export says. frames/s: nb_infer's own (after the model load) and end to end (process wall time).
+# (Adam through autograd, the reference: levels 2 1 0, 20 steps each, as synth.yaml had it), direct alignment
+# of every window pair (Levenberg-Marquardt per frame pair, levels 2 0, at most 10 steps each, every frame's
+# depth in float32) and key-frame tracking (nb_infer's default: the same alignment of each frame to its
+# key-frame, a key-frame every 4 frames, the depth net in bfloat16 where the CPU has it), whatever the export
+# says. frames/s: nb_infer's own (after the model load) and end to end (process wall time).
 # Usage: bench/bench_refine.sh MODEL_DIR DATA_ROOT SEQS [BUILD_DIR] [OUT_DIR] [METHODS]
-#        SEQS: comma-separated, e.g. 09,10; METHODS: default "off adam direct" (also direct_nobrightness); threads: 2.
+#        SEQS: comma-separated, e.g. 09,10; METHODS: default "off adam direct keyframes" (also
+#        direct_nobrightness, keyframes_float32, keyframes_nobrightness); threads: 2.
 set -euo pipefail
 [[ $# -ge 3 ]] || { sed -n 2,7p "$0"; exit 2; }
 model="$1" data="$2" seqs="$3"
 root="$(cd "$(dirname "$0")/.." && pwd)"
-build="${4:-$root/build}" out="${5:-/tmp/bench_refine}" methods="${6:-off adam direct}"
+build="${4:-$root/build}" out="${5:-/tmp/bench_refine}" methods="${6:-off adam direct keyframes}"
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
+direct="--refine direct --refine-levels 2 0 --refine-iterations 10"
 declare -A args=([off]="--refine off" [adam]="--refine adam --refine-levels 2 1 0 --refine-iterations 20"
-                 [direct]="--refine direct --refine-levels 2 0 --refine-iterations 10 --refine-brightness on"
-                 [direct_nobrightness]="--refine direct --refine-levels 2 0 --refine-iterations 10 --refine-brightness off")
+                 [direct]="$direct --refine-brightness on --keyframes 0 --depth-precision float32"
+                 [direct_nobrightness]="$direct --refine-brightness off --keyframes 0 --depth-precision float32"
+                 [keyframes]="$direct --refine-brightness on --keyframes 4"
+                 [keyframes_float32]="$direct --refine-brightness on --keyframes 4 --depth-precision float32"
+                 [keyframes_nobrightness]="$direct --refine-brightness off --keyframes 4")
 rows=()
 for seq in ${seqs//,/ }; do
   for method in $methods; do

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "nb/base/error.h"
+#include "nb/torch/runtime.h"
 
 namespace nb {
 namespace {
@@ -99,7 +100,10 @@ PoseFunction ExportedModels::pose_function() {
 }
 
 DepthFunction ExportedModels::depth_function() {
-  return [this](const torch::Tensor& x) { return depth.forward({x}).toTensor(); };
+  return [this](const torch::Tensor& x) {
+    const CpuBfloat16Autocast autocast(depth_bfloat16 && x.is_cpu());
+    return depth.forward({x}).toTensor().to(torch::kFloat32);
+  };
 }
 
 }  // namespace nb

@@ -23,8 +23,12 @@ struct ExportedModels {
   PoseRefinementOptions refine;
   WindowLossOptions photometric;
 
+  // The depth net's convolutions in bfloat16 on the CPU (nb_infer --depth-precision): ~25 % faster where the
+  // CPU has native bfloat16, depth within ~0.4 % (docs/results/refinement.md).
+  bool depth_bfloat16 = false;
+
   PoseFunction pose_function();    // [B, 3N, H, W] -> [B, N(N-1), 6]
-  DepthFunction depth_function();  // [B, 3, H, W] -> metres [B, 1, H, W]
+  DepthFunction depth_function();  // [B, 3, H, W] -> metres [B, 1, H, W], float32
 };
 
 // Loads <dir>/pose_net.pt and <dir>/depth_net.pt. A missing file, a file that is not TorchScript, a module

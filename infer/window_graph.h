@@ -23,4 +23,8 @@ posegraph::Edge graph_edge(const WindowEdge& w, const Mat6& information, posegra
 // Every edge gets `information` ([t; w] order).
 posegraph::PoseGraph build_window_graph(const std::vector<WindowEdge>& edges, int window, const Mat6& information);
 
+// Key-frame tracking's graph (nb/refine/keyframe_tracking.h): one edge into each frame 1..n-1 from an earlier
+// frame; nodes start at the poses composed along them.
+posegraph::PoseGraph build_tracking_graph(const std::vector<WindowEdge>& edges, const Mat6& information);
+
 }  // namespace nb

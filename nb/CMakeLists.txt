@@ -19,7 +19,7 @@ if(NB_WITH_TORCH)
   add_library(nb_torch STATIC
     models/depth_net.cpp models/pose_net.cpp models/pose_windows.cpp models/resnet_encoder.cpp
     losses/cycle_consistency.cpp losses/photometric.cpp losses/pose_distillation.cpp losses/smoothness.cpp losses/ssim.cpp losses/window_loss.cpp
-    refine/adam_refinement.cpp refine/pose_refinement.cpp
+    refine/adam_refinement.cpp refine/keyframe_tracking.cpp refine/pose_refinement.cpp
     torch/cpu_block_cache.cpp torch/geometry.cpp torch/runtime.cpp torch/window_dataset.cpp torch/window_loader.cpp)
   target_link_libraries(nb_torch PUBLIC nb_core ${TORCH_LIBRARIES})
   target_compile_options(nb_torch PUBLIC ${NB_TORCH_CXX_FLAGS})

@@ -13,6 +13,7 @@
 
 #include "backend/place_recognition/vocabulary_io.h"
 #include "backend/pose_graph/g2o_io.h"
+#include "backend/pose_graph/keyframe_graph.h"
 #include "backend/pose_graph/optimiser.h"
 #include "backend/pose_graph/optimiser_config.h"
 #include "infer/crossed_windows.h"
@@ -29,6 +30,7 @@
 #include "nb/io/atomic_file.h"
 #include "nb/io/path_checks.h"
 #include "nb/io/pose_io.h"
+#include "nb/refine/keyframe_tracking.h"
 #include "nb/refine/pose_refinement.h"
 #include "nb/torch/runtime.h"
 #include "nb/torch/window_dataset.h"
@@ -42,9 +44,11 @@ struct Options {
   std::string posegraph_config, robust, init, loop_edges = "auto", information = "auto", refine = "auto";
   size_t frames = 0;
   int camera = -1;  // -1: the export's left camera
-  bool online = false;
+  bool online = false, keyframe_graph = false;
   std::vector<int> refine_levels;  // non-empty: these levels instead of the export's
   int refine_iterations = 0;       // > 0: instead of the export's
+  nb::KeyframeTrackingOptions tracking;  // every 0: the window refinement
+  std::string depth_precision = "auto";
   std::string refine_brightness = "auto";
   nb::EdgeNoise local{0.05, 0.005}, loop{0.2, 0.01};
 };
@@ -146,17 +150,21 @@ std::vector<nb::AcceptedLoop> refined_loops(const std::vector<nb::place::Loop>& 
 }
 
 // The front-end's edges: the pose net (with Adam's refinement inside `net` when that is the method) over the
-// consecutive windows, then, with the direct method, each frame pair aligned once with each frame's depth once.
+// consecutive windows, then, with the direct method, each frame pair aligned once with each frame's depth
+// once, or (tracking.every > 0) each frame aligned to its key-frame, the window edges only its start.
 std::vector<nb::WindowEdge> odometry_edges(nb::ExportedModels& models, const nb::PoseFunction& net,
                                            const std::vector<torch::Tensor>& frames, const Eigen::Matrix3d& K,
-                                           const nb::PoseRefinementOptions& refine, const c10::Device& device,
-                                           Stopwatch& watch, std::vector<std::pair<std::string, double>>& timing) {
+                                           const nb::PoseRefinementOptions& refine, const nb::KeyframeTrackingOptions& tracking,
+                                           const c10::Device& device, Stopwatch& watch,
+                                           std::vector<std::pair<std::string, double>>& timing) {
   const auto windows = nb::consecutive_windows(static_cast<int>(frames.size()), models.window);
   std::vector<nb::WindowEdge> edges = nb::predict_window_edges(net, windows, frames, device);
   timing.emplace_back("pose_net", watch.lap());  // Adam's refinement included
   if (!refine.enabled() || refine.method != "direct") return edges;
   nb::RefinementTiming t;
-  edges = nb::refine_window_edges(edges, frames, models.depth_function(), K, refine.direct(), device, &t);
+  edges = tracking.every > 0
+              ? nb::track_keyframes(edges, frames, models.depth_function(), K, refine.direct(), tracking, device, &t)
+              : nb::refine_window_edges(edges, frames, models.depth_function(), K, refine.direct(), device, &t);
   timing.emplace_back("refinement_depth_net", t.depth_s);
   timing.emplace_back("refinement_alignment", t.align_s);
   watch.lap();
@@ -193,6 +201,10 @@ Checked checked_inputs(const Options& o, const c10::Device& device) {
     nb::fail("--frames ", o.frames, ": sequence ", c.seq.dir(), " has only ", c.seq.size(), " frames (times.txt)");
   c.n = o.frames > 0 ? o.frames : c.seq.size();
   if (c.n < static_cast<size_t>(c.N)) nb::fail(c.seq.dir(), ": ", c.n, " frames are fewer than the model's window of ", c.N);
+  if (o.depth_precision == "bfloat16" && !device.is_cpu())
+    nb::fail("--depth-precision bfloat16 runs on the CPU only (the device is ", nb::describe_device(device), ")");
+  c.models.depth_bfloat16 = device.is_cpu() && (o.depth_precision == "bfloat16" ||
+                                                (o.depth_precision == "auto" && nb::cpu_has_native_bfloat16()));
   c.sigmas_path = (fs::path(o.model) / "edge_sigmas.json").string();
   c.inputs = {{"--model", pose_path},
               {"--model", depth_path},
@@ -307,8 +319,7 @@ LoopClosing close_loops(Checked& c, const nb::place::Vocabulary& vocabulary, con
 // The global SE(3) pose graph, at every accepted loop (online) or once at the end (batch); each solve
 // printed as it happens, so that a long online run shows its progress.
 nb::OnlineResult back_end(const Options& o, const nb::posegraph::PoseGraph& odometry_graph,
-                          const std::vector<nb::AcceptedLoop>& accepted, const nb::posegraph::OptimiserOptions& oo,
-                          size_t n) {
+                          const std::vector<nb::AcceptedLoop>& accepted, const nb::posegraph::OptimiserOptions& oo) {
   const auto print_solve = [](const nb::OnlineSolve& s) {
     std::cout << "back-end: solve at frame " << s.frame << ": " << s.nodes << " nodes, " << s.loop_edges
               << " loop edges, " << s.start_rotation_deg << " deg off at the start" << (s.warm ? " (warm), " : ", ")
@@ -316,9 +327,34 @@ nb::OnlineResult back_end(const Options& o, const nb::posegraph::PoseGraph& odom
   };
   if (o.online) return nb::optimise_online(odometry_graph, accepted, oo, nb::WarmSolve::light, print_solve);
   nb::AcceptedLoop all;
-  all.frame = static_cast<int>(n) - 1;
+  all.frame = odometry_graph.nodes.rbegin()->first;
   for (const auto& a : accepted) all.edges.insert(all.edges.end(), a.edges.begin(), a.edges.end());
   return nb::optimise_online(odometry_graph, {all}, oo, nb::WarmSolve::light, print_solve);
+}
+
+struct Solved {
+  nb::OnlineResult result;
+  std::vector<nb::Pose> optimised;      // every frame
+  std::vector<nb::AcceptedLoop> loops;  // as the back-end saw them (on the key-frames with --keyframe-graph)
+};
+
+// The back-end on the whole odometry graph, or (--keyframe-graph) on its key-frames, every other frame placed
+// from its key-frame after the solves.
+Solved solve_graph(const Options& o, const nb::posegraph::PoseGraph& odometry_graph,
+                   const std::vector<nb::AcceptedLoop>& accepted, const nb::posegraph::OptimiserOptions& oo) {
+  if (!o.keyframe_graph) {
+    nb::OnlineResult r = back_end(o, odometry_graph, accepted, oo);
+    std::vector<nb::Pose> optimised = nb::posegraph::poses_in_id_order(r.graph);
+    return {std::move(r), std::move(optimised), accepted};
+  }
+  const nb::KeyframeGraph kg = nb::keyframe_graph(odometry_graph);
+  std::vector<nb::AcceptedLoop> loops = nb::loops_on_keyframes(kg, accepted);
+  std::cout << "back-end: key-frame graph of " << kg.graph.nodes.size() << " nodes and " << kg.graph.edges.size()
+            << " edges (of " << odometry_graph.nodes.size() << " and " << odometry_graph.edges.size() << "), "
+            << loops.size() << " loops at key-frames\n";
+  nb::OnlineResult r = back_end(o, kg.graph, loops, oo);
+  std::vector<nb::Pose> optimised = nb::poses_of_all_frames(kg, r.graph.nodes);
+  return {std::move(r), std::move(optimised), std::move(loops)};
 }
 
 // A loop counts as rejected when the back-end switched off all of its edges.
@@ -385,14 +421,20 @@ int run(const Options& o) {
   nb::create_output_dir(o.out);
   nb::check_outputs(c.inputs, outputs);
   const nb::PoseRefinementOptions refine = refinement_options(o, c.models);
-  const std::string refinement = refine.describe();
   const bool direct = refine.enabled() && refine.method == "direct";
   // Loop edges as good as the odometry where the direct refinement runs; the paper's crossed windows otherwise.
   const std::string loop_edges = o.loop_edges != "auto" ? o.loop_edges : direct ? "refined" : "crossed";
   const nb::LoopEdgeSource source = nb::parse_loop_edge_source(loop_edges);
+  const nb::KeyframeTrackingOptions tracking = direct ? o.tracking : nb::KeyframeTrackingOptions{0, 0};
+  if (o.keyframe_graph && tracking.every == 0)
+    nb::fail("--keyframe-graph needs key-frame tracking: the direct refinement (", refine.describe(), " here) and --keyframes > 0");
+  const std::string refinement = refine.describe() + (tracking.every > 0 ? ", key-frame tracking every " +
+                                                                              std::to_string(tracking.every) + " frames, " +
+                                                                              std::to_string(tracking.pixels) + " pixels"
+                                                                        : "");
   std::cout << "nb_infer: sequence " << c.seq.dir() << ", " << c.n << " frames, model " << o.model << " (window " << c.N
             << ", input " << c.models.width << "x" << c.models.height << "), " << nb::describe_device(device)
-            << ", edge information " << info.name << ", pose refinement " << refinement << "\n";
+            << ", edge information " << info.name << ", pose refinement " << refinement << ", depth net in " << (c.models.depth_bfloat16 ? "bfloat16" : "float32") << "\n";
 
   Stopwatch watch;
   Timing timing;
@@ -405,8 +447,9 @@ int run(const Options& o) {
   const nb::PoseFunction pose = nb::refined_pose_function(c.models.pose_function(), c.models.depth_function(),
                                                           nb::intrinsics_tensor(K), c.models.photometric, refine);
   const std::vector<nb::WindowEdge> edges = odometry_edges(c.models, direct ? c.models.pose_function() : pose, frames, K,
-                                                          refine, device, watch, timing);
-  const nb::posegraph::PoseGraph odometry_graph = nb::build_window_graph(edges, c.N, info.local);
+                                                          refine, tracking, device, watch, timing);
+  const nb::posegraph::PoseGraph odometry_graph = tracking.every > 0 ? nb::build_tracking_graph(edges, info.local)
+                                                                     : nb::build_window_graph(edges, c.N, info.local);
   const std::vector<nb::Pose> odometry = nb::posegraph::poses_in_id_order(odometry_graph);
   std::cout << "front-end: " << edges.size() << " window edges\n";
 
@@ -416,10 +459,11 @@ int run(const Options& o) {
     std::cout << "loop closing: " << loops.found.loops.size() << " loops (" << loop_edges << " edges; depth net on "
               << loops.found.depth_frames << " frames; " << loops.found.non_metric << " without metric pose left out)\n";
   }
-  const nb::OnlineResult result = back_end(o, odometry_graph, loops.accepted, oo, c.n);
-  const std::vector<nb::Pose> optimised = nb::posegraph::poses_in_id_order(result.graph);
+  const Solved solved = solve_graph(o, odometry_graph, loops.accepted, oo);
+  const nb::OnlineResult& result = solved.result;
+  const std::vector<nb::Pose>& optimised = solved.optimised;
   timing.emplace_back("back_end", watch.lap());
-  const size_t rejected = rejected_loops(result, loops.accepted);
+  const size_t rejected = rejected_loops(result, solved.loops);
   std::cout << "back-end: chi2 " << result.last.initial_chi2 << " -> " << result.last.final_chi2 << " ("
             << result.last.termination << "), " << rejected << " of " << loops.accepted.size() << " loops rejected\n";
 
@@ -454,6 +498,9 @@ int main(int argc, char** argv) {
                  "directly from the PnP pose) | auto (refined with the direct refinement on, else crossed)")
       ->check(CLI::IsMember({"auto", "crossed", "pnp", "both", "refined"}));
   cli.add_flag("--online", o.online, "Optimise the graph of the frames so far at every accepted loop (the paper)");
+  cli.add_flag("--keyframe-graph", o.keyframe_graph,
+               "Optimise the key-frames only (with key-frame tracking): loop edges moved onto them, the other frames "
+               "placed from their key-frame");
   cli.add_option("--out", o.out, "Output folder");
   cli.add_option("--frames", o.frames, "Use only the first N frames (0 = all)");
   cli.add_option("--camera", o.camera, "The camera whose images are read (default: the training's data.left_camera)")
@@ -482,6 +529,18 @@ int main(int argc, char** argv) {
   cli.add_option("--refine-brightness", o.refine_brightness,
                  "Direct refinement's affine brightness per frame pair: auto (the export's) | on | off")
       ->check(CLI::IsMember({"auto", "on", "off"}));
+  cli.add_option("--keyframes", o.tracking.every,
+                 "Direct refinement by key-frame tracking: the depth net on every K-th frame only, each frame aligned "
+                 "once to its key-frame (0: every frame pair of the windows aligned, each frame's depth)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  cli.add_option("--keyframe-pixels", o.tracking.pixels, "Key-frame tracking: alignment pixels per level")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  cli.add_option("--depth-precision", o.depth_precision,
+                 "The depth net's convolutions: auto (bfloat16 on a CPU with native bfloat16, else float32) | float32 | "
+                 "bfloat16 (CPU only)")
+      ->check(CLI::IsMember({"auto", "float32", "bfloat16"}));
   cli.add_option("--local-sigma-t", o.local.trans_sigma_m, "Window edge translation sigma (m)")->check(CLI::PositiveNumber);
   cli.add_option("--local-sigma-r", o.local.rot_sigma_rad, "Window edge rotation sigma (rad)")->check(CLI::PositiveNumber);
   cli.add_option("--loop-sigma-t", o.loop.trans_sigma_m, "Loop edge translation sigma (m)")->check(CLI::PositiveNumber);

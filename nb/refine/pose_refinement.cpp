@@ -3,7 +3,9 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <ATen/autocast_mode.h>
 #include <chrono>
+#include <cstdlib>
 #include <map>
 #include <set>
 
@@ -22,8 +24,6 @@ struct AlignmentFrame {
   std::vector<cv::Mat> depth;
 };
 
-int pyramid_levels(const DirectAlignmentOptions& o) { return *std::max_element(o.levels.begin(), o.levels.end()) + 1; }
-
 Eigen::Matrix3d to_matrix3d(const torch::Tensor& K) {
   const auto c = K.to(torch::kCPU, torch::kFloat64).contiguous();
   Eigen::Matrix3d M;
@@ -32,18 +32,10 @@ Eigen::Matrix3d to_matrix3d(const torch::Tensor& K) {
   return M;
 }
 
-// The depth net on `frames` (indices into images), 16 at a time, as depth pyramids.
 void add_depths(const std::vector<int>& frames, const std::vector<torch::Tensor>& images, const DepthFunction& depth,
                 const c10::Device& device, int levels, std::map<int, AlignmentFrame>& out) {
-  torch::NoGradGuard no_grad;
-  for (size_t k0 = 0; k0 < frames.size(); k0 += 16) {
-    const size_t k1 = std::min(frames.size(), k0 + 16);
-    std::vector<torch::Tensor> batch;
-    for (size_t k = k0; k < k1; ++k) batch.push_back(images.at(static_cast<size_t>(frames[k])));
-    const auto d = depth(torch::stack(batch).to(device)).to(torch::kCPU, torch::kFloat32);
-    for (size_t k = k0; k < k1; ++k)
-      out[frames[k]].depth = depth_pyramid(depth_image(d[static_cast<int64_t>(k - k0)]), levels);
-  }
+  std::vector<std::vector<cv::Mat>> d = depth_pyramids(frames, images, depth, device, levels);
+  for (size_t k = 0; k < frames.size(); ++k) out[frames[k]].depth = std::move(d[k]);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -51,6 +43,22 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 }  // namespace
+
+int pyramid_levels(const DirectAlignmentOptions& o) { return *std::max_element(o.levels.begin(), o.levels.end()) + 1; }
+
+std::vector<std::vector<cv::Mat>> depth_pyramids(const std::vector<int>& frames, const std::vector<torch::Tensor>& images,
+                                                 const DepthFunction& depth, const c10::Device& device, int levels) {
+  torch::NoGradGuard no_grad;
+  std::vector<std::vector<cv::Mat>> out;
+  for (size_t k0 = 0; k0 < frames.size(); k0 += 16) {
+    const size_t k1 = std::min(frames.size(), k0 + 16);
+    std::vector<torch::Tensor> batch;
+    for (size_t k = k0; k < k1; ++k) batch.push_back(images.at(static_cast<size_t>(frames[k])));
+    const auto d = depth(torch::stack(batch).to(device)).to(torch::kCPU, torch::kFloat32);
+    for (size_t k = k0; k < k1; ++k) out.push_back(depth_pyramid(depth_image(d[static_cast<int64_t>(k - k0)]), levels));
+  }
+  return out;
+}
 
 cv::Mat grey_image(const torch::Tensor& rgb) {
   if (rgb.dim() != 3 || rgb.size(0) != 3) fail("grey_image: expected [3, H, W], got ", rgb.sizes());

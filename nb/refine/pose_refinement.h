@@ -44,6 +44,12 @@ std::vector<WindowEdge> refine_window_edges(const std::vector<WindowEdge>& edges
                                             const DirectAlignmentOptions& options, const c10::Device& device,
                                             RefinementTiming* timing = nullptr);
 
+// The depth net on images[frames[k]], 16 at a time: one depth pyramid of `levels` levels per frame, in order.
+std::vector<std::vector<cv::Mat>> depth_pyramids(const std::vector<int>& frames, const std::vector<torch::Tensor>& images,
+                                                 const DepthFunction& depth, const c10::Device& device, int levels);
+// The number of pyramid levels the options' levels need.
+int pyramid_levels(const DirectAlignmentOptions& options);
+
 // [3, H, W] RGB in [0, 1] -> CV_32F luma (BT.601) in [0, 1].
 cv::Mat grey_image(const torch::Tensor& rgb);
 // [1, H, W] or [H, W] -> CV_32F (a copy).

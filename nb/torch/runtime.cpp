@@ -1,8 +1,11 @@
 #include "nb/torch/runtime.h"
 
 #include <ATen/Parallel.h>
+#include <ATen/autocast_mode.h>
 #include <torch/cuda.h>
+#include <torch/version.h>
 
+#include <fstream>
 #include <string>
 
 #include "nb/base/env_integer.h"
@@ -20,6 +23,45 @@ void set_torch_threads(int n) {
     return true;
   }();
   (void)once;
+}
+
+namespace {
+// libtorch 2.4 made the autocast state per device type; the CPU-only calls before it are deprecated since.
+#if TORCH_VERSION_MAJOR > 2 || (TORCH_VERSION_MAJOR == 2 && TORCH_VERSION_MINOR >= 4)
+bool cpu_autocast_enabled() { return at::autocast::is_autocast_enabled(at::kCPU); }
+void set_cpu_autocast(bool on) { at::autocast::set_autocast_enabled(at::kCPU, on); }
+c10::ScalarType cpu_autocast_dtype() { return at::autocast::get_autocast_dtype(at::kCPU); }
+void set_cpu_autocast_dtype(c10::ScalarType t) { at::autocast::set_autocast_dtype(at::kCPU, t); }
+#else
+bool cpu_autocast_enabled() { return at::autocast::is_cpu_enabled(); }
+void set_cpu_autocast(bool on) { at::autocast::set_cpu_enabled(on); }
+c10::ScalarType cpu_autocast_dtype() { return at::autocast::get_autocast_cpu_dtype(); }
+void set_cpu_autocast_dtype(c10::ScalarType t) { at::autocast::set_autocast_cpu_dtype(t); }
+#endif
+}  // namespace
+
+CpuBfloat16Autocast::CpuBfloat16Autocast(bool enabled) : enabled_(enabled) {
+  if (!enabled_) return;
+  was_enabled_ = cpu_autocast_enabled();
+  was_dtype_ = cpu_autocast_dtype();
+  set_cpu_autocast(true);
+  set_cpu_autocast_dtype(c10::kBFloat16);
+  at::autocast::increment_nesting();
+}
+
+CpuBfloat16Autocast::~CpuBfloat16Autocast() {
+  if (!enabled_) return;
+  if (at::autocast::decrement_nesting() == 0) at::autocast::clear_cache();
+  set_cpu_autocast(was_enabled_);
+  set_cpu_autocast_dtype(was_dtype_);
+}
+
+bool cpu_has_native_bfloat16() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("flags", 0) == 0) return line.find(" avx512_bf16") != std::string::npos || line.find(" amx_bf16") != std::string::npos;
+  return false;
 }
 
 void install_cpu_block_cache_from_env() {

@@ -18,6 +18,23 @@ c10::Device select_device(const std::string& name, const std::string& key = "dev
 // One line for start-up logs: "cpu (2 threads)" or "cuda:0 (<name>)".
 std::string describe_device(const c10::Device& device);
 
+// While alive and `enabled`: CPU ops autocast to bfloat16 (convolutions in bfloat16, results in float32 where
+// autocast keeps them), as torch.autocast("cpu") does; the cast cache is cleared at the end.
+class CpuBfloat16Autocast {
+ public:
+  explicit CpuBfloat16Autocast(bool enabled);
+  ~CpuBfloat16Autocast();
+  CpuBfloat16Autocast(const CpuBfloat16Autocast&) = delete;
+  CpuBfloat16Autocast& operator=(const CpuBfloat16Autocast&) = delete;
+
+ private:
+  bool enabled_, was_enabled_ = false;
+  c10::ScalarType was_dtype_ = c10::kBFloat16;
+};
+// Whether this CPU computes bfloat16 dot products natively (AVX512-BF16 or AMX-BF16 in /proc/cpuinfo); elsewhere
+// bfloat16 is emulated and slower than float32.
+bool cpu_has_native_bfloat16();
+
 // Convolution weights (4-D parameters) of `module` in channels-last (NHWC) memory format, where oneDNN's
 // and cuDNN's convolutions run without reordering; values and shapes are unchanged.
 void to_channels_last(torch::nn::Module& module);

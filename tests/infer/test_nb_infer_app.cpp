@@ -83,9 +83,16 @@ TEST(NbInferApp, RefinementFromTheCommandLineChangesTheOdometry) {
   const auto alone = nlohmann::json::parse(slurp(f.dir + "/net_alone/metrics.json"));
   const auto refined = nlohmann::json::parse(slurp(f.dir + "/refined/metrics.json"));
   EXPECT_EQ(alone.at("pose_refinement"), "off");
-  EXPECT_EQ(refined.at("pose_refinement"), "direct, levels 1 0, 5 iterations each, affine brightness");
+  EXPECT_EQ(refined.at("pose_refinement"),
+            "direct, levels 1 0, 5 iterations each, affine brightness, key-frame tracking every 4 frames, 1500 pixels");
   EXPECT_NE(slurp(f.dir + "/net_alone/odometry.txt"), slurp(f.dir + "/refined/odometry.txt"));
   EXPECT_NE(alone.at("odometry").at("none").at("ate_m"), refined.at("odometry").at("none").at("ate_m"));
+  // --keyframes 0: every window pair aligned instead, another odometry.
+  ASSERT_EQ(run(common + "--refine-levels 1 0 --refine-iterations 5 --keyframes 0 --out " + f.dir + "/windows",
+                f.dir + "/windows.log"), 0) << slurp(f.dir + "/windows.log");
+  EXPECT_EQ(nlohmann::json::parse(slurp(f.dir + "/windows/metrics.json")).at("pose_refinement"),
+            "direct, levels 1 0, 5 iterations each, affine brightness");
+  EXPECT_NE(slurp(f.dir + "/windows/odometry.txt"), slurp(f.dir + "/refined/odometry.txt"));
   // A method without levels (the export has none) is refused by name, not run as off.
   ASSERT_EQ(run(common + "--refine adam --out " + f.dir + "/no_levels", f.dir + "/no_levels.log"), 1);
   EXPECT_NE(slurp(f.dir + "/no_levels.log").find("--refine adam: " + f.model + "'s export refines at no level"),

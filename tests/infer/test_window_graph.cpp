@@ -2,6 +2,7 @@
 // checked on exact window measurements taken from the real KITTI ground truth.
 #include <gtest/gtest.h>
 
+#include "backend/pose_graph/keyframe_graph.h"
 #include "backend/pose_graph/optimiser.h"
 #include "infer/loop_closing.h"
 #include "infer/window_graph.h"
@@ -10,6 +11,7 @@
 #include "nb/geometry/so3.h"
 #include "nb/geometry/window_edges.h"
 #include "nb/io/pose_io.h"
+#include "nb/refine/keyframe_tracking.h"
 #include "support/test_data.h"
 
 namespace {
@@ -67,6 +69,34 @@ TEST(WindowGraph, ChainedOdometryCoversEveryFrame) {
   EXPECT_THROW(nb::chain_window_odometry({}, 3), nb::Error);
 }
 
+// Key-frame tracking's graph: each frame's one edge from its key-frame (nb::keyframe_of), nodes composed along
+// them; a frame with no edge, two edges, or an edge from a later frame is refused.
+TEST(WindowGraph, TrackingGraphComposesEachFramesKeyframeEdge) {
+  NB_REQUIRE_SHARED_DATA();
+  auto gt = nb::read_kitti_poses(nb::test::shared_data("kitti/poses/00.txt"));
+  gt = relative_to_first(std::vector<nb::Pose>(gt.begin(), gt.begin() + 41));
+  std::vector<nb::WindowEdge> edges;
+  for (int j = static_cast<int>(gt.size()) - 1; j > 0; --j) {  // any order
+    const int kf = nb::keyframe_of(j, 4);
+    edges.push_back({kf, kf, j, gt[j].inverse() * gt[kf]});
+  }
+  EXPECT_EQ(nb::keyframe_of(4, 4), 0);  // a key-frame's edge is from the key-frame before it
+  EXPECT_EQ(nb::keyframe_of(5, 4), 4);
+  const nb::posegraph::PoseGraph g = nb::build_tracking_graph(edges, nb::Mat6::Identity());
+  ASSERT_EQ(g.nodes.size(), gt.size());
+  ASSERT_EQ(g.edges.size(), gt.size() - 1);
+  for (const auto& [id, T] : g.nodes) EXPECT_LT((T.matrix() - gt[id].matrix()).norm(), 1e-6) << "node " << id;
+  auto gap = edges;
+  gap.erase(gap.begin() + 20);
+  EXPECT_THROW(nb::build_tracking_graph(gap, nb::Mat6::Identity()), nb::Error);
+  auto twice = edges;
+  twice.push_back(edges.back());
+  EXPECT_THROW(nb::build_tracking_graph(twice, nb::Mat6::Identity()), nb::Error);
+  auto backwards = edges;
+  backwards.front().from = backwards.front().to;
+  EXPECT_THROW(nb::build_tracking_graph(backwards, nb::Mat6::Identity()), nb::Error);
+}
+
 TEST(WindowGraph, LoopEdgeCorrectsDriftedOdometry) {
   NB_REQUIRE_SHARED_DATA();
   // KITTI 07 returns to its start around frame 1090: drifted window edges plus one exact loop edge.
@@ -91,6 +121,59 @@ TEST(WindowGraph, LoopEdgeCorrectsDriftedOdometry) {
   const double after = nb::evaluate_odometry(gt, fixed).ate_m;
   EXPECT_GT(before, 5.0);
   EXPECT_LT(after, 0.3 * before) << "before " << before << " after " << after;
+}
+
+// The key-frame graph (backend/pose_graph/keyframe_graph.h) of a drifting tracking graph on KITTI 07 with one
+// exact loop between two non-key-frames: a quarter of the nodes, the frames placed back exactly, loops merged
+// per key-frame, and the same correction of the drift as the whole graph's solve.
+TEST(WindowGraph, KeyframeGraphSolvesLikeTheWholeTrackingGraph) {
+  NB_REQUIRE_SHARED_DATA();
+  auto gt = relative_to_first(nb::read_kitti_poses(nb::test::shared_data("kitti/poses/07.txt")));
+  const nb::Pose bias = nb::se3::exp((nb::Vec6() << 0, 0, 0.01, 0, 2e-4, 0).finished());
+  std::vector<nb::Pose> drifting{gt[0]};
+  for (size_t k = 1; k < gt.size(); ++k) drifting.push_back(drifting.back() * gt[k - 1].inverse() * gt[k] * bias);
+  const int n = static_cast<int>(gt.size());
+  std::vector<nb::WindowEdge> edges;
+  for (int j = 1; j < n; ++j) {
+    const int kf = nb::keyframe_of(j, 4);
+    edges.push_back({kf, kf, j, drifting[j].inverse() * drifting[kf]});
+  }
+  nb::posegraph::PoseGraph whole = nb::build_tracking_graph(edges, nb::EdgeNoise{}.information());
+  const nb::KeyframeGraph kg = nb::keyframe_graph(whole);
+  EXPECT_EQ(kg.graph.nodes.size(), static_cast<size_t>((n - 2) / 4 + 1));
+  EXPECT_EQ(kg.graph.edges.size(), kg.graph.nodes.size() - 1);
+  EXPECT_EQ(kg.keyframe(1095), 1092);
+  const auto placed = nb::poses_of_all_frames(kg, kg.graph.nodes);
+  ASSERT_EQ(placed.size(), gt.size());
+  for (int k = 0; k < n; ++k) EXPECT_LT((placed[k].matrix() - drifting[k].matrix()).norm(), 1e-6) << "frame " << k;
+
+  const auto loop_edge = [&](int a, int b) {
+    nb::posegraph::Edge e;
+    e.from = a, e.to = b, e.T_from_to = gt[a].inverse() * gt[b], e.kind = nb::posegraph::EdgeKind::loop;
+    e.information = nb::EdgeNoise{0.05, 0.002}.information();
+    return e;
+  };
+  const std::vector<nb::AcceptedLoop> loops{{1093, {loop_edge(1, 1093)}}, {1095, {loop_edge(1, 1095)}},
+                                            {1099, {loop_edge(1097, 1099)}}};  // the last within one key-frame's frames
+  const auto moved = nb::loops_on_keyframes(kg, loops);
+  ASSERT_EQ(moved.size(), 1u);
+  EXPECT_EQ(moved[0].frame, 1092);
+  ASSERT_EQ(moved[0].edges.size(), 2u);
+  EXPECT_EQ(moved[0].edges[1].from, 0);
+  EXPECT_EQ(moved[0].edges[1].to, 1092);
+
+  nb::posegraph::OptimiserOptions o;
+  whole.edges.push_back(loop_edge(1, 1095));
+  nb::posegraph::optimise(whole, o);
+  nb::posegraph::PoseGraph reduced = kg.graph;
+  reduced.edges.push_back(moved[0].edges[1]);
+  nb::posegraph::optimise(reduced, o);
+  const double before = nb::evaluate_odometry(gt, drifting).ate_m;
+  const double after_whole = nb::evaluate_odometry(gt, nb::posegraph::poses_in_id_order(whole)).ate_m;
+  const double after_reduced = nb::evaluate_odometry(gt, nb::poses_of_all_frames(kg, reduced.nodes)).ate_m;
+  EXPECT_GT(before, 5.0);
+  EXPECT_LT(after_whole, 0.3 * before);
+  EXPECT_NEAR(after_reduced, after_whole, 0.05 * after_whole) << "before " << before;
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include "nb/data/kitti_sequence.h"
 #include "nb/geometry/euler.h"
 #include "nb/geometry/window_edges.h"
+#include "nb/base/error.h"
+#include "nb/refine/keyframe_tracking.h"
 #include "nb/refine/pose_refinement.h"
 #include "nb/torch/geometry.h"
 #include "nb/torch/window_dataset.h"
@@ -226,4 +228,59 @@ TEST(PoseRefinementDirect, ChunksOfALongSequenceKeepEachFramesDepthOnce) {
     const nb::Pose T = truth(e.from, e.to);
     EXPECT_LT((e.T_to_from.inverse() * T).translation().norm(), 0.05 * T.translation().norm()) << e.from << " -> " << e.to;
   }
+}
+
+// Key-frame tracking (nb/refine/keyframe_tracking.h) on seven consecutive frames of the tiny world with the
+// renderer's depth, a key-frame every 3: the depth net on frames 0 and 3 only, one alignment per frame, every
+// frame's edge from its key-frame at the renderer's motion although the net's steps are 0.7x long and turned.
+TEST(KeyframeTracking, AlignsEveryFrameToItsKeyframeAtTheMotion) {
+  constexpr int kFrames = 7, kEvery = 3;
+  const std::string root = nb::test::temp_dir("keyframe_tracking_data");
+  nb::test::write_tiny_sequence(root);
+  const nb::KittiSequence seq(root, "00");
+  const auto all = nb::sequence_tensors(seq, 2, kFirst + kFrames, kWidth, kHeight);
+  const std::vector<torch::Tensor> images(all.begin() + kFirst, all.end());
+  std::vector<nb::Pose> T_world(seq.poses().begin() + kFirst, seq.poses().begin() + kFirst + kFrames);
+  const auto truth = [&](int from, int to) { return T_world[static_cast<size_t>(to)].inverse() * T_world[static_cast<size_t>(from)]; };
+  std::vector<nb::WindowEdge> net;
+  const nb::Pose turn = nb::se3::exp((nb::Vec6() << 0, 0, 0, 0, 0.01, 0).finished());
+  for (const auto& window : nb::consecutive_windows(kFrames, kN))
+    for (const auto& [i, j] : nb::pose_edges(kN)) {
+      const int from = window[static_cast<size_t>(i)], to = window[static_cast<size_t>(j)];
+      nb::Pose start = turn * truth(from, to);
+      start.translation() *= 0.7;
+      net.push_back({window.front(), from, to, start});
+    }
+  std::vector<int> depth_frames;
+  const nb::DepthFunction depth = [&](const torch::Tensor& x) {
+    std::vector<torch::Tensor> d;
+    for (int64_t k = 0; k < x.size(0); ++k)
+      for (int f = 0; f < kFrames; ++f)
+        if (torch::equal(x[k], images[static_cast<size_t>(f)])) {
+          depth_frames.push_back(f);
+          const cv::Mat m = seq.depth(2, kFirst + f, kWidth, kHeight);
+          const auto t = torch::from_blob(const_cast<float*>(m.ptr<float>()), {1, kHeight, kWidth}, torch::kFloat32).clone();
+          d.push_back(t.masked_fill(t <= 0, 80.0f));
+        }
+    return torch::stack(d);
+  };
+  nb::KeyframeTrackingOptions tracking;
+  tracking.every = kEvery;
+  nb::RefinementTiming timing;
+  const auto edges =
+      nb::track_keyframes(net, images, depth, tiny_window().K_matrix, preset_options().direct(), tracking, torch::kCPU, &timing);
+  EXPECT_EQ(depth_frames, (std::vector<int>{0, 3}));
+  EXPECT_EQ(timing.pairs, static_cast<size_t>(kFrames - 1));
+  ASSERT_EQ(edges.size(), static_cast<size_t>(kFrames - 1));
+  for (int j = 1; j < kFrames; ++j) {
+    const nb::WindowEdge& e = edges[static_cast<size_t>(j - 1)];
+    EXPECT_EQ(e.from, nb::keyframe_of(j, kEvery));
+    EXPECT_EQ(e.to, j);
+    const nb::Pose T = truth(e.from, e.to), err = e.T_to_from.inverse() * T;
+    EXPECT_LT(err.translation().norm(), 0.05 * T.translation().norm()) << e.from << " -> " << e.to;
+    EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle(), 2e-3) << e.from << " -> " << e.to;
+  }
+  tracking.every = 0;
+  EXPECT_THROW(nb::track_keyframes(net, images, depth, tiny_window().K_matrix, preset_options().direct(), tracking, torch::kCPU),
+               nb::Error);
 }

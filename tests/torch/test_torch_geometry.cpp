@@ -277,6 +277,29 @@ TEST(TorchRuntime, DeviceSelection) {
   }
 }
 
+// A convolution under the guard runs in bfloat16 (its result differs from float32's, within bfloat16's 8-bit
+// mantissa) and the autocast state is as before once the guard ends; disabled, the guard changes nothing.
+TEST(TorchRuntime, CpuBfloat16AutocastIsScopedAndClose) {
+  torch::manual_seed(3);
+  const auto x = torch::randn({2, 8, 16, 16}), w = torch::randn({8, 8, 3, 3});
+  const auto exact = torch::conv2d(x, w);
+  torch::Tensor cast, plain;
+  {
+    const nb::CpuBfloat16Autocast guard(true);
+    cast = torch::conv2d(x, w);
+  }
+  {
+    const nb::CpuBfloat16Autocast guard(false);
+    plain = torch::conv2d(x, w);
+  }
+  EXPECT_EQ(cast.scalar_type(), torch::kBFloat16);
+  const double rel = ((cast.to(torch::kFloat32) - exact).abs().mean() / exact.abs().mean()).item<double>();
+  EXPECT_GT(rel, 1e-5);
+  EXPECT_LT(rel, 2e-2);
+  EXPECT_TRUE(torch::equal(plain, exact));
+  EXPECT_EQ(torch::conv2d(x, w).scalar_type(), torch::kFloat32);  // the guard's scope ended
+}
+
 TEST(WindowDataset, RealKittiFramesWithRescaledIntrinsics) {
   NB_REQUIRE_SHARED_DATA();
   nb::WindowDatasetOptions o;
