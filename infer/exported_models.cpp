@@ -24,6 +24,11 @@ torch::jit::Module load_module(const std::string& path, const c10::Device& devic
   }
   for (const char* attr : {"height", "width", "window", "min_depth", "max_depth", "metadata"})
     if (!m.hasattr(attr)) fail(path, ": not a NeuralBundler export (no attribute '", attr, "')");
+  for (const char* attr : {"height", "width", "window"})
+    if (!m.attr(attr).isInt()) fail(path, ": attribute '", attr, "' is a ", m.attr(attr).tagKind(), ", not an int");
+  for (const char* attr : {"min_depth", "max_depth"})
+    if (!m.attr(attr).isDouble()) fail(path, ": attribute '", attr, "' is a ", m.attr(attr).tagKind(), ", not a float");
+  if (!m.attr("metadata").isString()) fail(path, ": attribute 'metadata' is a ", m.attr("metadata").tagKind(), ", not a string");
   const auto meta = nlohmann::json::parse(m.attr("metadata").toStringRef(), nullptr, false);
   if (meta.is_discarded() || !meta.is_object() || !meta.contains("format") || meta["format"] != "neuralbundler-model-1")
     fail(path, ": unknown export format (expected metadata with format neuralbundler-model-1)");
@@ -44,6 +49,33 @@ T training_setting(const nlohmann::json& meta, const char* section, const char* 
     fail(path, ": metadata training_config.", section, ".", key, " is ", config[section][key].dump(),
          ", not a value of its type");
   }
+}
+
+// One forward on zeros of the declared input size: a module that cannot run on it (a wrong size attribute,
+// the other net's file) fails here, naming the file, and not after all the frames.
+void check_forward(torch::jit::Module& m, const std::string& path, const c10::Device& device, int64_t channels,
+                   const std::vector<int64_t>& expected) {
+  const int64_t H = m.attr("height").toInt(), W = m.attr("width").toInt();
+  if (H <= 0 || W <= 0 || H > 4096 || W > 4096) fail(path, ": input size ", W, "x", H, " (1-4096 a side)");
+  torch::Tensor y;
+  try {
+    torch::NoGradGuard no_grad;
+    const auto out = m.forward({torch::zeros({1, channels, H, W}, torch::TensorOptions().device(device))});
+    if (!out.isTensor()) fail(path, ": forward gives a ", out.tagKind(), ", not a tensor");
+    y = out.toTensor();
+  } catch (const c10::Error& e) {
+    fail(path, ": forward on a [1, ", channels, ", ", H, ", ", W, "] input fails (", std::string(e.what_without_backtrace()).substr(0, 200),
+         "); is this the export's own file?");
+  }
+  if (y.sizes() != c10::IntArrayRef(expected))
+    fail(path, ": forward on a [1, ", channels, ", ", H, ", ", W, "] input gives ", y.sizes(), ", not ", c10::IntArrayRef(expected),
+         "; is this the export's own file?");
+}
+
+std::string export_id(const nlohmann::json& meta, const std::string& path) {
+  if (!meta.contains("export_id")) return "";
+  if (!meta["export_id"].is_string()) fail(path, ": metadata export_id is ", meta["export_id"].dump(), ", not a string");
+  return meta["export_id"].get<std::string>();
 }
 
 }  // namespace
@@ -91,7 +123,14 @@ ExportedModels load_exported_models(const std::string& dir, const c10::Device& d
   if (m.depth.attr("width").toInt() != m.width || m.depth.attr("height").toInt() != m.height)
     fail(depth_path, ": input size ", m.depth.attr("width").toInt(), "x", m.depth.attr("height").toInt(),
          " differs from ", pose_path, "'s ", m.width, "x", m.height);
-  if (m.window < 2) fail(pose_path, ": window ", m.window, " (must be >= 2)");
+  if (m.window < 2 || m.window > 16) fail(pose_path, ": window ", m.window, " (2-16)");
+  m.export_id = export_id(meta, pose_path);
+  const std::string depth_id = export_id(nlohmann::json::parse(m.depth.attr("metadata").toStringRef()), depth_path);
+  if (depth_id != m.export_id)
+    fail(depth_path, " is of export '", depth_id, "', ", pose_path, " of export '", m.export_id,
+         "': the two files come from different exports (an nb_export that did not finish?); export again");
+  check_forward(m.pose, pose_path, device, 3 * m.window, {1, m.window * (m.window - 1), 6});
+  check_forward(m.depth, depth_path, device, 3, {1, 1, m.height, m.width});
   return m;
 }
 

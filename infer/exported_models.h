@@ -18,6 +18,7 @@ struct ExportedModels {
   double min_depth = 0, max_depth = 0;
   int left_camera = 2;                    // the camera the nets were trained on (data.left_camera; 2 if unnamed)
   std::string metadata;                   // JSON (train/model_export.h)
+  std::string export_id;                  // both files' (nb_export); "" for exports older than the id
   // The training config's test-time pose refinement (its `refine` section; off in exports without one)
   // and the photometric term it minimises (`loss.ssim_weight`, `min_reprojection`, `automask`).
   PoseRefinementOptions refine;
@@ -31,8 +32,10 @@ struct ExportedModels {
   DepthFunction depth_function();  // [B, 3, H, W] -> metres [B, 1, H, W], float32
 };
 
-// Loads <dir>/pose_net.pt and <dir>/depth_net.pt. A missing file, a file that is not TorchScript, a module
-// that is not a NeuralBundler export, or two nets that disagree on size or window: nb::Error naming the file.
+// Loads <dir>/pose_net.pt and <dir>/depth_net.pt and runs each once on a zero input of its declared size. A
+// missing file, a file that is not TorchScript, a module that is not a NeuralBundler export (attributes of the
+// wrong type included), a forward that fails or gives the wrong shape (the two files swapped), or two nets of
+// different exports, sizes or windows: nb::Error naming the file.
 ExportedModels load_exported_models(const std::string& dir, const c10::Device& device);
 
 }  // namespace nb

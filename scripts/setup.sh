@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages NeuralBundler needs (idempotent) and builds it in Release.
-# Usage: scripts/setup.sh [build-dir]   (default: build). Set NB_SKIP_APT=1 to skip the install step.
+# Usage: scripts/setup.sh [build-dir]   (default: build). Set NB_SKIP_APT=1 to skip the install step,
+# NB_WERROR=ON to make compiler warnings errors (as CI does).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$root/build}"
@@ -22,5 +23,5 @@ if [ "${NB_SKIP_APT:-0}" != 1 ]; then
   fi
 fi
 
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DNB_WERROR="${NB_WERROR:-OFF}"
 cmake --build "$build" -j "$(nproc)"

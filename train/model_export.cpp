@@ -5,7 +5,10 @@
 #include <torch/csrc/jit/serialization/export.h>
 #include <torch/torch.h>
 
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
+#include <random>
 #include <nlohmann/json.hpp>
 
 #include "nb/base/error.h"
@@ -50,13 +53,23 @@ void add_attributes(torch::jit::Module& m, const ExportShape& shape, int window,
 
 }  // namespace
 
+std::string new_export_id() {
+  std::random_device device;
+  std::mt19937_64 rng((static_cast<uint64_t>(device()) << 32) ^ device() ^
+                      static_cast<uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()));
+  char id[17];
+  std::snprintf(id, sizeof(id), "%016llx", static_cast<unsigned long long>(rng()));
+  return id;
+}
+
 void export_models(DepthNet& depth, PoseNet& pose, const ExportShape& shape, const nlohmann::json& training_config,
-                   const std::string& out_dir) {
+                   const std::string& export_id, const std::string& out_dir) {
   if (shape.width % 32 != 0 || shape.height % 32 != 0)
     fail("export: the input size must be a multiple of 32, got ", shape.width, "x", shape.height);
   const int N = pose->options().window;
   nlohmann::json meta;
   meta["format"] = "neuralbundler-model-1";
+  meta["export_id"] = export_id;
   meta["edge_order"] = nlohmann::json::array();
   for (const auto& [from, to] : pose_edges(N)) meta["edge_order"].push_back({from, to});
   meta["edge_transform"] = "T_to_from: points of view `from` into view `to`, [tx, ty, tz, rx, ry, rz]";

@@ -2,10 +2,15 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
+#include <cstring>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "nb/app/app.h"
+#include "nb/base/error.h"
+#include "nb/io/path_checks.h"
+#include "nb/io/run_lock.h"
 #include "nb/torch/runtime.h"
 #include "nb/models/eval_mode.h"
 #include "train/checkpoint.h"
@@ -13,6 +18,51 @@
 #include "train/model_export.h"
 #include "train/train_config.h"
 #include "train/validation.h"
+
+namespace {
+
+// Temporary files of an export killed before its renames (write_path_atomic's ".tmp.<pid>.<name>" of the
+// files it writes); links are left alone.
+void remove_stale_temporaries(const std::string& out) {
+  namespace fs = std::filesystem;
+  for (const auto& entry : fs::directory_iterator(out)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(".tmp.", 0) != 0 || !entry.is_regular_file() || entry.is_symlink()) continue;
+    for (const char* file : {".pose_net.pt", ".depth_net.pt", ".edge_sigmas.json"})
+      if (name.size() > std::strlen(file) && name.compare(name.size() - std::strlen(file), std::string::npos, file) == 0) {
+        fs::remove(entry.path());
+        std::cout << "nb_export: removed " << entry.path().string() << ", left by an export that did not finish\n";
+      }
+  }
+}
+
+// The residuals of the edges nb_infer will use (refined as the config says: nb_infer --refine auto) on the
+// training sequences.
+nb::EdgeSigmas calibrated_sigmas(const nb::TrainConfig& cfg, nb::DepthNet& depth, nb::PoseNet& pose,
+                                 nb::CalibrationInput calibration) {
+  calibration.width = cfg.data.width;
+  calibration.height = cfg.data.height;
+  calibration.window = cfg.pose.window;
+  calibration.camera = cfg.data.left_camera;
+  std::vector<std::unique_ptr<nb::KittiSequence>> seqs;
+  std::vector<const nb::KittiSequence*> views;
+  for (const auto& name : cfg.train_sequences) {
+    seqs.push_back(std::make_unique<nb::KittiSequence>(cfg.data.root, name));
+    views.push_back(seqs.back().get());
+  }
+  nb::EvalMode eval(*pose), eval_depth(*depth);
+  const auto net_for = [&](const nb::KittiSequence& seq) {
+    return nb::nets_pose_function(depth, pose, seq, calibration.camera, calibration.width, calibration.height, cfg.loss,
+                                  cfg.refine);
+  };
+  const nb::EdgeSigmas s = nb::calibrate_edge_sigmas(net_for, views, calibration);
+  std::cout << "nb_export: edge sigmas from " << s.local_edges << " window edges and " << s.loop_edges
+            << " crossed loop edges: local t " << s.local.head<3>().transpose() << " m, r " << s.local.tail<3>().transpose()
+            << " rad; loop t " << s.loop.head<3>().transpose() << " m, r " << s.loop.tail<3>().transpose() << " rad\n";
+  return s;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App cli("Export trained nets as TorchScript modules for nb_infer and Python", "nb_export");
@@ -35,30 +85,28 @@ int main(int argc, char** argv) {
     nb::DepthNet depth(cfg.depth);
     nb::PoseNet pose(cfg.pose);
     const nb::TrainState state = nb::load_checkpoint_nets(checkpoint, depth, pose);
-    nb::export_models(depth, pose, {cfg.data.width, cfg.data.height}, nb::train_config_to_json(cfg), out);
-    if (calibrate) {
-      calibration.width = cfg.data.width;
-      calibration.height = cfg.data.height;
-      calibration.window = cfg.pose.window;
-      calibration.camera = cfg.data.left_camera;
-      std::vector<std::unique_ptr<nb::KittiSequence>> seqs;
-      std::vector<const nb::KittiSequence*> views;
-      for (const auto& name : cfg.train_sequences) {
-        seqs.push_back(std::make_unique<nb::KittiSequence>(cfg.data.root, name));
-        views.push_back(seqs.back().get());
-      }
-      nb::EvalMode eval(*pose), eval_depth(*depth);
-      // The edges nb_infer will use: refined as the export's config says (nb_infer --refine auto).
-      const auto net_for = [&](const nb::KittiSequence& seq) {
-        return nb::nets_pose_function(depth, pose, seq, calibration.camera, calibration.width, calibration.height,
-                                      cfg.loss, cfg.refine);
-      };
-      const nb::EdgeSigmas s = nb::calibrate_edge_sigmas(net_for, views, calibration);
-      nb::write_edge_sigmas((std::filesystem::path(out) / "edge_sigmas.json").string(), s);
-      std::cout << "nb_export: edge sigmas from " << s.local_edges << " window edges and " << s.loop_edges
-                << " crossed loop edges: local t " << s.local.head<3>().transpose() << " m, r "
-                << s.local.tail<3>().transpose() << " rad; loop t " << s.loop.head<3>().transpose() << " m, r "
-                << s.loop.tail<3>().transpose() << " rad\n";
+    // One export per folder at a time; the files land together or the old export stays: calibrate first (in
+    // memory), then the nets and the sigmas, all carrying one export id that nb_infer checks.
+    nb::create_output_dir(out);
+    const nb::RunLock lock(out);
+    std::vector<nb::NamedPath> outputs;
+    for (const char* file : {"pose_net.pt", "depth_net.pt", "edge_sigmas.json"}) {
+      outputs.push_back({"--out", (std::filesystem::path(out) / file).string()});
+      if (std::filesystem::is_symlink(outputs.back().path))
+        nb::fail(outputs.back().path, ": a link; nb_export writes the model folder's own files, never through links");
+    }
+    nb::check_outputs({{"--checkpoint", nb::checkpoint_path(checkpoint)}}, outputs);
+    remove_stale_temporaries(out);
+    const std::string export_id = nb::new_export_id();
+    std::optional<nb::EdgeSigmas> sigmas;
+    if (calibrate) sigmas = calibrated_sigmas(cfg, depth, pose, calibration);
+    nb::export_models(depth, pose, {cfg.data.width, cfg.data.height}, nb::train_config_to_json(cfg), export_id, out);
+    const std::string sigmas_path = (std::filesystem::path(out) / "edge_sigmas.json").string();
+    if (sigmas) {
+      sigmas->export_id = export_id;
+      nb::write_edge_sigmas(sigmas_path, *sigmas);
+    } else if (std::filesystem::remove(sigmas_path)) {
+      std::cout << "nb_export: removed " << sigmas_path << " (it calibrated the nets this export replaces)\n";
     }
     std::cout << "nb_export: step " << state.step << " of " << checkpoint << " -> " << out
               << "/{pose_net.pt,depth_net.pt} (window " << cfg.pose.window << ", input " << cfg.data.width << "x"

@@ -229,11 +229,14 @@ struct Information {
   std::string name;
 };
 
-Information edge_information(const Options& o, const std::string& sigmas_path) {
+Information edge_information(const Options& o, const std::string& sigmas_path, const std::string& export_id) {
   Information info{o.local.information(), o.loop.information(), o.information == "identity" ? "identity" : "sigmas"};
   if (o.information == "identity") info.local = info.loop = nb::Mat6::Identity();
   if (o.information == "calibrated" || (o.information == "auto" && fs::exists(sigmas_path))) {
     const nb::EdgeSigmas s = nb::read_edge_sigmas(sigmas_path);
+    if (s.export_id != export_id)
+      nb::fail(sigmas_path, ": calibrated the nets of export '", s.export_id, "', the folder's nets are of export '",
+               export_id, "' (left by an earlier export): run nb_export --calibrate again, or give --information sigmas");
     info.local = s.local_information(), info.loop = s.loop_information();
     info.name = "calibrated (" + sigmas_path + ")";
   }
@@ -412,7 +415,7 @@ int run(const Options& o) {
   std::vector<nb::NamedPath> outputs;
   for (const char* file : {"odometry.txt", "optimised.txt", "loops.txt", "graph.g2o", "metrics.json", "top_view.png"})
     outputs.push_back({"--out", (out / file).string()});
-  const Information info = edge_information(o, c.sigmas_path);
+  const Information info = edge_information(o, c.sigmas_path, c.models.export_id);
   const nb::posegraph::OptimiserOptions oo = backend_options(o);
   nb::place::LoopDetectorConfig lc;
   if (!o.loops_config.empty()) lc = nb::place::load_loop_detector_config(o.loops_config);

@@ -31,6 +31,7 @@ void write_edge_sigmas(const std::string& path, const EdgeSigmas& s) {
   j["loop"] = std::vector<double>(s.loop.data(), s.loop.data() + 6);
   j["local_edges"] = s.local_edges;
   j["loop_edges"] = s.loop_edges;
+  if (!s.export_id.empty()) j["export_id"] = s.export_id;
   write_file_atomic(path, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
 }
 
@@ -55,6 +56,10 @@ EdgeSigmas read_edge_sigmas(const std::string& path) {
     if (!j.contains(key)) continue;
     if (!j[key].is_number_unsigned()) fail(path, ": key '", key, "' is ", j[key].dump(), ", not a count");
     *n = j[key].get<size_t>();
+  }
+  if (j.contains("export_id")) {
+    if (!j["export_id"].is_string()) fail(path, ": key 'export_id' is ", j["export_id"].dump(), ", not a string");
+    s.export_id = j["export_id"].get<std::string>();
   }
   return s;
 }

@@ -1,7 +1,7 @@
 // nb_infer and nb_train on bad input (NB_WITH_TORCH): models whose window or size disagree, --frames
-// beyond the sequence, bad calibration, unwritable output folders, a malformed NB_CPU_CACHE_MIB; all
-// named before any work. The models are stand-ins with the exported attributes and an identity forward:
-// every check comes first.
+// beyond the sequence, bad calibration, unwritable output folders, a malformed NB_CPU_CACHE_MIB, files of two
+// exports; all named before any work. The models are stand-ins with the exported attributes and a forward
+// that gives the exported nets' shapes: every check comes first.
 #include <torch/script.h>
 
 #include <filesystem>
@@ -24,7 +24,10 @@ void save_model(const std::string& path, int64_t width, int64_t height, int64_t 
   m.register_attribute("min_depth", c10::FloatType::get(), 0.5);
   m.register_attribute("max_depth", c10::FloatType::get(), 80.0);
   m.register_attribute("metadata", c10::StringType::get(), metadata);
-  m.define("def forward(self, x):\n  return x\n");
+  // The shapes the exported nets give: depth [B, 1, H, W], pose [B, N(N-1), 6].
+  const bool depth = fs::path(path).filename() == "depth_net.pt";
+  m.define(depth ? "def forward(self, x):\n  return x[:, 0:1]\n"
+                 : "def forward(self, x):\n  return torch.zeros([x.size(0), " + std::to_string(window * (window - 1)) + ", 6])\n");
   fs::create_directories(fs::path(path).parent_path());
   m.save(path);
 }
@@ -50,6 +53,34 @@ TEST(BadInputInfer, ModelsThatDisagreeAreNamed) {
   const InferCase window("infer_window", 64, 2);
   EXPECT_TRUE(exits_with(window.infer(""), 1, "depth_net.pt: window 2 differs from " + window.model + "/pose_net.pt's 3"));
   EXPECT_TRUE(exits_with(InferCase("infer_width", 128).infer(""), 1, "depth_net.pt: input size 128x32 differs from"));
+}
+
+// Files of two exports (an nb_export killed between its renames, edge sigmas of the nets it replaced), the two
+// nets swapped, or an attribute of the wrong type: named, before any frame is read.
+TEST(BadInputInfer, FilesOfAnotherExportAndSwappedNetsAreNamed) {
+  const auto meta = [](const std::string& id) { return R"({"format": "neuralbundler-model-1", "export_id": ")" + id + "\"}"; };
+  const InferCase c("two_exports");
+  save_model(c.model + "/pose_net.pt", 64, 32, 3, meta("aaaa"));
+  save_model(c.model + "/depth_net.pt", 64, 32, 3, meta("bbbb"));
+  EXPECT_TRUE(exits_with(c.infer(""), 1, c.model + "/depth_net.pt is of export 'bbbb', " + c.model + "/pose_net.pt of export 'aaaa'"));
+  save_model(c.model + "/depth_net.pt", 64, 32, 3, meta("aaaa"));
+  const std::string sigmas = R"({"local": [0.1, 0.1, 0.1, 0.01, 0.01, 0.01], "loop": [1, 1, 1, 0.1, 0.1, 0.1], "export_id": "cccc"})";
+  write_text(c.model + "/edge_sigmas.json", sigmas);
+  EXPECT_TRUE(exits_with(c.infer(""), 1, c.model + "/edge_sigmas.json: calibrated the nets of export 'cccc', the folder's nets are of export 'aaaa'"));
+  EXPECT_EQ(read_text(c.model + "/edge_sigmas.json"), sigmas);
+  fs::remove(c.model + "/edge_sigmas.json");
+  fs::copy_file(c.model + "/depth_net.pt", c.model + "/pose_net.pt", fs::copy_options::overwrite_existing);
+  EXPECT_TRUE(exits_with(c.infer(""), 1, c.model + "/pose_net.pt: forward on a [1, 9, 32, 64] input gives [1, 1, 32, 64], not [1, 6, 6]"));
+
+  const InferCase typed("attribute_type");
+  torch::jit::Module m(c10::QualifiedName("__torch__.nbtest.Typed"));
+  for (const char* attr : {"height", "width"}) m.register_attribute(attr, c10::IntType::get(), int64_t{32});
+  m.register_attribute("window", c10::StringType::get(), std::string("three"));
+  for (const char* attr : {"min_depth", "max_depth"}) m.register_attribute(attr, c10::FloatType::get(), 1.0);
+  m.register_attribute("metadata", c10::StringType::get(), std::string(kMetadata));
+  m.define("def forward(self, x):\n  return x\n");
+  m.save(typed.model + "/pose_net.pt");
+  EXPECT_TRUE(exits_with(typed.infer(""), 1, typed.model + "/pose_net.pt: attribute 'window' is a String, not an int"));
 }
 
 TEST(BadInputInfer, FramesBeyondTheSequenceAreNamed) {

@@ -99,6 +99,56 @@ TEST(NbInferApp, RefinementFromTheCommandLineChangesTheOdometry) {
             std::string::npos) << slurp(f.dir + "/no_levels.log");
 }
 
+// --keyframe-graph: the key-frames alone are optimised (a quarter of the nodes), every frame still output; it
+// needs key-frame tracking.
+TEST(NbInferApp, KeyframeGraphOptimisesTheKeyframesAndOutputsEveryFrame) {
+  const Fixture& f = fixture();
+  const std::string common = bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --vocab " +
+                             f.vocab + " --information identity --refine-levels 1 0 --refine-iterations 5 ";
+  const std::string log = f.dir + "/kfg.log";
+  ASSERT_EQ(run(common + "--keyframe-graph --online --out " + f.dir + "/kfg", log), 0) << slurp(log);
+  EXPECT_NE(slurp(log).find("key-frame graph of 75 nodes and 74 edges (of 300 and 299)"), std::string::npos) << slurp(log);
+  std::ifstream optimised(f.dir + "/kfg/optimised.txt");
+  std::string line;
+  int lines = 0;
+  while (std::getline(optimised, line)) ++lines;
+  EXPECT_EQ(lines, 300);
+  EXPECT_EQ(run(bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --keyframe-graph --out " +
+                    f.dir + "/kfg_off", log), 1);
+  EXPECT_NE(slurp(log).find("--keyframe-graph needs key-frame tracking"), std::string::npos) << slurp(log);
+}
+
+// nb_export lands as one unit: its files carry one export id (nb_infer refuses a pair from two exports), a
+// link among its outputs is refused (the checkpoint it points at stays), temporaries of a killed export and
+// the sigmas of the nets it replaces are removed.
+TEST(NbExportApp, AnExportLandsAsOneUnit) {
+  const Fixture& f = fixture();
+  namespace fs = std::filesystem;
+  const std::string exporter = bin + "/train/nb_export --checkpoint " + f.dir + "/train --out ", log = f.dir + "/export.log";
+  const std::string a = f.dir + "/export_a", b = f.dir + "/export_b";
+  ASSERT_EQ(run(exporter + a, log), 0) << slurp(log);
+  fs::create_directories(b);
+  std::ofstream(b + "/.tmp.99999.depth_net.pt") << "left by a killed export";
+  std::ofstream(b + "/edge_sigmas.json") << "{}";
+  ASSERT_EQ(run(exporter + b, log), 0) << slurp(log);
+  EXPECT_FALSE(fs::exists(b + "/.tmp.99999.depth_net.pt"));
+  EXPECT_FALSE(fs::exists(b + "/edge_sigmas.json"));
+  EXPECT_NE(slurp(log).find("removed " + b + "/edge_sigmas.json"), std::string::npos) << slurp(log);
+  fs::copy_file(a + "/pose_net.pt", b + "/pose_net.pt", fs::copy_options::overwrite_existing);
+  const std::string infer = bin + "/infer/nb_infer --data " + f.data + " --seq 09 --frames 20 --model ";
+  EXPECT_EQ(run(infer + b + " --out " + f.dir + "/mixed", log), 1);
+  EXPECT_NE(slurp(log).find("the two files come from different exports"), std::string::npos) << slurp(log);
+  EXPECT_EQ(run(infer + a + " --out " + f.dir + "/whole", log), 0) << slurp(log);
+
+  const std::string linked = f.dir + "/export_linked", checkpoint = f.dir + "/train/checkpoint.pt";
+  fs::create_directories(linked);
+  fs::create_symlink(checkpoint, linked + "/pose_net.pt");
+  const std::string before = slurp(checkpoint);
+  EXPECT_EQ(run(exporter + linked, log), 1);
+  EXPECT_NE(slurp(log).find(linked + "/pose_net.pt: a link"), std::string::npos) << slurp(log);
+  EXPECT_EQ(slurp(checkpoint), before);
+}
+
 TEST(NbInferApp, BadInputsAreNamedBeforeAnyWork) {
   const Fixture& f = fixture();
   const std::string infer = bin + "/infer/nb_infer --data " + f.data + " --seq 09 ", log = f.dir + "/bad.log";

@@ -56,8 +56,12 @@ TEST(ModelExport, TorchScriptGivesTheTrainingModulesOutputsInCppAndPython) {
   config.data.width = 128;
   config.data.height = 64;
   config.train_sequences = {"00", "01"};
-  nb::export_models(nets.depth, nets.pose, {128, 64}, nb::train_config_to_json(config), dir);
+  const std::string id = nb::new_export_id();
+  EXPECT_EQ(id.size(), 16u);
+  EXPECT_NE(id, nb::new_export_id());
+  nb::export_models(nets.depth, nets.pose, {128, 64}, nb::train_config_to_json(config), id, dir);
   EXPECT_TRUE(nets.depth->is_training()) << "the net's mode is restored";
+  EXPECT_EQ(nb::load_exported_models(dir, c10::Device(c10::kCPU)).export_id, id);
 
   torch::jit::Module pose = torch::jit::load(dir + "/pose_net.pt"), depth = torch::jit::load(dir + "/depth_net.pt");
   EXPECT_EQ(pose.attr("window").toInt(), 3);
@@ -67,6 +71,7 @@ TEST(ModelExport, TorchScriptGivesTheTrainingModulesOutputsInCppAndPython) {
   EXPECT_DOUBLE_EQ(depth.attr("max_depth").toDouble(), 80.0);
   const auto metadata = nlohmann::json::parse(pose.attr("metadata").toStringRef());
   EXPECT_EQ(metadata.at("format"), "neuralbundler-model-1");
+  EXPECT_EQ(metadata.at("export_id"), id);
   EXPECT_EQ(metadata.at("edge_order"), nlohmann::json::parse("[[0,1],[0,2],[1,0],[1,2],[2,0],[2,1]]"));
   EXPECT_EQ(metadata.at("training_config").at("data").at("width"), 128);
   // Sequence names keep their type: "00", not 0 (the Python check below reads them too).
@@ -149,7 +154,8 @@ TEST(ModelExport, InferLoaderReadsTheTrainingConfigsRefinement) {
   const auto save = [&](const std::string& training_config) {
     for (const char* file : {"pose_net.pt", "depth_net.pt"}) {
       torch::jit::Module m("__torch__.Stand");
-      m.define("def forward(self, x):\n  return x\n");
+      m.define(std::string(file) == "depth_net.pt" ? "def forward(self, x):\n  return x[:, 0:1]\n"
+                                                   : "def forward(self, x):\n  return torch.zeros([x.size(0), 6, 6])\n");
       for (const char* attr : {"height", "width"}) m.register_attribute(attr, c10::IntType::get(), int64_t{64});
       m.register_attribute("window", c10::IntType::get(), int64_t{3});
       for (const char* attr : {"min_depth", "max_depth"}) m.register_attribute(attr, c10::FloatType::get(), 1.0);
