@@ -1,5 +1,8 @@
 # Pose-graph back-end (backend/pose_graph/optimiser_config.h): these are the built-in defaults of
 # OptimiserOptions. Read by nb_posegraph --config (its flags override) and read_optimiser_options().
+# nb_infer without --posegraph-config runs these with two changes, since loop closing must survive false
+# loops: robust huber and reject_outlier_loops true. nb_infer --paper runs the paper's back-end: these with
+# init odometry (robust none, no rejection).
 # Start: odometry (the poses as given) | chordal (Carlone et al., ICRA 2015; with a robust kernel or
 # rejection it leaves out the loops that contradict it) | auto (chordal when the graph has loops, unless
 # the poses as given fit the edges it keeps better). From odometry, large rotation errors (torus3D,

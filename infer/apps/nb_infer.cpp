@@ -44,7 +44,7 @@ struct Options {
   std::string posegraph_config, robust, init, loop_edges = "auto", information = "auto", refine = "auto";
   size_t frames = 0;
   int camera = -1;  // -1: the export's left camera
-  bool online = false, keyframe_graph = false;
+  bool online = false, keyframe_graph = false, paper = false;
   std::vector<int> refine_levels;  // non-empty: these levels instead of the export's
   int refine_iterations = 0;       // > 0: instead of the export's
   nb::KeyframeTrackingOptions tracking;  // every 0: the window refinement
@@ -407,7 +407,20 @@ void evaluate(const Checked& c, const fs::path& out, const std::vector<nb::Pose>
                     links, "sequence " + c.seq.name() + ": " + std::to_string(accepted.size()) + " loops", caption);
 }
 
-int run(const Options& o) {
+// --paper: the paper's inference, each choice one of the flags it excludes.
+Options paper_inference(Options o) {
+  if (!o.paper) return o;
+  o.online = true;            // a solve at every accepted loop
+  o.information = "identity"; // no information matrices
+  o.robust = "none";          // plain Levenberg-Marquardt, no rejection
+  o.init = "odometry";        // from the chained odometry
+  o.loop_edges = "crossed";   // the two crossed windows
+  o.refine = "off";           // the pose net's edges
+  return o;
+}
+
+int run(const Options& options) {
+  const Options o = paper_inference(options);
   // Everything that can be wrong with the inputs is checked before any work starts.
   const c10::Device device = nb::select_device(o.device, "--device");
   Checked c = checked_inputs(o, device);
@@ -496,11 +509,11 @@ int main(int argc, char** argv) {
   cli.add_option("--seq", o.seq, "Sequence name, e.g. 09")->required();
   cli.add_option("--vocab", o.vocab, "ORB vocabulary (nb_vocab binary or DBoW2 text); without it no loop closing");
   cli.add_option("--loops-config", o.loops_config, "Loop detector YAML (configs/loops.yaml)");
-  cli.add_option("--loop-edges", o.loop_edges,
+  auto* loop_edges = cli.add_option("--loop-edges", o.loop_edges,
                  "Loop edges: crossed (the paper's crossed windows) | pnp | both | refined (the crossed windows aligned "
                  "directly from the PnP pose) | auto (refined with the direct refinement on, else crossed)")
       ->check(CLI::IsMember({"auto", "crossed", "pnp", "both", "refined"}));
-  cli.add_flag("--online", o.online, "Optimise the graph of the frames so far at every accepted loop (the paper)");
+  auto* online = cli.add_flag("--online", o.online, "Optimise the graph of the frames so far at every accepted loop (the paper)");
   cli.add_flag("--keyframe-graph", o.keyframe_graph,
                "Optimise the key-frames only (with key-frame tracking): loop edges moved onto them, the other frames "
                "placed from their key-frame");
@@ -511,16 +524,16 @@ int main(int argc, char** argv) {
   cli.add_option("--device", o.device, "cpu | cuda | auto")->check(CLI::IsMember({"cpu", "cuda", "auto"}));
   cli.add_option("--posegraph-config", o.posegraph_config,
                  "Back-end YAML (configs/posegraph.yaml); default: its defaults with robust huber and loop rejection");
-  cli.add_option("--robust", o.robust, "Robust kernel on loop edges: none | huber | cauchy (rejection unless none)")
+  auto* robust = cli.add_option("--robust", o.robust, "Robust kernel on loop edges: none | huber | cauchy (rejection unless none)")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
-  cli.add_option("--init", o.init, "Pose graph initialisation: auto | odometry | chordal (default: the --posegraph-config's)")
+  auto* init = cli.add_option("--init", o.init, "Pose graph initialisation: auto | odometry | chordal (default: the --posegraph-config's)")
       ->check(CLI::IsMember({"auto", "odometry", "chordal"}));
-  cli.add_option("--information", o.information,
+  auto* information = cli.add_option("--information", o.information,
                  "Edge information: calibrated (MODEL/edge_sigmas.json from nb_export --calibrate) | sigmas "
                  "(diagonal from the --*-sigma-* options) | identity (the paper) | auto (calibrated when the file "
                  "exists, else sigmas)")
       ->check(CLI::IsMember({"auto", "calibrated", "sigmas", "identity"}));
-  cli.add_option("--refine", o.refine,
+  auto* refine = cli.add_option("--refine", o.refine,
                  "Pose refinement: auto (the export's training config, its refine section) | off (the pose net alone) | "
                  "direct | adam (that method at the export's levels)")
       ->check(CLI::IsMember({"auto", "off", "direct", "adam"}));
@@ -548,5 +561,14 @@ int main(int argc, char** argv) {
   cli.add_option("--local-sigma-r", o.local.rot_sigma_rad, "Window edge rotation sigma (rad)")->check(CLI::PositiveNumber);
   cli.add_option("--loop-sigma-t", o.loop.trans_sigma_m, "Loop edge translation sigma (m)")->check(CLI::PositiveNumber);
   cli.add_option("--loop-sigma-r", o.loop.rot_sigma_rad, "Loop edge rotation sigma (rad)")->check(CLI::PositiveNumber);
+  cli.add_flag("--paper", o.paper,
+               "The paper's inference: --online, --information identity, --robust none (plain Levenberg-Marquardt, no "
+               "rejection), --init odometry, --loop-edges crossed, --refine off")
+      ->excludes(online)
+      ->excludes(loop_edges)
+      ->excludes(robust)
+      ->excludes(init)
+      ->excludes(information)
+      ->excludes(refine);
   return nb::run_app(cli, argc, argv, [&] { return run(o); }, nb::set_torch_threads);
 }

@@ -99,6 +99,22 @@ TEST(NbInferApp, RefinementFromTheCommandLineChangesTheOdometry) {
             std::string::npos) << slurp(f.dir + "/no_levels.log");
 }
 
+// --paper: the paper's inference in one flag (the pose net's edges, identity information, plain LM, online,
+// crossed loop edges); it excludes the flags it sets.
+TEST(NbInferApp, PaperRunsThePapersInference) {
+  const Fixture& f = fixture();
+  const std::string common = bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --vocab " +
+                             f.vocab + " --paper ", log = f.dir + "/paper.log";
+  ASSERT_EQ(run(common + "--out " + f.dir + "/paper", log), 0) << slurp(log);
+  const auto m = nlohmann::json::parse(slurp(f.dir + "/paper/metrics.json"));
+  EXPECT_EQ(m.at("pose_refinement"), "off");
+  EXPECT_EQ(m.at("online_solves").size(), m.at("loops").at("accepted").get<size_t>());
+  EXPECT_NE(slurp(log).find("edge information identity"), std::string::npos) << slurp(log);
+  EXPECT_NE(slurp(log).find("(crossed edges"), std::string::npos) << slurp(log);
+  EXPECT_NE(run(common + "--robust huber --out " + f.dir + "/paper_huber", log), 0);
+  EXPECT_NE(slurp(log).find("excludes"), std::string::npos) << slurp(log);
+}
+
 // --keyframe-graph: the key-frames alone are optimised (a quarter of the nodes), every frame still output; it
 // needs key-frame tracking.
 TEST(NbInferApp, KeyframeGraphOptimisesTheKeyframesAndOutputsEveryFrame) {
