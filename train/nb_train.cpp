@@ -6,6 +6,7 @@
 #include "nb/app/app.h"
 #include "nb/config/config_reader.h"
 #include "nb/torch/runtime.h"
+#include "train/train_config.h"
 #include "train/trainer.h"
 
 int main(int argc, char** argv) {
@@ -19,6 +20,10 @@ int main(int argc, char** argv) {
   std::string master;
   cli.add_option("config", config_path, "YAML config (configs/*.yaml)")->required();
   cli.add_option("--set", overrides, "Override a setting by its YAML key path, e.g. --set optim.lr=2e-4");
+  cli.add_flag_callback("--help-settings", [] {
+    std::cout << nb::settings_markdown();
+    throw CLI::Success();
+  }, "Print every config key with its type, default, range and meaning (docs/settings.md), then exit");
   cli.add_flag("--resume", resume, "Continue from <out_dir>/checkpoint.pt");
   cli.add_flag("--validate", validate_only, "Only score <out_dir>/checkpoint.pt on the val and select sequences");
   auto* group = cli.add_option_group("Distributed (also WORLD_SIZE, RANK, LOCAL_RANK, MASTER_ADDR, MASTER_PORT)");

@@ -63,4 +63,13 @@ YAML::Node train_config_to_yaml(const TrainConfig& config);
 // The same as JSON, each value with its C++ type (sequence names "00" stay strings): an export's metadata.
 nlohmann::json train_config_to_json(const TrainConfig& config);
 
+// One setting as the settings reference states it.
+struct SettingDoc {
+  std::string key, type, default_value, range, help;  // default: JSON; range: "" where any value of the type is read
+};
+// Every setting of TrainConfig, in the config's order.
+std::vector<SettingDoc> settings_reference();
+// The reference as docs/settings.md holds it (nb_train --help-settings prints it).
+std::string settings_markdown();
+
 }  // namespace nb

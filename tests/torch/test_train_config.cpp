@@ -2,7 +2,10 @@
 // values the reader rejects naming the key instead of passing them on to libtorch.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -150,3 +153,28 @@ data: {root: /nonexistent, train_sequences: ["00"], val_sequences: ["10"], selec
 }
 
 }  // namespace
+
+// docs/settings.md is nb_train --help-settings' output: regenerate it (build/train/nb_train --help-settings >
+// docs/settings.md) when a setting changes. Every key the config writes is in it, with its help and a range
+// where the reader checks one.
+TEST(TrainConfig, SettingsReferenceIsDocsSettingsMd) {
+  std::ifstream in(preset_path("../docs/settings.md"));
+  ASSERT_TRUE(in) << "docs/settings.md is missing";
+  const std::string docs((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(docs, nb::settings_markdown()) << "docs/settings.md is out of date: build/train/nb_train --help-settings > docs/settings.md";
+  const auto reference = nb::settings_reference();
+  const YAML::Node written = nb::train_config_to_yaml(nb::TrainConfig{});
+  size_t keys = 0;
+  for (const auto& top : written) keys += top.second.IsMap() ? top.second.size() : 1;
+  EXPECT_EQ(reference.size(), keys);
+  for (const nb::SettingDoc& d : reference) {
+    EXPECT_FALSE(d.help.empty()) << d.key;
+    EXPECT_EQ(d.help.find('|'), std::string::npos) << d.key << ": a '|' breaks the table";
+  }
+  const auto window = std::find_if(reference.begin(), reference.end(), [](const auto& d) { return d.key == "data.window"; });
+  ASSERT_NE(window, reference.end());
+  EXPECT_EQ(window->range, "2 to 10");
+  EXPECT_EQ(window->default_value, "3");
+  EXPECT_EQ(window->type, "integer");
+  EXPECT_NE(error_with("data", "window", "11").find("'data.window' = 11 is outside [2, 10]"), std::string::npos);
+}
