@@ -10,6 +10,7 @@
 #include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -410,9 +411,6 @@ std::string parameter_checksum(const Model& m) {
   return hex(h);
 }
 
-// Every rank starts from rank 0's parameters and buffers (as DDP does) at the same step, on a dataset
-// of the same size (else the ranks' epochs would end at different steps), then hooks the gradient
-// buckets onto the parameters.
 // Rank 0's `value`; true on every rank when some rank's own value differs from it.
 std::pair<double, bool> rank0_value_differs(Communicator& comm, double value, const std::string& what) {
   std::vector<torch::Tensor> t{torch::tensor({value}, torch::kFloat64).to(comm.device())};
@@ -421,6 +419,9 @@ std::pair<double, bool> rank0_value_differs(Communicator& comm, double value, co
   return {value0, any_rank(&comm, value0 != value, what)};
 }
 
+// Every rank starts from rank 0's parameters and buffers (as DDP does) at the same step, on a dataset
+// of the same size (else the ranks' epochs would end at different steps), then hooks the gradient
+// buckets onto the parameters.
 void start_data_parallel(DataParallel& dp, Model& m, size_t windows) {
   auto& comm = *dp.comm;
   const auto [windows0, data_differs] = rank0_value_differs(comm, static_cast<double>(windows), "the start-up dataset check");
@@ -474,10 +475,188 @@ void print_start(const TrainConfig& c, const Model& m, const DataParallel& dp, c
             << "\n";
 }
 
+// The validated sequences, opened and checked before the first step: rank 0 keeps them; every rank checks
+// the selection routes, so each names a refusal (not only rank 0, leaving the others waiting).
+std::vector<std::unique_ptr<KittiSequence>> opened_validation_sequences(const TrainConfig& c, const c10::Device& device,
+                                                                        bool lead) {
+  std::vector<std::unique_ptr<KittiSequence>> out;
+  for (const auto& s : validated_sequences(c)) {
+    const bool select = std::find(c.select_sequences.begin(), c.select_sequences.end(), s) != c.select_sequences.end();
+    if (!lead && !select) continue;
+    auto seq = std::make_unique<KittiSequence>(c.data.root, s);
+    check_validation_sequence(*seq, validation_input(c, device, false));
+    if (select) CheckpointSelection::check_route(*seq, static_cast<size_t>(c.val_max_frames));
+    if (lead) out.push_back(std::move(seq));
+  }
+  return out;
+}
+
+// Rank 0's outputs of a run (the other ranks write none): the checkpoint, the kept best/, log.jsonl and the
+// validations, with the run lock on out_dir, taken before anything there is written.
+class RunOutputs {
+ public:
+  RunOutputs(const TrainConfig& c, const YAML::Node& resolved, Model& m, DataParallel& dp, const c10::Device& device,
+             bool lead, bool resume, std::vector<std::unique_ptr<KittiSequence>> val_seqs)
+      : c_(c), resolved_(resolved), m_(m), dp_(dp), device_(device), lead_(lead), val_seqs_(std::move(val_seqs)),
+        earlier_best_(lead && !resume), saved_step_(resume ? m.state.step : -1) {
+    if (!lead) return;
+    const std::string log_path = (std::filesystem::path(c.out_dir) / "log.jsonl").string();
+    create_output_dir(c.out_dir);
+    lock_.emplace(c.out_dir);
+    remove_stale_temporaries(c.out_dir);
+    remove_stale_temporaries(best_checkpoint_dir(c.out_dir));  // no such folder: nothing to remove
+    truncate_log(log_path, resume ? m.state.step : -1);
+    if (!c.select_sequences.empty()) {
+      selection_.emplace(c.select_sequences, c.out_dir, c.val_max_frames);
+      if (resume) selection_->restore(m.state.step);
+    }
+    log_.emplace(log_path);
+  }
+
+  // The checkpoint of the step reached (once per step). A fresh run removes an earlier run's best/ when it
+  // first saves (a run refused at start-up keeps it).
+  void save() {
+    if (!lead_ || saved_step_ == m_.state.step) return;
+    if (earlier_best_) remove_earlier_best(c_.out_dir);
+    earlier_best_ = false;
+    save_checkpoint(c_.out_dir, m_.depth, m_.pose, m_.optimiser, m_.state, resolved_, m_.average ? &*m_.average : nullptr);
+    saved_step_ = m_.state.step;
+  }
+
+  // Rank 0 validates (trajectories val_<seq>.txt, log lines, best/); every rank meets at the barrier.
+  void validate(size_t epoch, TrainResult& result) {
+    result.validation.clear();
+    for (const auto& seq : val_seqs_) {
+      const auto v = validate_sequence(m_.scored_depth(), m_.scored_pose(), *seq, validation_input(c_, device_, false));
+      print_validation(v);
+      write_kitti_poses((std::filesystem::path(c_.out_dir) / ("val_" + v.sequence + ".txt")).string(), v.trajectory);
+      log_->line(validation_json(m_.state.step, epoch, v));
+      result.validation.push_back(v);
+    }
+    if (selection_) keep_best(epoch, result);
+    if (dp_.comm) dp_.comm->barrier("waiting for rank 0's validation");
+  }
+
+  void log_line(const nlohmann::json& line) {
+    if (log_) log_->line(line);
+  }
+  const std::optional<CheckpointSelection>& selection() const { return selection_; }
+
+ private:
+  // After a validation: the nets are kept in best/ when their mean t_err on the selection split is the lowest yet.
+  void keep_best(size_t epoch, const TrainResult& result) {
+    const double score = selection_->score(result.validation);
+    const bool best = selection_->offer(m_.state.step, score);
+    if (best) {
+      save();  // the run's checkpoint first: best/ is never of a later step than the one a resume starts from
+      TrainState kept = m_.state;
+      kept.selection_t_err_pct = score;
+      kept.selection_sequences = selection_->names();
+      create_output_dir(selection_->dir());
+      save_checkpoint(selection_->dir(), m_.depth, m_.pose, m_.optimiser, kept, resolved_, m_.average ? &*m_.average : nullptr);
+    }
+    char line[256];
+    std::snprintf(line, sizeof line, "select: mean t_err %.2f%% on %s; kept: step %lld (%.2f%%)%s", score,
+                  selection_->names().c_str(), selection_->best_step(), selection_->best_score(), best ? ", this one" : "");
+    std::cerr << line << '\n';
+    log_->line({{"type", "select"}, {"step", m_.state.step}, {"epoch", epoch}, {"sequences", selection_->names()},
+                {"t_err_pct", score}, {"best_step", selection_->best_step()}, {"best_t_err_pct", selection_->best_score()}});
+  }
+
+  const TrainConfig& c_;
+  const YAML::Node& resolved_;
+  Model& m_;
+  DataParallel& dp_;
+  const c10::Device device_;
+  const bool lead_;
+  std::vector<std::unique_ptr<KittiSequence>> val_seqs_;
+  std::optional<RunLock> lock_;
+  std::optional<CheckpointSelection> selection_;
+  std::optional<RunLog> log_;
+  bool earlier_best_;
+  long long saved_step_;
+};
+
+// Why the step loop ended.
+struct LoopEnd {
+  bool stopping = false, budget_spent = false, validated_last = false;
+};
+
+// The steps from the one reached to `total`, epoch by epoch: losses logged every log_every steps, validations
+// and checkpoints on their schedules; every rank stops at the same step (a signal on any rank, or any rank's
+// clock past the budget).
+LoopEnd run_steps(const TrainConfig& c, Model& m, WindowLoader& loader, DataParallel& dp, RunOutputs& outputs,
+                  const c10::Device& device, long long per_epoch, long long total, bool validating, TrainResult& result,
+                  const StopSignals& stop, const std::function<double()>& minutes, std::optional<ProgressBar>& bar) {
+  TrainState& state = m.state;
+  const auto break_line = [&] {
+    if (bar) bar->break_line();
+  };
+  Interval interval;
+  LoopEnd end;
+  while (state.step < total && !end.stopping && !end.budget_spent) {
+    const size_t epoch = static_cast<size_t>(state.step / per_epoch);
+    loader.start_epoch(epoch, static_cast<size_t>(state.step % per_epoch));
+    while (state.step < total) {
+      auto batch = loader.next();
+      if (!batch) break;
+      StepResult step;
+      try {
+        step = train_step(c, m, *batch, device, total, dp);
+      } catch (const Error&) {
+        break_line();
+        throw;
+      }
+      end.validated_last = false;
+      interval.add(step.terms);
+      if (state.step % c.log_every == 0 || state.step == total) {
+        const auto means = interval.take_means();
+        result.losses.push_back(means.at("loss"));
+        if (bar) {
+          bar->update(state.step, means);
+          outputs.log_line(train_json(state.step, epoch, step.lr, step.lr * c.pose_lr_scale, means, bar->rate_per_second(), minutes()));
+        }
+      }
+      if (c.validate_every > 0 && state.step % c.validate_every == 0 && validating) {
+        break_line();
+        outputs.validate(epoch, result);
+        end.validated_last = true;
+      }
+      if (state.step % c.checkpoint_every == 0) outputs.save();  // after the validation: a kill during it loses no candidate
+      end.stopping = any_rank(dp.comm.get(), stop.received() != 0, "the stop-signal check");
+      if (end.stopping) break;
+      if (any_rank(dp.comm.get(), c.max_minutes > 0 && minutes() >= c.max_minutes, "the time-budget check")) {
+        end.budget_spent = true;
+        break;
+      }
+    }
+    if (c.validate_every == 0 && validating && !end.stopping && !end.validated_last) {
+      break_line();
+      outputs.validate(epoch, result);
+      end.validated_last = true;
+    }
+  }
+  break_line();
+  return end;
+}
+
+// The closing line: how the run ended, where its checkpoints are, its peak memory.
+void print_end(const std::string& who, int signal, bool budget_spent, const TrainConfig& c, const Model& m,
+               const DataParallel& dp, const std::optional<CheckpointSelection>& selection, double minutes, bool lead) {
+  const auto [rss, peak] = process_memory_mib();
+  std::cerr << who << (signal == SIGTERM ? "terminated" : signal ? "interrupted" : budget_spent ? "time budget spent" : "done")
+            << " at step " << m.state.step << " after " << minutes << " min"
+            << (lead ? "; checkpoint " + checkpoint_path(c.out_dir) : std::string())
+            << (selection && selection->best_step() >= 0 ? "; kept (best on " + selection->names() + "): " +
+                    checkpoint_path(selection->dir()) + ", step " + std::to_string(selection->best_step())
+                                                         : std::string())
+            << "; peak memory " << peak << " MiB"
+            << (dp.comm ? "; parameter checksum " + parameter_checksum(m) : std::string()) << "\n";
+}
+
 }  // namespace
 
 TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& dist) {
-  namespace fs = std::filesystem;
   if (c.threads > 0) set_torch_threads(c.threads);
   const c10::Device device = training_device(c, dist);
   torch::manual_seed(c.seed);
@@ -498,158 +677,33 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   WindowLoader loader(dataset, loader_options);
   const long long per_epoch = static_cast<long long>(loader.batches_per_epoch());
   const long long total = c.max_steps > 0 ? c.max_steps : per_epoch * c.epochs;
-  const std::vector<std::string> validated = validated_sequences(c);
-  std::vector<std::unique_ptr<KittiSequence>> val_seqs;
-  for (const auto& s : validated) {
-    const bool select = std::find(c.select_sequences.begin(), c.select_sequences.end(), s) != c.select_sequences.end();
-    if (!lead && !select) continue;
-    auto seq = std::make_unique<KittiSequence>(c.data.root, s);
-    // Every rank checks the selection routes, so each names a refusal (not only rank 0, leaving the others lost).
-    if (select) CheckpointSelection::check_route(*seq, static_cast<size_t>(c.val_max_frames));
-    if (lead) val_seqs.push_back(std::move(seq));
-  }
+  auto val_seqs = opened_validation_sequences(c, device, lead);
+  const bool validating = !validated_sequences(c).empty();  // the same on every rank: they meet at its barrier
 
   Model m(c, device, resume, lead);
-  TrainState& state = m.state;
   if (dp.comm) start_data_parallel(dp, m, dataset.size());
-  const std::string log_path = (fs::path(c.out_dir) / "log.jsonl").string();
-  std::optional<RunLock> lock;  // one run per out_dir, taken before anything there is written
-  if (lead) {
-    create_output_dir(c.out_dir);
-    lock.emplace(c.out_dir);
-    remove_stale_temporaries(c.out_dir);
-    remove_stale_temporaries(best_checkpoint_dir(c.out_dir));  // no such folder: nothing to remove
-    truncate_log(log_path, resume ? state.step : -1);
-  }
-  std::optional<CheckpointSelection> selection;
-  if (lead && !c.select_sequences.empty()) {
-    selection.emplace(c.select_sequences, c.out_dir, c.val_max_frames);
-    if (resume) selection->restore(state.step);
-  }
-
+  RunOutputs outputs(c, resolved, m, dp, device, lead, resume, std::move(val_seqs));
   const std::string who = dp.comm ? "nb_train: rank " + std::to_string(rank) + " of " + std::to_string(world) + ": " : "nb_train: ";
   print_start(c, m, dp, loader, dataset.size(), device, per_epoch, total, resume, who);
 
-  std::optional<RunLog> log;
-  if (lead) log.emplace(log_path);
-  // A fresh run removes an earlier run's best/ when it first saves (a run refused at start-up keeps it).
-  bool earlier_best = lead && !resume;
-  long long saved_step = resume ? state.step : -1;
-  const auto save = [&] {
-    if (!lead || saved_step == state.step) return;
-    if (earlier_best) remove_earlier_best(c.out_dir);
-    earlier_best = false;
-    save_checkpoint(c.out_dir, m.depth, m.pose, m.optimiser, state, resolved, m.average ? &*m.average : nullptr);
-    saved_step = state.step;
-  };
-  TrainResult result;
-  // After a validation: the nets are kept in best/ when their mean t_err on the selection split is the lowest yet.
-  const auto keep_best = [&](size_t epoch) {
-    const double score = selection->score(result.validation);
-    const bool best = selection->offer(state.step, score);
-    if (best) {
-      save();  // the run's checkpoint first: best/ is never of a later step than the one a resume starts from
-      TrainState kept = state;
-      kept.selection_t_err_pct = score;
-      kept.selection_sequences = selection->names();
-      create_output_dir(selection->dir());
-      save_checkpoint(selection->dir(), m.depth, m.pose, m.optimiser, kept, resolved, m.average ? &*m.average : nullptr);
-    }
-    char line[256];
-    std::snprintf(line, sizeof line, "select: mean t_err %.2f%% on %s; kept: step %lld (%.2f%%)%s", score,
-                  selection->names().c_str(), selection->best_step(), selection->best_score(), best ? ", this one" : "");
-    std::cerr << line << '\n';
-    log->line({{"type", "select"}, {"step", state.step}, {"epoch", epoch}, {"sequences", selection->names()},
-               {"t_err_pct", score}, {"best_step", selection->best_step()}, {"best_t_err_pct", selection->best_score()}});
-  };
-  const auto validate = [&](size_t epoch) {
-    result.validation.clear();
-    for (const auto& seq : val_seqs) {
-      const auto v = validate_sequence(m.scored_depth(), m.scored_pose(), *seq, validation_input(c, device, false));
-      print_validation(v);
-      write_kitti_poses((fs::path(c.out_dir) / ("val_" + v.sequence + ".txt")).string(), v.trajectory);
-      log->line(validation_json(state.step, epoch, v));
-      result.validation.push_back(v);
-    }
-    if (selection) keep_best(epoch);
-    if (dp.comm) dp.comm->barrier("waiting for rank 0's validation");
-  };
-  const bool validating = !validated.empty();  // the same on every rank: they meet at its barrier
-
   const StopSignals stop;
   const auto start_time = std::chrono::steady_clock::now();
-  const auto minutes = [&] {
+  const std::function<double()> minutes = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count() / 60.0;
   };
   std::optional<ProgressBar> bar;
-  if (lead) bar.emplace("train", total, state.step);
-  const auto break_line = [&] {
-    if (bar) bar->break_line();
-  };
-  Interval interval;
-  bool stopping = false, budget_spent = false, validated_last = false;
-
-  while (state.step < total && !stopping && !budget_spent) {
-    const size_t epoch = static_cast<size_t>(state.step / per_epoch);
-    loader.start_epoch(epoch, static_cast<size_t>(state.step % per_epoch));
-    while (state.step < total) {
-      auto batch = loader.next();
-      if (!batch) break;
-      StepResult step;
-      try {
-        step = train_step(c, m, *batch, device, total, dp);
-      } catch (const Error&) {
-        break_line();
-        throw;
-      }
-      validated_last = false;
-      interval.add(step.terms);
-      if (state.step % c.log_every == 0 || state.step == total) {
-        const auto means = interval.take_means();
-        result.losses.push_back(means.at("loss"));
-        if (lead) {
-          bar->update(state.step, means);
-          log->line(train_json(state.step, epoch, step.lr, step.lr * c.pose_lr_scale, means, bar->rate_per_second(), minutes()));
-        }
-      }
-      if (c.validate_every > 0 && state.step % c.validate_every == 0 && validating) {
-        break_line();
-        validate(epoch);
-        validated_last = true;
-      }
-      if (state.step % c.checkpoint_every == 0) save();  // after the validation: a kill during it loses no candidate
-      // Every rank stops at the same step: a signal on any rank, or any rank's clock past the budget.
-      stopping = any_rank(dp.comm.get(), stop.received() != 0, "the stop-signal check");
-      if (stopping) break;
-      if (any_rank(dp.comm.get(), c.max_minutes > 0 && minutes() >= c.max_minutes, "the time-budget check")) {
-        budget_spent = true;
-        break;
-      }
-    }
-    if (c.validate_every == 0 && validating && !stopping && !validated_last) {
-      break_line();
-      validate(epoch);
-      validated_last = true;
-    }
-  }
-  break_line();
-  save();
-  if (!validated_last && !stopping && validating) validate(static_cast<size_t>(state.step / per_epoch));
-  const auto [rss, peak] = process_memory_mib();
+  if (lead) bar.emplace("train", total, m.state.step);
+  TrainResult result;
+  const LoopEnd end = run_steps(c, m, loader, dp, outputs, device, per_epoch, total, validating, result, stop, minutes, bar);
+  outputs.save();
+  if (!end.validated_last && !end.stopping && validating) outputs.validate(static_cast<size_t>(m.state.step / per_epoch), result);
   // A rank stopped by a peer's signal reports SIGTERM: it was told to stop.
-  const int signal = stopping ? (stop.received() ? stop.received() : SIGTERM) : 0;
-  std::cerr << who << (signal == SIGTERM ? "terminated" : signal ? "interrupted" : budget_spent ? "time budget spent" : "done")
-            << " at step " << state.step << " after " << minutes() << " min"
-            << (lead ? "; checkpoint " + checkpoint_path(c.out_dir) : std::string())
-            << (selection && selection->best_step() >= 0 ? "; kept (best on " + selection->names() + "): " +
-                    checkpoint_path(selection->dir()) + ", step " + std::to_string(selection->best_step())
-                                                         : std::string())
-            << "; peak memory " << peak << " MiB"
-            << (dp.comm ? "; parameter checksum " + parameter_checksum(m) : std::string()) << "\n";
-  result.steps = state.step;
-  if (selection) {
-    result.best_step = selection->best_step();
-    result.best_t_err_pct = selection->best_score();
+  const int signal = end.stopping ? (stop.received() ? stop.received() : SIGTERM) : 0;
+  print_end(who, signal, end.budget_spent, c, m, dp, outputs.selection(), minutes(), lead);
+  result.steps = m.state.step;
+  if (outputs.selection()) {
+    result.best_step = outputs.selection()->best_step();
+    result.best_t_err_pct = outputs.selection()->best_score();
   }
   result.interrupted = signal != 0;
   result.stop_signal = signal;

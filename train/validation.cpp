@@ -1,5 +1,7 @@
 #include "train/validation.h"
 
+#include <filesystem>
+
 #include <torch/nn/functional/upsampling.h>
 
 #include <algorithm>
@@ -20,6 +22,17 @@ size_t frames_scored(const KittiSequence& seq, const ValidationInput& in) {
 }
 
 }  // namespace
+
+void check_validation_sequence(const KittiSequence& seq, const ValidationInput& in) {
+  if (!seq.has_poses())
+    fail("sequence ", seq.dir(), ": no ground truth (poses/", seq.name(), ".txt beside sequences/); validating it needs "
+         "it (data.val_sequences / data.select_sequences)");
+  for (size_t t = 0; t < frames_scored(seq, in); ++t) {
+    const std::string image = seq.image_path(in.left_camera, t);
+    if (!std::filesystem::is_regular_file(image))
+      fail(image, ": image not found (frame ", t, " of validation sequence ", seq.name(), ")");
+  }
+}
 
 PoseFunction nets_pose_function(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, int camera, int width,
                                 int height, const WindowLossOptions& loss, const PoseRefinementOptions& refine) {

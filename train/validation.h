@@ -25,6 +25,10 @@ struct ValidationInput {
   WindowLossOptions loss;        // the photometric term the refinement minimises
 };
 
+// Before training: the sequence has ground truth and every frame validation will read (its first max_frames,
+// the left camera) exists; nb::Error naming the file otherwise, so that no run fails after its steps.
+void check_validation_sequence(const KittiSequence& seq, const ValidationInput& in);
+
 struct DepthErrors {
   size_t frames = 0;
   double abs_rel = 0, rmse = 0, a1 = 0;  // a1: fraction with max(d/gt, gt/d) < 1.25

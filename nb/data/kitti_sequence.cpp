@@ -15,6 +15,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// "1241x376, 3 channels of 8 bits" for messages.
+std::string describe_image(const cv::Mat& m) {
+  const int bits = m.depth() == CV_8U || m.depth() == CV_8S ? 8 : m.depth() == CV_16U || m.depth() == CV_16S ? 16 : 32;
+  return std::to_string(m.cols) + "x" + std::to_string(m.rows) + ", " + std::to_string(m.channels()) + " channel" +
+         (m.channels() == 1 ? "" : "s") + " of " + std::to_string(bits) + " bits";
+}
+
 std::string frame_file(size_t frame, const std::string& ext) {
   char name[32];
   std::snprintf(name, sizeof(name), "%06zu", frame);
@@ -66,16 +73,17 @@ KittiSequence::KittiSequence(const std::string& root, const std::string& seq, bo
     if (fs::exists(image_path(cam, times_.size())))
       fail((fs::path(dir_) / "times.txt").string(), ": ", times_.size(), " timestamps, but ", image_path(cam, times_.size()),
            " exists (one timestamp per frame)");
-  // The native size comes from the first image present (cameras 2, then 0).
+  // Each camera's format from its first image; the native size from the first camera present (2, 0, 3, 1).
   for (int cam : {2, 0, 3, 1}) {
-    const std::vector<size_t> frames = available_frames(cam);
-    if (frames.empty()) continue;
-    const std::string path = image_path(cam, frames.front());
+    size_t first = 0;
+    while (first < times_.size() && !fs::exists(image_path(cam, first))) ++first;
+    if (first == times_.size()) continue;
+    const std::string path = image_path(cam, first);
     const cv::Mat probe = cv::imread(path, cv::IMREAD_UNCHANGED);
     if (probe.empty()) fail("cannot read image ", path);
-    width_ = probe.cols;
-    height_ = probe.rows;
-    break;
+    if (probe.depth() != CV_8U) fail(path, ": ", describe_image(probe), " (8-bit grey or colour images expected)");
+    formats_[static_cast<size_t>(cam)] = {probe.cols, probe.rows, probe.type(), path};
+    if (width_ == 0) width_ = probe.cols, height_ = probe.rows;
   }
   const std::string calib_path = (fs::path(dir_) / "calib.txt").string();
   if (fs::exists(calib_path)) {
@@ -128,8 +136,14 @@ cv::Mat KittiSequence::image(int camera, size_t frame, bool colour, int width, i
   if (frame >= size()) fail("frame ", frame, " out of range: sequence ", seq_, " has ", size(), " frames");
   const std::string path = image_path(camera, frame);
   if (!fs::exists(path)) fail("image not found: ", path);
-  cv::Mat img = cv::imread(path, colour ? cv::IMREAD_COLOR : cv::IMREAD_GRAYSCALE);
+  cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (img.empty()) fail("cannot read image ", path);
+  const ImageFormat& f = formats_[static_cast<size_t>(camera)];
+  if (img.cols != f.width || img.rows != f.height || img.type() != f.type)
+    fail(path, ": ", describe_image(img), ", but ", f.first, " is ", describe_image(cv::Mat(f.height, f.width, f.type)),
+         " (every frame of a camera has one size and format)");
+  if (colour && img.channels() != 3) cv::cvtColor(img, img, img.channels() == 1 ? cv::COLOR_GRAY2BGR : cv::COLOR_BGRA2BGR);
+  if (!colour && img.channels() != 1) cv::cvtColor(img, img, img.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
   if (width > 0 && height > 0 && (img.cols != width || img.rows != height))
     cv::resize(img, img, cv::Size(width, height), 0, 0, cv::INTER_AREA);
   return img;

@@ -2,6 +2,7 @@
 // <root>/poses/XX.txt (ground truth, optional). The synthetic world (nb_synth) writes the same layout;
 // images are NNNNNN.png, or NNNNNN.pnm (binary PNM, fast to decode) in nb_prepare's frame caches.
 #pragma once
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,7 +37,8 @@ class KittiSequence {
   // Frames of `camera` whose image exists (for partial folders).
   std::vector<size_t> available_frames(int camera) const;
   // Image of `camera` (0-3) at `frame`, resized to (width, height) if given (0 = native), as 8-bit
-  // BGR (colour = true; grey images are expanded) or grey. Missing or unreadable: nb::Error with the path.
+  // BGR (colour = true; grey images are expanded) or grey. Missing or unreadable, or of another size or format
+  // (channels, bits) than the camera's first frame: nb::Error with the path (and the first frame's).
   cv::Mat image(int camera, size_t frame, bool colour = true, int width = 0, int height = 0) const;
   // Ground-truth depth of `camera` (depth_<camera>/NNNNNN.png, KITTI's 16-bit depth x 256, as nb_synth
   // writes it): CV_32F metres, 0 = unknown, resized (nearest) to (width, height) if given. Missing
@@ -54,6 +56,12 @@ class KittiSequence {
   std::optional<KittiCalib> calib_;
   std::vector<Pose> poses_;
   int width_ = 0, height_ = 0;
+  // Per camera, its first frame's size and OpenCV type, which every frame of that camera must have.
+  struct ImageFormat {
+    int width = 0, height = 0, type = -1;
+    std::string first;  // that frame's path
+  };
+  std::array<ImageFormat, 4> formats_;
 };
 
 // "<root>/sequences/<seq>" and "<root>/poses/<seq>.txt".

@@ -4,6 +4,8 @@
 // that gives the exported nets' shapes: every check comes first.
 #include <torch/script.h>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <filesystem>
 
 #include "badinput/fixtures.h"
@@ -88,6 +90,27 @@ TEST(BadInputInfer, FramesBeyondTheSequenceAreNamed) {
   EXPECT_TRUE(exits_with(c.infer("--frames 1000"), 1, "--frames 1000: sequence " + c.data + "/sequences/00 has only 40 frames"));
   fs::remove(c.data + "/sequences/00/image_2/000017.png");
   EXPECT_TRUE(exits_with(c.infer(""), 1, "image_2/000017.png: image not found (frame 17 of 40)"));
+}
+
+// A frame of another size (frame 0 included: it is the reference), a grey frame among colour ones, a 16-bit
+// frame: named with its path and the first frame's, before any frame is aligned.
+TEST(BadInputInfer, FramesOfAnotherSizeOrFormatAreNamed) {
+  const InferCase c("frame_formats");
+  const std::string frames = c.data + "/sequences/00/image_2/";
+  const auto replace = [&](const std::string& name, const cv::Mat& image) { cv::imwrite(frames + name, image); };
+  replace("000017.png", cv::Mat(32, 48, CV_8UC3, cv::Scalar(9, 9, 9)));
+  EXPECT_TRUE(exits_with(c.infer(""), 1, frames + "000017.png: 48x32, 3 channels of 8 bits, but " + frames +
+                                              "000000.png is 64x32, 3 channels of 8 bits"));
+  replace("000017.png", cv::Mat(32, 64, CV_8UC1, cv::Scalar(9)));
+  EXPECT_TRUE(exits_with(c.infer(""), 1, frames + "000017.png: 64x32, 1 channel of 8 bits, but "));
+  replace("000017.png", cv::Mat(32, 64, CV_16UC3, cv::Scalar(900, 900, 900)));
+  EXPECT_TRUE(exits_with(c.infer(""), 1, frames + "000017.png: 64x32, 3 channels of 16 bits, but "));
+  replace("000017.png", cv::Mat(32, 64, CV_8UC3, cv::Scalar(9, 9, 9)));
+  replace("000000.png", cv::Mat(16, 64, CV_8UC3, cv::Scalar(9, 9, 9)));
+  EXPECT_TRUE(exits_with(c.infer(""), 1, frames + "000001.png: 64x32, 3 channels of 8 bits, but " + frames +
+                                              "000000.png is 64x16"));
+  replace("000000.png", cv::Mat(32, 64, CV_16UC3, cv::Scalar(900, 900, 900)));
+  EXPECT_TRUE(exits_with(c.infer(""), 1, frames + "000000.png: 64x32, 3 channels of 16 bits (8-bit grey or colour images expected)"));
 }
 
 TEST(BadInputInfer, BadCalibrationAndInputFoldersAreNamed) {

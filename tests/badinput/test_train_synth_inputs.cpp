@@ -38,6 +38,26 @@ TEST(BadInputTrain, AConfigInsideItsOwnOutDirIsNotOverwritten) {
   EXPECT_EQ(read_text(config), text);
 }
 
+// A validation sequence missing a frame or its ground truth is refused before the first step (it used to
+// fail after all of them, without a final checkpoint).
+TEST(BadInputTrain, AValidationSequenceMissingAFrameOrPosesIsRefusedBeforeTraining) {
+  if (!fs::exists(app("train/nb_train"))) GTEST_SKIP() << "nb_train not built";
+  const std::string dir = temp_dir("badinput_train_val_sequence"), data = dir + "/data";
+  ASSERT_EQ(run_command(app("nb/nb_synth") + " --out " + data + " --seq 00 --frames 40 --seed 1 --width 128 --height 64").exit_code, 0);
+  fs::copy(data + "/sequences/00", data + "/sequences/01", fs::copy_options::recursive);
+  fs::copy_file(data + "/poses/00.txt", data + "/poses/01.txt");
+  fs::remove(data + "/sequences/01/image_2/000017.png");
+  const std::string train = app("train/nb_train") + " " + tiny_config() + " --threads 1 --set data.root=" + data +
+                            " --set 'data.val_sequences=[\"01\"]' --set optim.max_steps=100000 --set out_dir=" + dir + "/run";
+  EXPECT_TRUE(exits_with(run_command(train), 1,
+                         data + "/sequences/01/image_2/000017.png: image not found (frame 17 of validation sequence 01)"));
+  EXPECT_FALSE(fs::exists(dir + "/run/checkpoint.pt"));
+  fs::copy_file(data + "/sequences/00/image_2/000017.png", data + "/sequences/01/image_2/000017.png");
+  fs::remove(data + "/poses/01.txt");
+  EXPECT_TRUE(exits_with(run_command(train), 1, "sequences/01: no ground truth (poses/01.txt beside sequences/)"));
+  EXPECT_FALSE(fs::exists(dir + "/run/checkpoint.pt"));
+}
+
 TEST(BadInputSynth, ASequenceNameThatLeavesOutIsRefused) {
   const std::string dir = temp_dir("badinput_synth_escape");
   const CommandResult r = run_command(app("nb/nb_synth") + " --threads 1 --out " + dir + "/data --seq ../../escape --frames 3");
