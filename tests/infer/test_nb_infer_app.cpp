@@ -8,6 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
+#include <vector>
 
 #include "support/test_data.h"
 
@@ -28,26 +30,31 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-// Built once: the dataset (train 00 open, held-out 09 looped), a vocabulary, the exported tiny model.
+// Built once for all the test processes of a build (each ctest test is a process): the dataset (train 00
+// open, held-out 09 looped), a vocabulary, the tiny model trained and exported. `dir`: this process's outputs.
 struct Fixture {
-  std::string dir, data, model, vocab;
+  std::string dir, data, model, vocab, train;
 };
 
 const Fixture& fixture() {
   static const Fixture f = [] {
-    Fixture f;
-    f.dir = nb::test::temp_dir("nb_infer_app");
-    f.data = f.dir + "/data", f.model = f.dir + "/model", f.vocab = f.dir + "/vocab.bin";
-    const std::string log = f.dir + "/setup.log";
-    const std::string synth = bin + "/nb/nb_synth --out " + f.data + " --threads 2 ";
-    EXPECT_EQ(run(synth + "--seq 00 --frames 120 --width 128 --height 64 --seed 11 --route open", log), 0) << slurp(log);
-    EXPECT_EQ(run(synth + "--seq 09 --frames 300 --seed 6 --route loop --min-speed 8", log), 0) << slurp(log);
-    EXPECT_EQ(run(bin + "/backend/nb_vocab --sequences " + f.data + "/sequences/09 --k 10 --L 4 --stride 3 --out " +
-                      f.vocab, log), 0) << slurp(log);
-    EXPECT_EQ(run(bin + "/train/nb_train " + std::string(NB_SOURCE_DIR) + "/configs/tiny.yaml --set data.root=" + f.data +
-                      " --set out_dir=" + f.dir + "/train --set optim.max_steps=80", log), 0) << slurp(log);
-    EXPECT_EQ(run(bin + "/train/nb_export --checkpoint " + f.dir + "/train --out " + f.model, log), 0) << slurp(log);
-    return f;
+    const std::vector<std::string> tools{bin + "/nb/nb_synth", bin + "/backend/nb_vocab", bin + "/train/nb_train",
+                                         bin + "/train/nb_export"};
+    const std::string shared = nb::test::shared_temp_dir("nb_infer_app", tools, [&](const std::string& d) {
+      const std::string log = d + "/setup.log", data = d + "/data";
+      const auto must = [&](const std::string& cmd) {
+        if (run(cmd, log) != 0) throw std::runtime_error(cmd + " failed:\n" + slurp(log));
+      };
+      const std::string synth = bin + "/nb/nb_synth --out " + data + " --threads 2 ";
+      must(synth + "--seq 00 --frames 120 --width 128 --height 64 --seed 11 --route open");
+      must(synth + "--seq 09 --frames 300 --seed 6 --route loop --min-speed 8");
+      must(bin + "/backend/nb_vocab --sequences " + data + "/sequences/09 --k 10 --L 4 --stride 3 --out " + d + "/vocab.bin");
+      must(bin + "/train/nb_train " + std::string(NB_SOURCE_DIR) + "/configs/tiny.yaml --set data.root=" + data +
+           " --set out_dir=" + d + "/train --set optim.max_steps=80");
+      must(bin + "/train/nb_export --checkpoint " + d + "/train --out " + d + "/model");
+    });
+    return Fixture{nb::test::temp_dir("nb_infer_app"), shared + "/data", shared + "/model", shared + "/vocab.bin",
+                   shared + "/train"};
   }();
   return f;
 }
@@ -140,7 +147,7 @@ TEST(NbInferApp, KeyframeGraphOptimisesTheKeyframesAndOutputsEveryFrame) {
 TEST(NbExportApp, AnExportLandsAsOneUnit) {
   const Fixture& f = fixture();
   namespace fs = std::filesystem;
-  const std::string exporter = bin + "/train/nb_export --checkpoint " + f.dir + "/train --out ", log = f.dir + "/export.log";
+  const std::string exporter = bin + "/train/nb_export --checkpoint " + f.train + " --out ", log = f.dir + "/export.log";
   const std::string a = f.dir + "/export_a", b = f.dir + "/export_b";
   ASSERT_EQ(run(exporter + a, log), 0) << slurp(log);
   fs::create_directories(b);
@@ -156,7 +163,7 @@ TEST(NbExportApp, AnExportLandsAsOneUnit) {
   EXPECT_NE(slurp(log).find("the two files come from different exports"), std::string::npos) << slurp(log);
   EXPECT_EQ(run(infer + a + " --out " + f.dir + "/whole", log), 0) << slurp(log);
 
-  const std::string linked = f.dir + "/export_linked", checkpoint = f.dir + "/train/checkpoint.pt";
+  const std::string linked = f.dir + "/export_linked", checkpoint = f.train + "/checkpoint.pt";
   fs::create_directories(linked);
   fs::create_symlink(checkpoint, linked + "/pose_net.pt");
   const std::string before = slurp(checkpoint);
