@@ -100,7 +100,9 @@ TEST(VocabularyIo, MalformedFilesNameFileAndLine) {
   EXPECT_NE(message(write("byte.txt", 9, "0 1 " + std::string(31 * 2, ' ') + "300")).find("byte.txt:9:"),
             std::string::npos);
   EXPECT_NE(message(write("header.txt", 1, "9 3 7 0")).find("header.txt:1:"), std::string::npos);
-  EXPECT_NE(message(write("parent.txt", 4, "900 1" + std::string(" 1", 32) + " 0.5")).find("parent.txt:4:"),
+  std::string ones;  // the 32 descriptor bytes of a node line, each " 1"
+  for (int k = 0; k < 32; ++k) ones += " 1";
+  EXPECT_NE(message(write("parent.txt", 4, "900 1" + ones + " 0.5")).find("parent.txt:4:"),
             std::string::npos);
   // A truncated binary file.
   const Vocabulary v = load_vocabulary(test::shared_data("vocab/orb_small_voc.txt"));
