@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
   bool with_full = true;
   cli.add_option("--run", run, "nb_infer output folder (graph.g2o, odometry.txt, loops.txt)")->required();
   cli.add_option("--gt", gt_path, "Ground-truth poses (KITTI format)")->required();
-  cli.add_option("--window", window, "The front-end's window N (edges more than N - 1 apart are loops)")->check(CLI::Range(2, 64));
+  cli.add_option("--window", window, "Edges more than N - 1 frames apart are loops: the front-end's window N, or key-frames + 1 for a key-frame tracking run (nb_infer's default: 5)")->check(CLI::Range(2, 64));
   cli.add_option("--plot", plot, "PNG of each solve's time against its frame");
   cli.add_option("--full", with_full, "Also run the reference (warm solves full)");
   return nb::run_app(cli, argc, argv, [&] {
