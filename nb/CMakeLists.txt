@@ -28,6 +28,7 @@ endif()
 
 nb_add_app(nb_eval apps/nb_eval.cpp nb_core)
 nb_add_app(nb_prepare apps/nb_prepare.cpp nb_core)
+nb_add_app(nb_plot_log apps/nb_plot_log.cpp nb_core)
 
 add_library(nb_synth_lib STATIC
   synth/camera_effects.cpp synth/noise.cpp synth/renderer.cpp synth/route.cpp

@@ -154,3 +154,30 @@ TEST(BadInputEval, AnOutputFolderBlockedByAFileIsNamed) {
 
 }  // namespace
 }  // namespace nb::test
+
+namespace nb::test {
+namespace {
+
+// nb_plot_log: a log's curves as two PNGs; a malformed line is named with its file and line, and nothing is
+// written; the log itself is never an output.
+TEST(BadInputPlotLog, CurvesAreWrittenAndAMalformedLineIsNamed) {
+  const std::string dir = temp_dir("plot_log"), log = dir + "/log.jsonl";
+  write_text(log, R"({"type":"train","step":10,"loss":0.5,"temporal":0.4,"stereo":0.1}
+{"type":"train","step":20,"loss":0.4,"temporal":0.3,"stereo":0.1}
+{"type":"val","step":20,"sequence":"10","refined":false,"t_err_pct":30.5}
+{"type":"select","step":20}
+)");
+  const std::string plot = app("nb/nb_plot_log") + " --log " + log + " --out " + dir;
+  const CommandResult ok = run_command(plot + "/plots");
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_GT(fs::file_size(dir + "/plots/loss.png"), 1000u);
+  EXPECT_GT(fs::file_size(dir + "/plots/val_t_err.png"), 1000u);
+  write_text(log, read_text(log) + "{\"type\":\"train\",\"step\":\"thirty\"}\n");
+  EXPECT_TRUE(exits_with(run_command(plot + "/bad"), 1, log + ":5: a train line without a numeric step"));
+  write_text(log, "not json\n");
+  EXPECT_TRUE(exits_with(run_command(plot + "/bad"), 1, log + ":1: not a JSON object"));
+  EXPECT_FALSE(fs::exists(dir + "/bad/loss.png"));
+}
+
+}  // namespace
+}  // namespace nb::test
