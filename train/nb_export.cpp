@@ -2,13 +2,13 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
-#include <cstring>
 #include <memory>
 #include <optional>
 #include <nlohmann/json.hpp>
 
 #include "nb/app/app.h"
 #include "nb/base/error.h"
+#include "nb/io/atomic_file.h"
 #include "nb/io/path_checks.h"
 #include "nb/io/run_lock.h"
 #include "nb/torch/runtime.h"
@@ -20,21 +20,6 @@
 #include "train/validation.h"
 
 namespace {
-
-// Temporary files of an export killed before its renames (write_path_atomic's ".tmp.<pid>.<name>" of the
-// files it writes); links are left alone.
-void remove_stale_temporaries(const std::string& out) {
-  namespace fs = std::filesystem;
-  for (const auto& entry : fs::directory_iterator(out)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind(".tmp.", 0) != 0 || !entry.is_regular_file() || entry.is_symlink()) continue;
-    for (const char* file : {".pose_net.pt", ".depth_net.pt", ".edge_sigmas.json"})
-      if (name.size() > std::strlen(file) && name.compare(name.size() - std::strlen(file), std::string::npos, file) == 0) {
-        fs::remove(entry.path());
-        std::cout << "nb_export: removed " << entry.path().string() << ", left by an export that did not finish\n";
-      }
-  }
-}
 
 // The residuals of the edges nb_infer will use (refined as the config says: nb_infer --refine auto) on the
 // training sequences.
@@ -96,7 +81,8 @@ int main(int argc, char** argv) {
         nb::fail(outputs.back().path, ": a link; nb_export writes the model folder's own files, never through links");
     }
     nb::check_outputs({{"--checkpoint", nb::checkpoint_path(checkpoint)}}, outputs);
-    remove_stale_temporaries(out);
+    if (const size_t n = nb::remove_stale_temporaries(out))
+      std::cout << "nb_export: removed " << n << " temporary file(s) in " << out << " left by an export that did not finish\n";
     const std::string export_id = nb::new_export_id();
     std::optional<nb::EdgeSigmas> sigmas;
     if (calibrate) sigmas = calibrated_sigmas(cfg, depth, pose, calibration);

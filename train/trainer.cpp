@@ -337,13 +337,6 @@ StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch, c
   return r;
 }
 
-// Temporary files of writes that a kill interrupted (nb/io/atomic_file.h names them .tmp.<pid>.<name>).
-void remove_stale_temporaries(const std::string& dir) {
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
-    if (entry.path().filename().string().rfind(".tmp.", 0) == 0) std::filesystem::remove(entry.path(), ec);
-}
-
 // log.jsonl keeps only the lines up to `step`: after a resume the checkpoint's (a kill after the last
 // checkpoint leaves lines that the resumed run writes again), -1 for a fresh run (an earlier run's lines go).
 void truncate_log(const std::string& path, long long step) {

@@ -75,6 +75,7 @@ KittiSequence::KittiSequence(const std::string& root, const std::string& seq, bo
            " exists (one timestamp per frame)");
   // Each camera's format from its first image; the native size from the first camera present (2, 0, 3, 1).
   for (int cam : {2, 0, 3, 1}) {
+    if (!fs::is_directory(fs::path(image_path(cam, 0)).parent_path())) continue;  // no such camera here
     size_t first = 0;
     while (first < times_.size() && !fs::exists(image_path(cam, first))) ++first;
     if (first == times_.size()) continue;

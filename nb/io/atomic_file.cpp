@@ -54,4 +54,12 @@ void write_file_atomic(const std::string& path, const std::function<void(std::os
   });
 }
 
+size_t remove_stale_temporaries(const std::string& dir) {
+  std::error_code ec;
+  size_t removed = 0;
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.path().filename().string().rfind(".tmp.", 0) == 0) removed += fs::remove(entry.path(), ec);
+  return removed;
+}
+
 }  // namespace nb

@@ -15,4 +15,9 @@ void write_file_atomic(const std::string& path, const std::function<void(std::os
 // Same for writers that take a file name (cv::imwrite, torch::save): `write(tmp_path)`.
 void write_path_atomic(const std::string& path, const std::function<void(const std::string&)>& write);
 
+// Removes from `dir` the temporary files (".tmp.<pid>.<name>") of atomic writes that a kill interrupted; a
+// missing folder has none. Call it holding the folder's run lock (nb/io/run_lock.h), so that no live writer's
+// temporary is there. Returns how many it removed.
+size_t remove_stale_temporaries(const std::string& dir);
+
 }  // namespace nb

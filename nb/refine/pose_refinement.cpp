@@ -3,9 +3,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
-#include <ATen/autocast_mode.h>
 #include <chrono>
-#include <cstdlib>
 #include <map>
 #include <set>
 
