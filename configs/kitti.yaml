@@ -31,6 +31,7 @@ loss:
   temporal: 1.0
   stereo: 1.0
   cycle: 0.1
+  cycle_scale_free: false  # the paper's form (ours: true, translations relative to the motions' length)
   smoothness: 0.001
   min_reprojection: false
   automask: false

@@ -42,6 +42,7 @@ loss:
   temporal: 1.0
   stereo: 1.0
   cycle: 0.0               # the paper's 0.1 pulls every motion shorter; 0 learned the speed better on two seeds (README)
+  cycle_scale_free: false  # true: the cycle's translations relative to its motions' length (no pull on the speed)
   smoothness: 0.001
   min_reprojection: false
   automask: false

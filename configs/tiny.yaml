@@ -20,6 +20,7 @@ model:
 loss:
   ssim_weight: 0.25
   cycle: 0.1
+  cycle_scale_free: false  # the paper's form (ours: true, translations relative to the motions' length)
   smoothness: 0.001
 loader:
   batch_size: 2

@@ -48,6 +48,8 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("loss.temporal", c.loss.temporal, "weight of the photometric term over every window edge (0: off)", 0.0, 1e6);
   v("loss.stereo", c.loss.stereo, "weight of the first frame's left-right photometric term (metric scale)", 0.0, 1e6);
   v("loss.cycle", c.loss.cycle, "weight of the pose cycle consistency (the paper states no weight)", 0.0, 1e6);
+  v("loss.cycle_scale_free", c.loss.cycle_scale_free,
+    "the cycle's translation error relative to its motions' mean length (neutral to their scale); false: the paper's");
   v("loss.smoothness", c.loss.smoothness, "weight of the edge-aware disparity smoothness (not in the paper)", 0.0, 1e6);
   v("loss.min_reprojection", c.loss.min_reprojection, "per pixel the minimum over a target's sources (Monodepth2)");
   v("loss.automask", c.loss.automask, "per pixel the smaller of the warped and unwarped source's error (Monodepth2)");

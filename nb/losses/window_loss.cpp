@@ -139,7 +139,8 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
   temporal = temporal / scales;
   stereo = stereo / scales;
   smooth = smooth / scales;
-  const auto cycle = o.cycle > 0 ? cycle_consistency_loss(T, static_cast<int>(N)) : zero;
+  const auto form = o.cycle_scale_free ? CycleForm::scale_free : CycleForm::paper;
+  const auto cycle = o.cycle > 0 ? cycle_consistency_loss(T, static_cast<int>(N), form) : zero;
 
   WindowLoss out;
   out.total = o.temporal * temporal + o.stereo * stereo + o.cycle * cycle + o.smoothness * smooth;

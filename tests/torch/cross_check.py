@@ -91,19 +91,30 @@ def edges(n):
     return [(i, j) for i in range(n) for j in range(n) if i != j]
 
 
-def cycle_loss(T, n):
+def cycle_loss(T, n, scale_free=False):
+    """scale_free: each term's translation entries divided by the mean length of its edges' translations."""
     idx = {e: k for k, e in enumerate(edges(n))}
-    terms = []
+    cycles = []
     for i in range(n):
         for j in range(n):
             if j <= i:
                 continue
-            terms.append(T[:, idx[(j, i)]] @ T[:, idx[(i, j)]])  # i -> j -> i
+            cycles.append([(i, j), (j, i)])  # i -> j -> i
             for k in range(i + 1, n):
                 if k != j:
-                    terms.append(T[:, idx[(k, i)]] @ T[:, idx[(j, k)]] @ T[:, idx[(i, j)]])  # i -> j -> k -> i
+                    cycles.append([(i, j), (j, k), (k, i)])  # i -> j -> k -> i
     eye = torch.eye(4, dtype=T.dtype)
-    return torch.stack([(m - eye)[:, :3, :].abs().mean() for m in terms]).mean()
+    terms = []
+    for c in cycles:
+        m = T[:, idx[c[0]]]
+        for e in c[1:]:
+            m = T[:, idx[e]] @ m
+        err = (m - eye)[:, :3, :].abs()
+        if scale_free:
+            length = torch.stack([torch.sqrt((T[:, idx[e], :3, 3] ** 2).sum(-1) + 1e-6) for e in c]).mean(0)
+            err = torch.cat([err[:, :, :3].flatten(1), err[:, :, 3] / length[:, None]], 1)
+        terms.append(err.mean())
+    return torch.stack(terms).mean()
 
 
 def smoothness(disp, img):
@@ -185,6 +196,8 @@ def main():
         "out_synth_valid": synthesise(t["img_b"], t["depth"], pose_matrix(t["pose_vec"]), t["K"])[1],
         "out_cycle": cycle_loss(torch.stack([pose_matrix(t["poses"][:, e]) for e in range(t["poses"].shape[1])], 1),
                                 t["frames"].shape[1]),
+        "out_cycle_scale_free": cycle_loss(torch.stack([pose_matrix(t["poses"][:, e]) for e in range(t["poses"].shape[1])], 1),
+                                           t["frames"].shape[1], scale_free=True),
         "out_smoothness": smoothness(t["disp0"], t["frames"].reshape(-1, 3, *t["frames"].shape[3:])),
         "out_window_loss": window_loss(t, a, *p[1:]),
         "out_window_loss_coarse": window_loss(t, a, *p[1:], temporal_level=1),

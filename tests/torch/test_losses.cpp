@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -83,32 +84,40 @@ TEST(Cycle, ZeroForAConsistentGraphAndClosedFormOtherwise) {
   EXPECT_NEAR(nb::cycle_consistency_loss(T2, 2).item<double>(), 0.9 / 12, 1e-12);
 }
 
-// The cycle term of inconsistent edges (a consistent forward graph, 0.8 m a frame, each edge perturbed as a
-// net's prediction is) is A + s B when every translation is scaled by s: the rotation entries A do not
-// depend on it, the translation column is linear in it. So its derivative in s is its translation share
-// B > 0 at every scale: the term always pulls the window's motions shorter, more on faster windows.
+// A consistent forward graph of n views, 0.8 m a frame with some yaw, each edge perturbed as a net's
+// prediction is (noise 0: consistent).
+torch::Tensor forward_window_edges(int n, int trial, double noise) {
+  auto world_from = torch::zeros({n, 6}, kF64);
+  for (int v = 0; v < n; ++v) {
+    world_from[v][2] = 0.8 * v;                 // forward (z)
+    world_from[v][4] = 0.05 * v * (trial - 2);  // some yaw
+  }
+  const auto poses = nb::torch_geo::pose_vec_to_matrix(world_from);
+  std::vector<torch::Tensor> edges;
+  for (const auto& [i, j] : nb::pose_edges(n)) {
+    const auto T = torch::mm(nb::torch_geo::inverse_rigid(poses[j].unsqueeze(0))[0], poses[i]);
+    edges.push_back(torch::mm(nb::torch_geo::pose_vec_to_matrix(torch::randn({1, 6}, kF64) * noise)[0], T));
+  }
+  return torch::stack(edges).unsqueeze(0);
+}
+
+// The cycle term of these edges with every translation scaled by s.
+double cycle_at_scale(const torch::Tensor& T, int n, double s, nb::CycleForm form) {
+  auto Ts = T.clone();
+  Ts.select(3, 3).slice(2, 0, 3).mul_(s);  // the translation column
+  return nb::cycle_consistency_loss(Ts, n, form).item<double>();
+}
+
+// The paper's cycle term of inconsistent edges is A + s B when every translation is scaled by s: the rotation
+// entries A do not depend on it, the translation column is linear in it. So its derivative in s is its
+// translation share B > 0 at every scale: the term always pulls the window's motions shorter, more on faster
+// windows.
 TEST(Cycle, PullsMotionsShorterByItsTranslationShare) {
   torch::manual_seed(3);
   const int n = 3;
   for (int trial = 0; trial < 5; ++trial) {
-    auto world_from = torch::zeros({n, 6}, kF64);
-    for (int v = 0; v < n; ++v) {
-      world_from[v][2] = 0.8 * v;                        // forward (z)
-      world_from[v][4] = 0.05 * v * (trial - 2);         // some yaw
-    }
-    const auto poses = nb::torch_geo::pose_vec_to_matrix(world_from);
-    std::vector<torch::Tensor> edges;
-    for (const auto& [i, j] : nb::pose_edges(n)) {
-      const auto T = torch::mm(nb::torch_geo::inverse_rigid(poses[j].unsqueeze(0))[0], poses[i]);
-      const auto noise = nb::torch_geo::pose_vec_to_matrix((torch::randn({1, 6}, kF64) * 0.02))[0];
-      edges.push_back(torch::mm(noise, T));
-    }
-    const auto T = torch::stack(edges).unsqueeze(0);
-    const auto scaled = [&](double s) {
-      auto Ts = T.clone();
-      Ts.select(3, 3).slice(2, 0, 3).mul_(s);  // the translation column
-      return nb::cycle_consistency_loss(Ts, n).item<double>();
-    };
+    const auto T = forward_window_edges(n, trial, 0.02);
+    const auto scaled = [&](double s) { return cycle_at_scale(T, n, s, nb::CycleForm::paper); };
     const double rotation_share = scaled(0.0), translation_share = scaled(1.0) - rotation_share;
     EXPECT_GT(translation_share, 0.1 * scaled(1.0)) << trial;
     for (double s : {0.5, 1.0, 1.5}) {
@@ -117,6 +126,32 @@ TEST(Cycle, PullsMotionsShorterByItsTranslationShare) {
       EXPECT_NEAR(scaled(s), rotation_share + s * translation_share, 1e-12) << "trial " << trial << " scale " << s;
     }
   }
+}
+
+// The scale-free form on the same edges: the same value at every uniform translation scale (up to its 1 mm
+// floor on the lengths), so no pull on the speed, zero on a consistent graph, and the closed form of a
+// two-view cycle.
+TEST(Cycle, ScaleFreeFormIsNeutralToAUniformScaleAndZeroWhenConsistent) {
+  torch::manual_seed(3);
+  const int n = 3;
+  for (int trial = 0; trial < 5; ++trial) {
+    const auto T = forward_window_edges(n, trial, 0.02);
+    const auto scaled = [&](double s) { return cycle_at_scale(T, n, s, nb::CycleForm::scale_free); };
+    EXPECT_GT(scaled(1.0), 1e-3) << trial;
+    for (double s : {0.5, 1.5, 3.0}) {
+      EXPECT_NEAR(scaled(s), scaled(1.0), 1e-5 * scaled(1.0)) << "trial " << trial << " scale " << s;
+      const double h = 1e-4, slope = (scaled(s + h) - scaled(s - h)) / (2 * h);
+      EXPECT_LT(std::abs(slope), 1e-5 * scaled(1.0)) << "trial " << trial << " scale " << s;
+    }
+    EXPECT_LT(nb::cycle_consistency_loss(forward_window_edges(n, trial, 0.0), n, nb::CycleForm::scale_free).item<double>(),
+              1e-12);
+  }
+  // Two views, T_01 = translation a, T_10 = identity: the cycle's column is a, the mean length (|a| + 0) / 2.
+  auto T2 = torch::eye(4, kF64).repeat({1, 2, 1, 1});
+  T2[0][0][0][3] = 0.3;
+  T2[0][0][1][3] = -0.6;
+  const double mean_length = (std::sqrt(0.45 + 1e-6) + std::sqrt(1e-6)) / 2;
+  EXPECT_NEAR(nb::cycle_consistency_loss(T2, 2, nb::CycleForm::scale_free).item<double>(), 0.9 / mean_length / 12, 1e-12);
 }
 
 // The mean over edges of the summed |pose - target| entries; the targets get no gradient.
@@ -217,6 +252,7 @@ TEST(CrossCheck, MatchesIndependentPythonImplementation) {
   dump.add("params", torch::tensor({a, o.temporal, o.stereo, o.cycle, o.smoothness, o.min_depth, o.max_depth}, kF64));
   const auto T = nb::torch_geo::pose_vec_to_matrix(poses.reshape({-1, 6})).view({B, N * (N - 1), 4, 4});
   dump.add("out_cycle", nb::cycle_consistency_loss(T, N));
+  dump.add("out_cycle_scale_free", nb::cycle_consistency_loss(T, N, nb::CycleForm::scale_free));
   dump.add("out_smoothness", nb::edge_aware_smoothness(disps[0], batch.frames.view({B * N, 3, H * 2, W * 2})));
   dump.add("out_window_loss", loss.total);
   o.temporal_level = 1;  // the coarse-to-fine path (synth.yaml): the temporal term at half the size
