@@ -90,9 +90,9 @@ int main(int argc, char** argv) {
   bool use_depth = false, skip_quality = false;
   std::vector<std::string> overrides;
   nb::LoopCriteria truth = nb::LoopCriteria::same_place();
-  cli.add_option("--vocab", vocab_path, "Vocabulary (nb_vocab binary or DBoW2 text)")->required()->check(CLI::ExistingFile);
+  cli.add_option("--vocab", vocab_path, "Vocabulary (nb_vocab binary or DBoW2 text)")->required();
   cli.add_option("--sequence", sequence, "Synthetic loop sequence .../sequences/XX (nb_synth: poses/, loops/)")
-      ->required()->check(CLI::ExistingDirectory);
+      ->required();
   cli.add_option("--config", config, "Loop detector YAML (configs/loops.yaml)");
   cli.add_option("--kitti", kitti, "KITTI root with real 1241x376 frames (sequences/00/image_0)");
   cli.add_option("--db-size", db_size, "Database entries for the per-frame cost");

@@ -58,6 +58,11 @@ nb_test_group(badinput LIBS ${badinput_libs} SOURCES ${badinput_sources})
 target_compile_definitions(nb_tests_badinput PRIVATE NB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(nb_tests_badinput ${badinput_apps})
 
+# Every command line of the project's tools shown in README.md and docs/ parses (run_app's --parse-only).
+add_test(NAME docs.commands_parse
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/doc_commands.py --root ${PROJECT_SOURCE_DIR}
+                 --build ${PROJECT_BINARY_DIR})
+
 # Cross-check of nb_eval against an independent numpy implementation (Debian's python3 with numpy).
 if(TARGET nb_eval)
   add_test(NAME eval.python_reference

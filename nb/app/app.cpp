@@ -30,12 +30,15 @@ int app_threads() { return g_threads; }
 int run_app(CLI::App& cli, int argc, char** argv, const std::function<int()>& body,
             const std::function<void(int)>& set_threads) {
   int threads = 0;
+  bool parse_only = false;
   cli.add_option("--threads", threads, "Worker threads (0 = all hardware threads)")->check(CLI::NonNegativeNumber);
+  cli.add_flag("--parse-only", parse_only, "Only check that the command line parses, then exit (0: it does)");
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return cli.exit(e);
   }
+  if (parse_only) return 0;
   g_threads = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
   apply_process_settings(g_threads);
   try {

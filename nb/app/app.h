@@ -9,7 +9,8 @@ class App;
 
 namespace nb {
 
-// Parses `cli` (after adding --threads), applies the process settings and runs `body`.
+// Parses `cli` (after adding --threads and --parse-only, which exits 0 once the line parses), applies the
+// process settings and runs `body`.
 // nb::Error and other exceptions become "<name>: error: <message>" and exit code 1.
 // `set_threads` lets libraries that have their own thread pools (libtorch) take the thread count.
 int run_app(CLI::App& cli, int argc, char** argv, const std::function<int()>& body,
