@@ -48,7 +48,7 @@ endif()
 set(badinput_sources fixtures.cpp test_eval_inputs.cpp test_fuzz_parsers.cpp test_place_inputs.cpp
   test_posegraph_inputs.cpp test_train_synth_inputs.cpp)
 set(badinput_libs nb_posegraph nb_place)
-set(badinput_apps nb_eval nb_plot_log nb_posegraph_app nb_vocab nb_loops nb_synth)
+set(badinput_apps nb_eval nb_plot_log nb_posegraph_app nb_vocab nb_loops nb_synth nb_prepare)
 if(NB_WITH_TORCH)
   list(APPEND badinput_sources test_infer_inputs.cpp)
   list(APPEND badinput_libs nb_torch)

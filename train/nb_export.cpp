@@ -75,11 +75,9 @@ int main(int argc, char** argv) {
     nb::create_output_dir(out);
     const nb::RunLock lock(out);
     std::vector<nb::NamedPath> outputs;
-    for (const char* file : {"pose_net.pt", "depth_net.pt", "edge_sigmas.json"}) {
+    for (const char* file : {"pose_net.pt", "depth_net.pt", "edge_sigmas.json"})
       outputs.push_back({"--out", (std::filesystem::path(out) / file).string()});
-      if (std::filesystem::is_symlink(outputs.back().path))
-        nb::fail(outputs.back().path, ": a link; nb_export writes the model folder's own files, never through links");
-    }
+    nb::refuse_linked_outputs(outputs);
     nb::check_outputs({{"--checkpoint", nb::checkpoint_path(checkpoint)}}, outputs);
     if (const size_t n = nb::remove_stale_temporaries(out))
       std::cout << "nb_export: removed " << n << " temporary file(s) in " << out << " left by an export that did not finish\n";

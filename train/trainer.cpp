@@ -496,6 +496,9 @@ class RunOutputs {
     const std::string log_path = (std::filesystem::path(c.out_dir) / "log.jsonl").string();
     create_output_dir(c.out_dir);
     lock_.emplace(c.out_dir);
+    const auto in_out_dir = [&](const char* file) { return NamedPath{"out_dir", (std::filesystem::path(c.out_dir) / file).string()}; };
+    refuse_linked_outputs({in_out_dir("checkpoint.pt"), in_out_dir("config.yaml"), in_out_dir("log.jsonl")});
+    refuse_links_below(best_checkpoint_dir(c.out_dir), "out_dir");
     remove_stale_temporaries(c.out_dir);
     remove_stale_temporaries(best_checkpoint_dir(c.out_dir));  // no such folder: nothing to remove
     truncate_log(log_path, resume ? m.state.step : -1);

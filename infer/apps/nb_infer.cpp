@@ -435,6 +435,7 @@ int run(const Options& options) {
   std::optional<nb::place::Vocabulary> vocabulary;
   if (!o.vocab.empty()) vocabulary = nb::place::load_vocabulary(o.vocab);
   nb::create_output_dir(o.out);
+  nb::refuse_linked_outputs(outputs);
   nb::check_outputs(c.inputs, outputs);
   const nb::PoseRefinementOptions refine = refinement_options(o, c.models);
   const bool direct = refine.enabled() && refine.method == "direct";

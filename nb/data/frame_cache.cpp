@@ -15,6 +15,7 @@
 #include "nb/base/parallel_for.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
+#include "nb/io/path_checks.h"
 
 namespace nb {
 namespace fs = std::filesystem;
@@ -132,6 +133,7 @@ FrameCacheInfo prepare_frame_cache(const FrameCacheOptions& o, const std::string
   if (!fs::is_directory(source / "sequences")) fail("dataset root has no sequences/ folder: ", (source / "sequences").string());
   fs::create_directories(out);
   if (fs::equivalent(source, out)) fail("the cache folder ", out, " is the source dataset itself");
+  refuse_links_below(out, "the cache folder's entry");  // a linked copy of the source (cp -rs) would be rewritten
 
   FrameCacheInfo info;
   info.source = fs::canonical(source).string();

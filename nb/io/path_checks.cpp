@@ -44,7 +44,28 @@ bool same_file(const Resolved& a, const Resolved& b) {
   return !a.id && !b.id && a.spelling() == b.spelling();  // an existing file is never a missing one
 }
 
+[[noreturn]] void fail_linked(const std::string& role, const fs::path& link) {
+  std::error_code ec;
+  const fs::path target = fs::read_symlink(link, ec);
+  fail(role, " ", link.string(), ": a link (to ", ec ? std::string("?") : target.string(),
+       "); the tool writes its output folder's own files, never through links: remove the link");
+}
+
 }  // namespace
+
+void refuse_linked_outputs(const std::vector<NamedPath>& outputs) {
+  std::error_code ec;
+  for (const NamedPath& p : outputs)
+    if (!p.path.empty() && fs::is_symlink(fs::symlink_status(p.path, ec))) fail_linked(p.role, p.path);
+}
+
+void refuse_links_below(const std::string& dir, const std::string& role) {
+  std::error_code ec;
+  if (!fs::is_directory(fs::symlink_status(dir, ec))) return;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+    if (it->is_symlink(ec)) fail_linked(role, it->path());
+  if (ec) fail(role, " ", dir, ": cannot list the folder: ", ec.message());
+}
 
 void require_input_file(const std::string& path) {
   struct stat st {};

@@ -20,4 +20,12 @@ void create_output_dir(const std::string& path);
 // work. Empty paths are skipped; outputs that are devices or pipes (/dev/null) may repeat.
 void check_outputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs);
 
+// The rule of the tools that write a folder of their own outputs (nb_train's out_dir, nb_export, nb_infer
+// --out, nb_prepare's cache): they never write through a link inside it, which could reach an input or
+// another run's file; an output that is a symbolic link (dangling or not) is an nb::Error naming it and its
+// target. Single-file outputs elsewhere (nb_eval --json) may be links: their targets are replaced.
+void refuse_linked_outputs(const std::vector<NamedPath>& outputs);
+// The same for every entry below `dir`, for a tool that writes a whole tree (nothing when `dir` is absent).
+void refuse_links_below(const std::string& dir, const std::string& role);
+
 }  // namespace nb

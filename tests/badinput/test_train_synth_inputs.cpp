@@ -1,6 +1,7 @@
-// nb_train and nb_synth on bad input, round two: a --set without a value, a negative world size, a config
-// that the run would overwrite (out_dir holding it), a sequence name that leaves --out, frame counts out of
-// range; each refused by name before any work, the inputs unchanged.
+// nb_train, nb_prepare and nb_synth on bad input, round two: a --set without a value, a negative world size,
+// a config that the run would overwrite (out_dir holding it), outputs that are links to inputs, a sequence
+// name that leaves --out, frame counts out of range; each refused by name before any work, the inputs
+// unchanged.
 #include <filesystem>
 
 #include "badinput/fixtures.h"
@@ -56,6 +57,31 @@ TEST(BadInputTrain, AValidationSequenceMissingAFrameOrPosesIsRefusedBeforeTraini
   fs::remove(data + "/poses/01.txt");
   EXPECT_TRUE(exits_with(run_command(train), 1, "sequences/01: no ground truth (poses/01.txt beside sequences/)"));
   EXPECT_FALSE(fs::exists(dir + "/run/checkpoint.pt"));
+}
+
+// out_dir/log.jsonl linked to the ground truth: the run appends to its log, so it would write onto the poses.
+TEST(BadInputTrain, ALinkedFileInOutDirIsRefused) {
+  if (!fs::exists(app("train/nb_train"))) GTEST_SKIP() << "nb_train not built";
+  const std::string dir = temp_dir("badinput_train_linked_log"), data = dir + "/data", run = dir + "/run";
+  ASSERT_EQ(run_command(app("nb/nb_synth") + " --out " + data + " --seq 00 --frames 20 --seed 1 --width 128 --height 64").exit_code, 0);
+  const std::string poses = data + "/poses/00.txt", before = read_text(poses);
+  fs::create_directories(run);
+  fs::create_symlink(poses, run + "/log.jsonl");
+  const CommandResult r = run_command(app("train/nb_train") + " " + tiny_config() + " --threads 1 --set data.root=" + data +
+                                      " --set optim.max_steps=2 --set out_dir=" + run);
+  EXPECT_TRUE(exits_with(r, 1, "out_dir " + run + "/log.jsonl: a link (to " + poses + ")"));
+  EXPECT_EQ(read_text(poses), before);
+  EXPECT_FALSE(fs::exists(run + "/checkpoint.pt"));
+}
+
+// A cache folder that is a linked copy of the source (cp -rs): calib.txt was rescaled through its link.
+TEST(BadInputPrepare, ALinkedCopyOfTheSourceIsRefused) {
+  const std::string dir = temp_dir("badinput_prepare_linked_copy"), data = make_dataset(dir, 4);
+  const std::string calib = data + "/sequences/00/calib.txt", before = read_text(calib);
+  ASSERT_EQ(run_command("cp -rs " + data + " " + dir + "/cache").exit_code, 0);
+  const CommandResult r = run_command(app("nb/nb_prepare") + " --data " + data + " --out " + dir + "/cache --width 32 --height 32 --quiet");
+  EXPECT_TRUE(exits_with(r, 1, ": a link (to " + data + "/"));
+  EXPECT_EQ(read_text(calib), before);
 }
 
 TEST(BadInputSynth, ASequenceNameThatLeavesOutIsRefused) {
