@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "nb/base/error.h"
+#include "nb/base/seconds_since.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/path_checks.h"
 #include "nb/io/pose_io.h"
@@ -685,7 +686,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   const StopSignals stop;
   const auto start_time = std::chrono::steady_clock::now();
   const std::function<double()> minutes = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count() / 60.0;
+    return seconds_since(start_time) / 60.0;
   };
   std::optional<ProgressBar> bar;
   if (lead) bar.emplace("train", total, m.state.step);

@@ -14,6 +14,7 @@
 #include "nb/app/progress_bar.h"
 #include "backend/place_recognition/vocabulary_io.h"
 #include "nb/app/app.h"
+#include "nb/base/seconds_since.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/path_checks.h"
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
       bar.update(static_cast<long long>(n + 1));
     }
     bar.finish();
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double seconds = nb::seconds_since(t0);
     nb::place::write_loops(out, loops);
     if (!decisions_path.empty()) nb::write_file_atomic(decisions_path, [&](std::ostream& os) { os << decisions.str(); });
     std::cout << frames.size() << " frames, " << loops.size() << " loops accepted, "

@@ -6,6 +6,7 @@
 
 #include "backend/pose_graph/relative_pose_error.h"
 #include "nb/base/error.h"
+#include "nb/base/seconds_since.h"
 
 namespace nb {
 namespace {
@@ -83,7 +84,7 @@ OnlineResult optimise_online(const posegraph::PoseGraph& odometry, const std::ve
     }
     const auto t0 = std::chrono::steady_clock::now();
     out.last = posegraph::optimise(seen.graph, solve_options, loops_off);
-    solve.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    solve.time_s = seconds_since(t0);
     for (const auto& [id, T] : seen.graph.nodes)
       if (!finite(T)) fail("online back-end: the solve at frame ", loop.frame, " gave a non-finite pose at node ", id);
     std::fill(off.begin(), off.end(), false);

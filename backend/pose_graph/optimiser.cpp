@@ -17,6 +17,7 @@
 #include "backend/pose_graph/relative_pose_error.h"
 #include "backend/pose_graph/se3_manifold.h"
 #include "nb/base/error.h"
+#include "nb/base/seconds_since.h"
 
 namespace nb::posegraph {
 namespace {
@@ -276,7 +277,7 @@ OptimiserReport optimise(PoseGraph& graph, const OptimiserOptions& o, const std:
 
   for (auto& [id, T] : graph.nodes) T = parameters_to_pose(P.pose_of(id));
   report.final_chi2 = P.chi2_of_active_edges(graph);
-  report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report.time_s = seconds_since(t0);
   return report;
 }
 

@@ -23,6 +23,7 @@
 #include "infer/window_graph.h"
 #include "nb/app/app.h"
 #include "nb/base/error.h"
+#include "nb/base/seconds_since.h"
 #include "nb/eval/edge_sigmas.h"
 #include "nb/eval/eval_plots.h"
 #include "nb/eval/metrics_report.h"
@@ -62,7 +63,7 @@ class Stopwatch {
     lap_ = now;
     return s;
   }
-  double total() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  double total() const { return nb::seconds_since(start_); }
 
  private:
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), lap_ = start_;

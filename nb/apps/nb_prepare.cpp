@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "nb/app/app.h"
+#include "nb/base/seconds_since.h"
 #include "nb/data/frame_cache.h"
 
 int main(int argc, char** argv) {
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
     o.threads = nb::app_threads();
     const auto start = std::chrono::steady_clock::now();
     const nb::FrameCacheInfo info = nb::prepare_frame_cache(o, out, !quiet);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double s = nb::seconds_since(start);
     std::cout << std::fixed << std::setprecision(1) << "frame cache " << out << ": " << info.images << " images at " << info.width << "x" << info.height
               << " in " << s << " s (" << info.images / s << " images/s); sequences:";
     for (const auto& name : info.sequences) std::cout << ' ' << name;

@@ -6,13 +6,10 @@
 
 #include "nb/base/error.h"
 #include "nb/base/parallel_for.h"
+#include "nb/base/seconds_since.h"
 
 namespace nb {
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // The net's motion T_j_{j-1} for every frame j > 0: the first window edge (j-1, j).
 std::vector<Pose> net_steps(const std::vector<WindowEdge>& edges, int n) {

@@ -9,6 +9,7 @@
 
 #include "nb/base/error.h"
 #include "nb/base/parallel_for.h"
+#include "nb/base/seconds_since.h"
 #include "nb/geometry/euler.h"
 #include "nb/refine/adam_refinement.h"
 #include "nb/torch/geometry.h"
@@ -34,10 +35,6 @@ void add_depths(const std::vector<int>& frames, const std::vector<torch::Tensor>
                 const c10::Device& device, int levels, std::map<int, AlignmentFrame>& out) {
   std::vector<std::vector<cv::Mat>> d = depth_pyramids(frames, images, depth, device, levels);
   for (size_t k = 0; k < frames.size(); ++k) out[frames[k]].depth = std::move(d[k]);
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace

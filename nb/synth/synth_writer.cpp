@@ -11,6 +11,7 @@
 
 #include "nb/base/error.h"
 #include "nb/base/parallel_for.h"
+#include "nb/base/seconds_since.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/path_checks.h"
@@ -81,7 +82,7 @@ SequenceInfo generate_sequence(const SynthOptions& options, const std::string& r
   info.length_m = se3::path_length_m(poses);
   info.loop_pairs = same.size();
   info.opposite_pairs = opposite.size();
-  info.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  info.seconds = seconds_since(start);
   return info;
 }
 
