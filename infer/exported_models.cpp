@@ -99,8 +99,8 @@ ExportedModels load_exported_models(const std::string& dir, const c10::Device& d
   m.left_camera = static_cast<int>(camera);
   const std::string refine_key = pose_path + ": metadata training_config.refine.";
   for (const double level : training_setting(meta, "refine", "levels", std::vector<double>{}, pose_path)) {
-    if (!(level >= 0 && level <= 5 && level == std::floor(level)))
-      fail(refine_key, "levels holds ", level, " (pyramid levels are integers 0-5)");
+    if (!(level >= 0 && level <= RefinementLimits::max_level && level == std::floor(level)))
+      fail(refine_key, "levels holds ", level, " (pyramid levels are integers 0-", RefinementLimits::max_level, ")");
     m.refine.levels.push_back(static_cast<int>(level));
   }
   // Exports from before the direct alignment name no method: they get today's default.
@@ -108,15 +108,15 @@ ExportedModels load_exported_models(const std::string& dir, const c10::Device& d
   check_refinement_method(m.refine.method, pose_path + ": metadata training_config.refine.method");
   m.refine.brightness = training_setting(meta, "refine", "brightness", m.refine.brightness, pose_path);
   const double iterations = training_setting(meta, "refine", "iterations", static_cast<double>(m.refine.iterations), pose_path);
-  if (!(iterations >= 0 && iterations <= 10000 && iterations == std::floor(iterations)))
-    fail(refine_key, "iterations is ", iterations, " (an integer 0-10000)");
+  if (!(iterations >= 0 && iterations <= RefinementLimits::max_iterations && iterations == std::floor(iterations)))
+    fail(refine_key, "iterations is ", iterations, " (an integer 0-", RefinementLimits::max_iterations, ")");
   m.refine.iterations = static_cast<int>(iterations);
   m.refine.translation_step = training_setting(meta, "refine", "translation_step", m.refine.translation_step, pose_path);
   m.refine.rotation_step = training_setting(meta, "refine", "rotation_step", m.refine.rotation_step, pose_path);
   // The ranges read_train_config checks: an export is an input like a config.
-  for (const auto& [key, v, top] : {std::tuple{"translation_step", m.refine.translation_step, 10.0},
-                                    std::tuple{"rotation_step", m.refine.rotation_step, 1.0}})
-    if (!(v >= 1e-9 && v <= top)) fail(refine_key, key, " is ", v, " (1e-09-", top, ")");
+  for (const auto& [key, v, top] : {std::tuple{"translation_step", m.refine.translation_step, RefinementLimits::max_translation_step},
+                                    std::tuple{"rotation_step", m.refine.rotation_step, RefinementLimits::max_rotation_step}})
+    if (!(v >= RefinementLimits::min_step && v <= top)) fail(refine_key, key, " is ", v, " (", RefinementLimits::min_step, "-", top, ")");
   m.photometric.ssim_weight = training_setting(meta, "loss", "ssim_weight", m.photometric.ssim_weight, pose_path);
   m.photometric.min_reprojection = training_setting(meta, "loss", "min_reprojection", m.photometric.min_reprojection, pose_path);
   m.photometric.automask = training_setting(meta, "loss", "automask", m.photometric.automask, pose_path);

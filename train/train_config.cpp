@@ -63,12 +63,14 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("loss.distill", c.distill, "weight of the pose net's pull toward its refined edges (self-distillation; 0: off)", 0.0,
     1000.0);
   v("refine.method", c.refine.method, "test-time pose refinement: direct (Levenberg-Marquardt) or adam (the reference)");
-  v("refine.levels", c.refine.levels, "pyramid levels refined at, in order (empty: no refinement)", 0, 5);
-  v("refine.iterations", c.refine.iterations, "steps per level (direct: at most)", 0, 10000);
+  using Limits = RefinementLimits;
+  v("refine.levels", c.refine.levels, "pyramid levels refined at, in order (empty: no refinement)", 0, Limits::max_level);
+  v("refine.iterations", c.refine.iterations, "steps per level (direct: at most)", 0, Limits::max_iterations);
   v("refine.brightness", c.refine.brightness, "direct: an affine brightness per frame pair (exposure changes)");
-  v("refine.translation_step", c.refine.translation_step, "adam: first step of each translation coordinate (m)", 1e-9,
-    10.0);
-  v("refine.rotation_step", c.refine.rotation_step, "adam: first step of each rotation coordinate (rad)", 1e-9, 1.0);
+  v("refine.translation_step", c.refine.translation_step, "adam: first step of each translation coordinate (m)",
+    Limits::min_step, Limits::max_translation_step);
+  v("refine.rotation_step", c.refine.rotation_step, "adam: first step of each rotation coordinate (rad)",
+    Limits::min_step, Limits::max_rotation_step);
   v("loader.batch_size", c.loader.batch_size, "windows per step (per rank)", 1, 1024);
   v("loader.workers", c.loader.workers, "loader threads", 1, 64);
   v("loader.prefetch", c.loader.prefetch, "batches made ahead of the training step");

@@ -8,6 +8,13 @@
 
 namespace nb {
 
+// The settings' valid ranges, declared once for the training config's reader (and its settings reference)
+// and for nb_infer's reader of an export's metadata.
+struct RefinementLimits {
+  static constexpr int max_level = 5, max_iterations = 10000;
+  static constexpr double min_step = 1e-9, max_translation_step = 10.0, max_rotation_step = 1.0;
+};
+
 struct PoseRefinementOptions {
   // direct: Levenberg-Marquardt per frame pair on high-gradient pixels (nb/refine/direct_alignment.h);
   // adam: Adam through autograd on the training's photometric term (the reference, nb/refine/adam_refinement.h).
