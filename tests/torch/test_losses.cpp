@@ -108,6 +108,12 @@ double cycle_at_scale(const torch::Tensor& T, int n, double s, nb::CycleForm for
   return nb::cycle_consistency_loss(Ts, n, form).item<double>();
 }
 
+// Its derivative in s, by central differences.
+double cycle_scale_slope(const torch::Tensor& T, int n, double s, nb::CycleForm form) {
+  const double h = 1e-4;
+  return (cycle_at_scale(T, n, s + h, form) - cycle_at_scale(T, n, s - h, form)) / (2 * h);
+}
+
 // The paper's cycle term of inconsistent edges is A + s B when every translation is scaled by s: the rotation
 // entries A do not depend on it, the translation column is linear in it. So its derivative in s is its
 // translation share B > 0 at every scale: the term always pulls the window's motions shorter, more on faster
@@ -121,8 +127,7 @@ TEST(Cycle, PullsMotionsShorterByItsTranslationShare) {
     const double rotation_share = scaled(0.0), translation_share = scaled(1.0) - rotation_share;
     EXPECT_GT(translation_share, 0.1 * scaled(1.0)) << trial;
     for (double s : {0.5, 1.0, 1.5}) {
-      const double h = 1e-4, slope = (scaled(s + h) - scaled(s - h)) / (2 * h);
-      EXPECT_NEAR(slope, translation_share, 1e-9) << "trial " << trial << " scale " << s;
+      EXPECT_NEAR(cycle_scale_slope(T, n, s, nb::CycleForm::paper), translation_share, 1e-9) << "trial " << trial << " scale " << s;
       EXPECT_NEAR(scaled(s), rotation_share + s * translation_share, 1e-12) << "trial " << trial << " scale " << s;
     }
   }
@@ -140,8 +145,8 @@ TEST(Cycle, ScaleFreeFormIsNeutralToAUniformScaleAndZeroWhenConsistent) {
     EXPECT_GT(scaled(1.0), 1e-3) << trial;
     for (double s : {0.5, 1.5, 3.0}) {
       EXPECT_NEAR(scaled(s), scaled(1.0), 1e-5 * scaled(1.0)) << "trial " << trial << " scale " << s;
-      const double h = 1e-4, slope = (scaled(s + h) - scaled(s - h)) / (2 * h);
-      EXPECT_LT(std::abs(slope), 1e-5 * scaled(1.0)) << "trial " << trial << " scale " << s;
+      EXPECT_LT(std::abs(cycle_scale_slope(T, n, s, nb::CycleForm::scale_free)), 1e-5 * scaled(1.0))
+          << "trial " << trial << " scale " << s;
     }
     EXPECT_LT(nb::cycle_consistency_loss(forward_window_edges(n, trial, 0.0), n, nb::CycleForm::scale_free).item<double>(),
               1e-12);
