@@ -32,13 +32,16 @@ double load_average() {
   return getloadavg(l, 1) == 1 ? l[0] : 0.0;
 }
 
-double seconds_since(clock_type::time_point t0) { return std::chrono::duration<double>(clock_type::now() - t0).count(); }
+double seconds_since(clock_type::time_point t0) {
+  return std::chrono::duration<double>(clock_type::now() - t0).count();
+}
 
 // A KITTI-size sequence "00" of `frames` stereo frames made of the real 1241x376 PNGs of ../shared/data
 // (frames 0 and 1 of sequence 00, alternately, byte for byte), with the real calib.
 void make_kitti_size_sequence(const std::string& kitti, const std::string& root, int frames) {
   const fs::path src = fs::path(kitti) / "sequences" / "00", dst = fs::path(root) / "sequences" / "00";
-  if (!fs::exists(src / "image_2" / "000001.png")) nb::fail("real KITTI frames not found: ", (src / "image_2").string());
+  if (!fs::exists(src / "image_2" / "000001.png"))
+    nb::fail("real KITTI frames not found: ", (src / "image_2").string());
   fs::create_directories(dst);
   fs::copy_file(src / "calib.txt", dst / "calib.txt", fs::copy_options::overwrite_existing);
   nb::write_file_atomic((dst / "times.txt").string(), [&](std::ostream& os) {
@@ -111,78 +114,85 @@ int main(int argc, char** argv) {
   cli.add_option("--seq", seq, "Sequence of --source");
   cli.add_option("--kitti", kitti, "Real KITTI frames for the default source (../shared/data/kitti)");
   cli.add_option("--frames", frames, "Frames of the default source")->check(CLI::Range(8, 100000));
-  cli.add_option("--work", work, "Folder for the default source (kitti_size/) and the caches (cache_<format>/), replaced");
+  cli.add_option("--work", work,
+                 "Folder for the default source (kitti_size/) and the caches (cache_<format>/), replaced");
   cli.add_option("--width", width);
   cli.add_option("--height", height);
   cli.add_option("--window", window);
   cli.add_option("--batch", batch);
   cli.add_option("--batches", batches, "Timed batches per row")->check(CLI::PositiveNumber);
   cli.add_option("--workers", workers, "Loader worker counts")->check(CLI::PositiveNumber);
-  cli.add_option("--formats", formats, "Image formats of the caches (png: zlib level 1)")->check(CLI::IsMember({"pnm", "png"}));
+  cli.add_option("--formats", formats, "Image formats of the caches (png: zlib level 1)")
+      ->check(CLI::IsMember({"pnm", "png"}));
   cli.add_flag("--no-augment", no_augment, "No colour jitter (nb_train's loader.augment: false)");
-  cli.add_option("--gpu-step-ms", gpu_step_ms, "A GPU training step (estimate): adds the loader's multiple of its demand");
-  return nb::run_app(cli, argc, argv, [&] {
-    const double load_start = load_average();
-    if (source.empty()) {
-      source = (fs::path(work) / "kitti_size").string();
-      seq = "00";
-      fs::remove_all(source);
-      make_kitti_size_sequence(kitti, source, frames);
-    }
-    const nb::KittiSequence src(source, seq);
-    struct Row {
-      std::string name, root;
-      double mib_per_image;
-    };
-    std::vector<Row> rows{{"PNG " + std::to_string(src.width()) + "x" + std::to_string(src.height()), source,
-                           image_mib(src.dir())}};
-    std::printf("frame caches (nb_prepare, %d threads):\n", nb::app_threads());
-    for (const std::string& format : formats) {
-      nb::FrameCacheOptions o;
-      o.source = source;
-      o.sequences = {seq};
-      o.width = width;
-      o.height = height;
-      o.format = format;
-      o.threads = nb::app_threads();
-      const std::string root = (fs::path(work) / ("cache_" + format)).string();
-      fs::remove_all(root);
-      const auto t0 = clock_type::now();
-      const nb::FrameCacheInfo info = nb::prepare_frame_cache(o, root);
-      const double s = seconds_since(t0);
-      std::printf("  %s: %zu images in %.1f s (%.1f images/s)\n", format.c_str(), info.images, s, info.images / s);
-      rows.push_back({"cache " + std::to_string(width) + "x" + std::to_string(height) + " " + format, root,
-                      image_mib(nb::kitti_sequence_dir(root, seq))});
-    }
+  cli.add_option("--gpu-step-ms", gpu_step_ms,
+                 "A GPU training step (estimate): adds the loader's multiple of its demand");
+  return nb::run_app(
+      cli, argc, argv,
+      [&] {
+        const double load_start = load_average();
+        if (source.empty()) {
+          source = (fs::path(work) / "kitti_size").string();
+          seq = "00";
+          fs::remove_all(source);
+          make_kitti_size_sequence(kitti, source, frames);
+        }
+        const nb::KittiSequence src(source, seq);
+        struct Row {
+          std::string name, root;
+          double mib_per_image;
+        };
+        std::vector<Row> rows{
+            {"PNG " + std::to_string(src.width()) + "x" + std::to_string(src.height()), source, image_mib(src.dir())}};
+        std::printf("frame caches (nb_prepare, %d threads):\n", nb::app_threads());
+        for (const std::string& format : formats) {
+          nb::FrameCacheOptions o;
+          o.source = source;
+          o.sequences = {seq};
+          o.width = width;
+          o.height = height;
+          o.format = format;
+          o.threads = nb::app_threads();
+          const std::string root = (fs::path(work) / ("cache_" + format)).string();
+          fs::remove_all(root);
+          const auto t0 = clock_type::now();
+          const nb::FrameCacheInfo info = nb::prepare_frame_cache(o, root);
+          const double s = seconds_since(t0);
+          std::printf("  %s: %zu images in %.1f s (%.1f images/s)\n", format.c_str(), info.images, s, info.images / s);
+          rows.push_back({"cache " + std::to_string(width) + "x" + std::to_string(height) + " " + format, root,
+                          image_mib(nb::kitti_sequence_dir(root, seq))});
+        }
 
-    const int per_step = batch * (window + 1);
-    std::printf("\nloader: WindowDataset + WindowLoader, %dx%d, N = %d, batch %d (%d images a step), %s, "
-                "%d timed batches a row, %d threads; load average %.1f at the start\n",
-                width, height, window, batch, per_step, no_augment ? "no jitter" : "colour jitter", batches,
-                nb::app_threads(), load_start);
-    std::printf("| source | MiB/image | workers | images/s | steps/s | CPU ms/image |%s\n",
-                gpu_step_ms > 0 ? " x GPU demand |" : "");
-    std::printf("|---|---|---|---|---|---|%s\n", gpu_step_ms > 0 ? "---|" : "");
-    for (const Row& row : rows)
-      for (int w : workers) {
-        nb::WindowDatasetOptions data;
-        data.root = row.root;
-        data.sequences = {seq};
-        data.width = width;
-        data.height = height;
-        data.window = window;
-        const Rate r = measure(data, w, batch, batches, !no_augment);
-        std::printf("| %s | %.3f | %d | %.1f | %.2f | %.2f |", row.name.c_str(), row.mib_per_image, w, r.images_per_s,
-                    r.images_per_s / per_step, r.cpu_ms_per_image);
-        if (gpu_step_ms > 0) std::printf(" %.2f |", r.images_per_s / (per_step * 1000.0 / gpu_step_ms));
-        std::printf("\n");
-        std::fflush(stdout);
-      }
-    if (gpu_step_ms > 0)
-      std::printf("GPU demand: %d images per %.1f ms step = %.0f images/s (4x: %.0f)\n", per_step, gpu_step_ms,
-                  per_step * 1000.0 / gpu_step_ms, 4 * per_step * 1000.0 / gpu_step_ms);
-    std::printf("load average %.1f at the end; files are in the page cache (decoding, not disk reads, is timed)\n",
-                load_average());
-    return 0;
-  }, nb::set_torch_threads);
+        const int per_step = batch * (window + 1);
+        std::printf(
+            "\nloader: WindowDataset + WindowLoader, %dx%d, N = %d, batch %d (%d images a step), %s, "
+            "%d timed batches a row, %d threads; load average %.1f at the start\n",
+            width, height, window, batch, per_step, no_augment ? "no jitter" : "colour jitter", batches,
+            nb::app_threads(), load_start);
+        std::printf("| source | MiB/image | workers | images/s | steps/s | CPU ms/image |%s\n",
+                    gpu_step_ms > 0 ? " x GPU demand |" : "");
+        std::printf("|---|---|---|---|---|---|%s\n", gpu_step_ms > 0 ? "---|" : "");
+        for (const Row& row : rows)
+          for (int w : workers) {
+            nb::WindowDatasetOptions data;
+            data.root = row.root;
+            data.sequences = {seq};
+            data.width = width;
+            data.height = height;
+            data.window = window;
+            const Rate r = measure(data, w, batch, batches, !no_augment);
+            std::printf("| %s | %.3f | %d | %.1f | %.2f | %.2f |", row.name.c_str(), row.mib_per_image, w,
+                        r.images_per_s, r.images_per_s / per_step, r.cpu_ms_per_image);
+            if (gpu_step_ms > 0) std::printf(" %.2f |", r.images_per_s / (per_step * 1000.0 / gpu_step_ms));
+            std::printf("\n");
+            std::fflush(stdout);
+          }
+        if (gpu_step_ms > 0)
+          std::printf("GPU demand: %d images per %.1f ms step = %.0f images/s (4x: %.0f)\n", per_step, gpu_step_ms,
+                      per_step * 1000.0 / gpu_step_ms, 4 * per_step * 1000.0 / gpu_step_ms);
+        std::printf("load average %.1f at the end; files are in the page cache (decoding, not disk reads, is timed)\n",
+                    load_average());
+        return 0;
+      },
+      nb::set_torch_threads);
 }

@@ -31,7 +31,8 @@ std::vector<int> loop_frames(const std::string& path) {
     std::istringstream ss(line);
     int earlier = 0, later = 0;
     if (!(ss >> earlier >> later) || later <= earlier) nb::fail(path, ":", n, ": expected 'earlier later ...'");
-    if (!frames.empty() && later <= frames.back()) nb::fail(path, ":", n, ": loops must come in increasing later frame");
+    if (!frames.empty() && later <= frames.back())
+      nb::fail(path, ":", n, ": loops must come in increasing later frame");
     frames.push_back(later);
   }
   return frames;
@@ -74,7 +75,10 @@ int main(int argc, char** argv) {
   bool with_full = true;
   cli.add_option("--run", run, "nb_infer output folder (graph.g2o, odometry.txt, loops.txt)")->required();
   cli.add_option("--gt", gt_path, "Ground-truth poses (KITTI format)")->required();
-  cli.add_option("--window", window, "Edges more than N - 1 frames apart are loops: the front-end's window N, or key-frames + 1 for a key-frame tracking run (nb_infer's default: 5)")->check(CLI::Range(2, 64));
+  cli.add_option("--window", window,
+                 "Edges more than N - 1 frames apart are loops: the front-end's window N, or key-frames + 1 for a "
+                 "key-frame tracking run (nb_infer's default: 5)")
+      ->check(CLI::Range(2, 64));
   cli.add_option("--plot", plot, "PNG of each solve's time against its frame");
   cli.add_option("--full", with_full, "Also run the reference (warm solves full)");
   return nb::run_app(cli, argc, argv, [&] {
@@ -99,8 +103,8 @@ int main(int argc, char** argv) {
     const double odometry_ate = nb::evaluate_odometry(gt, odometry).ate_m;
     std::printf("%zu nodes, %zu edges, %zu loops; odometry ATE %.2f m\n", graph.nodes.size(), graph.edges.size(),
                 loops.size(), odometry_ate);
-    std::printf("%-26s %6s %5s %9s %8s %8s %10s %9s %8s\n", "back-end", "solves", "warm", "total(s)", "max(s)",
-                "iters", "loops_off", "ATE(m)", "7dof(m)");
+    std::printf("%-26s %6s %5s %9s %8s %8s %10s %9s %8s\n", "back-end", "solves", "warm", "total(s)", "max(s)", "iters",
+                "loops_off", "ATE(m)", "7dof(m)");
     std::vector<nb::PlotSeries> series;
     for (const Row& r : rows) {
       double total = 0, worst = 0;

@@ -1,6 +1,7 @@
 // bench_place: place recognition costs (vocabulary load and training, per-frame ORB + transform + query
 // against a large database at two image sizes) and loop detection quality (precision / recall at several
 // thresholds, same- and opposite-direction revisits) on a synthetic loop sequence with ground truth.
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -8,7 +9,6 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
-#include <unistd.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -156,7 +156,8 @@ int main(int argc, char** argv) {
       std::vector<std::vector<nb::place::Descriptor>> images;
       size_t descriptors = 0;
       for (int i = 0; i < train_images && i < static_cast<int>(frames.size()); ++i) {
-        images.push_back(frames[i * frames.size() / std::min<size_t>(train_images, frames.size())].features.descriptors);
+        images.push_back(
+            frames[i * frames.size() / std::min<size_t>(train_images, frames.size())].features.descriptors);
         descriptors += images.back().size();
       }
       nb::place::VocabularyParams p;
@@ -168,13 +169,15 @@ int main(int argc, char** argv) {
     }
 
     // --- per-frame cost ---
-    std::printf("per-frame cost: wall-clock medians, the fastest frame, and the median CPU time of the process\n"
-                "(all threads; the cost on a machine that is not shared). Load average %.1f:\n", [] {
-      double l[1] = {0};
-      return getloadavg(l, 1) == 1 ? l[0] : 0.0;
-    }());
-    std::printf("%-10s %10s %8s %9s %8s %10s %8s %9s %9s %9s\n", "images", "size", "db", "features", "ORB ms",
-                "BoW ms", "query ms", "total ms", "min ms", "CPU ms");
+    std::printf(
+        "per-frame cost: wall-clock medians, the fastest frame, and the median CPU time of the process\n"
+        "(all threads; the cost on a machine that is not shared). Load average %.1f:\n",
+        [] {
+          double l[1] = {0};
+          return getloadavg(l, 1) == 1 ? l[0] : 0.0;
+        }());
+    std::printf("%-10s %10s %8s %9s %8s %10s %8s %9s %9s %9s\n", "images", "size", "db", "features", "ORB ms", "BoW ms",
+                "query ms", "total ms", "min ms", "CPU ms");
     time_queries("synthetic", small_images, frames, db_size, vocabulary, cfg);
     std::vector<cv::Mat> large;
     for (const char* p : {"/sequences/00/image_0/", "/sequences/06/image_0/"})
@@ -191,10 +194,11 @@ int main(int argc, char** argv) {
     const std::vector<nb::Pose> poses = nb::read_kitti_poses(nb::kitti_pose_path(root, name));
     const auto same = nb::read_loop_pairs(root + "/loops/" + name + ".txt");
     const auto opposite = nb::read_loop_pairs(root + "/loops/" + name + "_opposite.txt", true);
-    std::printf("sequence %s: %zu frames, %zu same-direction pairs, %zu opposite-direction pairs; check %s\n"
-                "true loop: cameras within %.1f m and %.0f deg (or %.1f m and >= %.0f deg, opposite)\n",
-                dir.string().c_str(), frames.size(), same.size(), opposite.size(), use_depth ? "PnP (depth)" : "essential",
-                truth.max_distance, truth.max_angle_deg, truth.opposite_max_distance, truth.opposite_min_angle_deg);
+    std::printf(
+        "sequence %s: %zu frames, %zu same-direction pairs, %zu opposite-direction pairs; check %s\n"
+        "true loop: cameras within %.1f m and %.0f deg (or %.1f m and >= %.0f deg, opposite)\n",
+        dir.string().c_str(), frames.size(), same.size(), opposite.size(), use_depth ? "PnP (depth)" : "essential",
+        truth.max_distance, truth.max_angle_deg, truth.opposite_max_distance, truth.opposite_min_angle_deg);
     std::printf("%6s %6s %5s %9s %5s %5s %10s %8s %10s %10s\n", "alpha", "consec", "geom", "accepted", "TP", "FP",
                 "precision", "recall", "opp.recall", "ms/frame");
     for (bool geometric : {false, true})
@@ -213,9 +217,9 @@ int main(int argc, char** argv) {
           }
           const double per_frame = ms_since(t0) / frames.size();
           const nb::place::LoopScores s = nb::place::evaluate_loops(loops, poses, same, opposite, truth);
-          std::printf("%6.2f %6d %5s %9d %5d %5d %10.3f %8.3f %10.3f %10.2f\n", alpha, consecutive, geometric ? "yes" : "no",
-                      s.accepted, s.true_positives, s.false_positives, s.precision(), s.recall(), s.opposite_recall(),
-                      per_frame);
+          std::printf("%6.2f %6d %5s %9d %5d %5d %10.3f %8.3f %10.3f %10.2f\n", alpha, consecutive,
+                      geometric ? "yes" : "no", s.accepted, s.true_positives, s.false_positives, s.precision(),
+                      s.recall(), s.opposite_recall(), per_frame);
         }
     fs::remove_all(tmp);
     return 0;

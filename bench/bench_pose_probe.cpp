@@ -71,7 +71,8 @@ int main(int argc, char** argv) {
     const nb::KittiSequence& sequence = windows.sequence_of(0);
     if (!sequence.has_poses()) nb::fail(root, ": sequence ", seq, " has no ground-truth poses");
 
-    const std::vector<torch::Tensor> depth = nb::fixed_depth(sequence, depth_source, width, height, min_depth, max_depth);
+    const std::vector<torch::Tensor> depth =
+        nb::fixed_depth(sequence, depth_source, width, height, min_depth, max_depth);
 
     nb::PoseNetOptions po;
     po.rotation_scale = rotation_scale;
@@ -104,7 +105,9 @@ int main(int argc, char** argv) {
     };
     // Yaw through the origin (its mean is 0); forward motion about the means, so that a constant speed
     // (the training mean whatever the images show) gives slope and correlation ~0 (nb/eval/motion_probe.h).
-    std::printf("| step | temporal loss | yaw slope | yaw corr | tz slope | tz corr | tz mean ratio |\n|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "| step | temporal loss | yaw slope | yaw corr | tz slope | tz corr | tz mean ratio "
+        "|\n|---|---|---|---|---|---|---|\n");
     const auto row = [&](int step, double loss) {
       const auto [yaw, forward] = evaluate();
       std::printf("| %d | %.4f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", step, loss, yaw.slope_through_origin(),

@@ -10,8 +10,8 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -34,7 +34,7 @@ using nb::test::WindowedGraphOptions;
 
 struct Row {
   std::string name, robust;
-  double published;  // <= 0: none
+  double published;                     // <= 0: none
   std::function<WindowedGraph()> load;  // g2o datasets: the graph alone (no loop labels)
   OptimiserOptions options;
   std::vector<nb::Pose> gt;  // for ATE, empty for the g2o datasets
@@ -135,7 +135,8 @@ int main(int argc, char** argv) {
   cli.add_option("--only", only, "Run only rows whose name contains this");
   std::string dump;
   bool with_baseline = false;
-  cli.add_flag("--baseline", with_baseline, "Also time the autodiff quaternion set-up on parking-garage and sphere2500");
+  cli.add_flag("--baseline", with_baseline,
+               "Also time the autodiff quaternion set-up on parking-garage and sphere2500");
   WindowedGraphOptions sim;
   cli.add_option("--drift-yaw", sim.drift_yaw, "Simulated odometry yaw bias (rad per frame)");
   cli.add_option("--drift-scale", sim.drift_scale, "Simulated odometry scale bias per frame");
@@ -146,8 +147,8 @@ int main(int argc, char** argv) {
   return nb::run_app(cli, argc, argv, [&] {
     const std::string pg = data + "/posegraph/";
     std::vector<Row> rows;
-    auto g2o_row = [&](const std::string& name, std::function<PoseGraph()> load, Initialisation init,
-                       double published, bool base = false) {
+    auto g2o_row = [&](const std::string& name, std::function<PoseGraph()> load, Initialisation init, double published,
+                       bool base = false) {
       Row r;
       r.name = name;
       r.robust = base ? "baseline" : "none";
@@ -173,7 +174,8 @@ int main(int argc, char** argv) {
     g2o("sphere2500", file("sphere2500"), 1.3515e3);
     char noisy[64];
     std::snprintf(noisy, sizeof noisy, "sphere2500-rot%g", sphere_rot_noise);
-    g2o(noisy, [load = file("sphere2500"), sigma = sphere_rot_noise] { return noisy_sphere(load(), sigma, 1); }, 0);
+    g2o(
+        noisy, [load = file("sphere2500"), sigma = sphere_rot_noise] { return noisy_sphere(load(), sigma, 1); }, 0);
     g2o("torus3D", file("torus3D"), 2.4235e4);
     g2o("cubicle", file("cubicle"), 2.75e3);
 
@@ -207,11 +209,13 @@ int main(int argc, char** argv) {
       kitti(5, init, RobustKernel::cauchy, true);
     }
 
-    std::printf("threads %d, median of %d runs; CPU = process CPU time of the optimisation (all threads); init: "
-                "asked -> used; rejected: false loops / true loops switched off\n\n",
-                nb::app_threads(), repeats);
-    std::printf("| graph | init | robust | nodes | edges | iters | wall (s) | CPU (s) | final chi2 | published | diff |"
-                " ATE start -> end (m) | rejected |\n");
+    std::printf(
+        "threads %d, median of %d runs; CPU = process CPU time of the optimisation (all threads); init: "
+        "asked -> used; rejected: false loops / true loops switched off\n\n",
+        nb::app_threads(), repeats);
+    std::printf(
+        "| graph | init | robust | nodes | edges | iters | wall (s) | CPU (s) | final chi2 | published | diff |"
+        " ATE start -> end (m) | rejected |\n");
     std::printf("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|\n");
     for (Row& r : rows) {
       if (!only.empty() && r.name.find(only) == std::string::npos) continue;

@@ -59,7 +59,8 @@ int main(int argc, char** argv) {
   cli.add_option("--bins", bins, "Edges of the true-speed bins (m/frame)");
   return nb::run_app(cli, argc, argv, [&] {
     if (!(k_min > 0 && k_max > k_min)) nb::fail("--k-min and --k-max: need 0 < k-min < k-max");
-    if (bins.size() < 2 || !std::is_sorted(bins.begin(), bins.end())) nb::fail("--bins: need at least two ascending edges");
+    if (bins.size() < 2 || !std::is_sorted(bins.begin(), bins.end()))
+      nb::fail("--bins: need at least two ascending edges");
     torch::NoGradGuard no_grad;
     nb::WindowDatasetOptions data;
     data.root = root;
@@ -80,8 +81,9 @@ int main(int argc, char** argv) {
     lo.stereo = lo.cycle = lo.smoothness = 0;
     lo.min_depth = min_depth;
     lo.max_depth = max_depth;
-    std::printf("%s %s, depth %s, %zu scales k in [%.2f, %.2f]: k* = the objective's minimum, speed* = k* x true speed\n",
-                root.c_str(), seq.c_str(), depth_source.c_str(), ks.size(), k_min, k_max);
+    std::printf(
+        "%s %s, depth %s, %zu scales k in [%.2f, %.2f]: k* = the objective's minimum, speed* = k* x true speed\n",
+        root.c_str(), seq.c_str(), depth_source.c_str(), ks.size(), k_min, k_max);
     std::printf("| level | size | pairs | speed* slope (corr) | mean speed* / true |");
     for (size_t b = 0; b + 1 < bins.size(); ++b) std::printf(" k* at [%.2f, %.2f) m/frame |", bins[b], bins[b + 1]);
     std::printf("\n|---|---|---|---|---|");
@@ -107,8 +109,8 @@ int main(int argc, char** argv) {
         for (size_t i = 0; i + 1 < bins.size(); ++i)
           if (speed >= bins[i] && speed < bins[i + 1]) k_in_bin[i].push_back(k_best);
       }
-      std::printf("| %d | %dx%d | %zu | %.3f (%.3f) | %.3f |", level, width >> level, height >> level, fit.count(), fit.slope(),
-                  fit.correlation(), fit.mean_ratio());
+      std::printf("| %d | %dx%d | %zu | %.3f (%.3f) | %.3f |", level, width >> level, height >> level, fit.count(),
+                  fit.slope(), fit.correlation(), fit.mean_ratio());
       for (auto& k : k_in_bin) {
         if (k.empty()) {
           std::printf(" - |");

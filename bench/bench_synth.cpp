@@ -24,11 +24,14 @@ double cpu_seconds() {
 double render_only(const nb::synth::SynthOptions& o, int frames) {
   const nb::synth::SynthScene scene(o);
   const auto t0 = std::chrono::steady_clock::now();
-  nb::parallel_for(static_cast<size_t>(frames), [&](size_t f) {
-    cv::Mat bgr, depth;
-    scene.render(f, 2, bgr, &depth);
-    scene.render(f, 3, bgr);
-  }, o.threads);
+  nb::parallel_for(
+      static_cast<size_t>(frames),
+      [&](size_t f) {
+        cv::Mat bgr, depth;
+        scene.render(f, 2, bgr, &depth);
+        scene.render(f, 3, bgr);
+      },
+      o.threads);
   return frames / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -42,7 +45,8 @@ int main(int argc, char** argv) {
   cli.add_option("--big-frames", big_frames, "Frames at 1241x376");
   cli.add_option("--out", out, "Scratch folder (removed afterwards)");
   return nb::run_app(cli, argc, argv, [&]() {
-    std::printf("| size | antialias | frames | threads | write s | written frames/s | CPU ms/frame | render-only frames/s |\n");
+    std::printf(
+        "| size | antialias | frames | threads | write s | written frames/s | CPU ms/frame | render-only frames/s |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     for (const auto& [w, h, n] : {std::tuple{416, 128, frames}, std::tuple{1241, 376, big_frames}}) {
       for (bool aa : {true, false}) {

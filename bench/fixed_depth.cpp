@@ -34,7 +34,8 @@ std::vector<torch::Tensor> fixed_depth(const KittiSequence& sequence, const std:
   torch::NoGradGuard no_grad;
   for (size_t f = 0; f < sequence.size(); ++f) {
     const auto image = image_to_tensor(sequence.image(2, f, true, width, height)).unsqueeze(0);
-    depth.push_back(disp_to_depth(depth_net->forward(image)[0], c.loss.min_depth, c.loss.max_depth).view({1, height, width}));
+    depth.push_back(
+        disp_to_depth(depth_net->forward(image)[0], c.loss.min_depth, c.loss.max_depth).view({1, height, width}));
   }
   return depth;
 }

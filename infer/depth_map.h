@@ -11,6 +11,7 @@
 namespace nb {
 
 // bgr: 8-bit colour image of any size; (width, height): the net's input size.
-cv::Mat predict_depth_map(const DepthFunction& net, const cv::Mat& bgr, int width, int height, const c10::Device& device);
+cv::Mat predict_depth_map(const DepthFunction& net, const cv::Mat& bgr, int width, int height,
+                          const c10::Device& device);
 
 }  // namespace nb

@@ -24,7 +24,7 @@ struct LoopClosingInput {
   int net_width = 416, net_height = 128;  // the depth net's input size
   size_t frames = 0;                      // frames to process (0 = all)
   c10::Device device = c10::Device(c10::kCPU);
-  bool progress = false;                  // a progress bar with frames/s on stderr
+  bool progress = false;  // a progress bar with frames/s on stderr
 };
 
 struct LoopDetection {

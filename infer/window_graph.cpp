@@ -42,7 +42,8 @@ posegraph::PoseGraph build_tracking_graph(const std::vector<WindowEdge>& edges, 
   for (size_t k = 0; k < sorted.size(); ++k) {
     const WindowEdge& w = sorted[k];
     if (w.to != static_cast<int>(k) + 1 || w.from < 0 || w.from >= w.to)
-      fail("build_tracking_graph: edge (", w.from, ", ", w.to, ") where one edge into frame ", k + 1, " from an earlier frame belongs");
+      fail("build_tracking_graph: edge (", w.from, ", ", w.to, ") where one edge into frame ", k + 1,
+           " from an earlier frame belongs");
     graph.nodes[w.to] = graph.nodes.at(w.from) * w.T_to_from.inverse();
     graph.edges.push_back(graph_edge(w, information, posegraph::EdgeKind::local));
   }

@@ -7,7 +7,8 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$root/build}"
 
 packages=(cmake ninja-build g++ pkg-config libtorch-dev libopencv-dev libceres-dev libeigen3-dev
-          libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgloo-dev libgtest-dev python3-torch python3-numpy)
+          libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libgloo-dev libgtest-dev python3-torch python3-numpy
+          clang-format)
 if [ "${NB_SKIP_APT:-0}" != 1 ]; then
   missing=()
   for p in "${packages[@]}"; do

@@ -156,7 +156,8 @@ void load_optimiser(torch::optim::Adam& adam, torch::serialize::InputArchive& ar
 }  // namespace
 
 std::vector<torch::optim::OptimizerParamGroup> optimiser_groups(DepthNet& depth, PoseNet& pose) {
-  return {torch::optim::OptimizerParamGroup(depth->parameters()), torch::optim::OptimizerParamGroup(pose->parameters())};
+  return {torch::optim::OptimizerParamGroup(depth->parameters()),
+          torch::optim::OptimizerParamGroup(pose->parameters())};
 }
 
 void save_checkpoint(const std::string& dir, DepthNet& depth, PoseNet& pose, torch::optim::Adam& optimiser,

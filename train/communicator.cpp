@@ -1,10 +1,10 @@
 #include "train/communicator.h"
 
+#include <torch/version.h>
 #include <torch/csrc/distributed/c10d/PrefixStore.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 #include <torch/csrc/distributed/c10d/Types.hpp>
 #include <torch/csrc/distributed/c10d/Work.hpp>
-#include <torch/version.h>
 #if TORCH_VERSION_MAJOR >= 2
 #include <torch/csrc/distributed/c10d/Backend.hpp>
 #else
@@ -100,7 +100,8 @@ class C10dCommunicator : public Communicator {
       : rank_(o.rank), world_(o.world_size), timeout_s_(o.timeout_s), device_(device) {
     rendezvous(o, fingerprint);
     backend_ = o.backend != "auto" ? o.backend : (device.is_cuda() && nccl_built() ? "nccl" : "gloo");
-    if (backend_ == "nccl" && !device.is_cuda()) fail("--backend nccl needs a CUDA device (the device is ", device.str(), ")");
+    if (backend_ == "nccl" && !device.is_cuda())
+      fail("--backend nccl needs a CUDA device (the device is ", device.str(), ")");
     // NCCL's wait() only orders CUDA streams unless blocking wait is on: a lost peer would then hang in
     // the next host sync instead of failing here after the timeout.
     if (backend_ == "nccl") {

@@ -13,11 +13,11 @@ namespace nb {
 struct DistributedOptions {
   int world_size = 1;
   int rank = 0;
-  int local_rank = -1;                 // this machine's GPU index on CUDA (-1: rank modulo the GPU count)
+  int local_rank = -1;  // this machine's GPU index on CUDA (-1: rank modulo the GPU count)
   std::string master_addr = "127.0.0.1";
   int master_port = 29500;
-  std::string backend = "auto";        // auto (NCCL on CUDA where libtorch has it, else Gloo) | gloo | nccl
-  double timeout_s = 300;              // a peer that does not join, or stops answering, for this long is lost
+  std::string backend = "auto";  // auto (NCCL on CUDA where libtorch has it, else Gloo) | gloo | nccl
+  double timeout_s = 300;        // a peer that does not join, or stops answering, for this long is lost
   bool enabled() const { return world_size > 1; }
 };
 
@@ -49,11 +49,8 @@ class Communicator {
   virtual c10::Device device() const = 0;  // where the collectives' tensors live (NCCL: the GPU)
 
   // Sum over ranks, in place; async returns at once (the tensor must stay alive until wait()).
-  virtual std::unique_ptr<PendingCollective> all_reduce_sum_async(torch::Tensor& tensor,
-                                                                  const std::string& what) = 0;
-  void all_reduce_sum(torch::Tensor& tensor, const std::string& what) {
-    all_reduce_sum_async(tensor, what)->wait();
-  }
+  virtual std::unique_ptr<PendingCollective> all_reduce_sum_async(torch::Tensor& tensor, const std::string& what) = 0;
+  void all_reduce_sum(torch::Tensor& tensor, const std::string& what) { all_reduce_sum_async(tensor, what)->wait(); }
   // Rank 0's values into `tensors` on every rank, in place.
   virtual void broadcast(std::vector<torch::Tensor>& tensors, const std::string& what) = 0;
   virtual void barrier(const std::string& what) = 0;

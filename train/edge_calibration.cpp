@@ -22,8 +22,8 @@ void accumulate(const std::vector<WindowEdge>& edges, const std::vector<Pose>& T
 
 }  // namespace
 
-EdgeSigmas calibrate_edge_sigmas(const SequencePoseFunction& net_for, const std::vector<const KittiSequence*>& sequences,
-                                 const CalibrationInput& in) {
+EdgeSigmas calibrate_edge_sigmas(const SequencePoseFunction& net_for,
+                                 const std::vector<const KittiSequence*>& sequences, const CalibrationInput& in) {
   Vec6 local_sq = Vec6::Zero(), loop_sq = Vec6::Zero();
   EdgeSigmas s;
   for (const KittiSequence* seq : sequences) {
@@ -49,8 +49,9 @@ EdgeSigmas calibrate_edge_sigmas(const SequencePoseFunction& net_for, const std:
   s.local = (local_sq / static_cast<double>(s.local_edges)).cwiseSqrt();
   // Zero loop sigmas would be refused by nb_infer only after the export: refused here, where the cause is.
   if (s.loop_edges == 0)
-    fail("calibration: the training sequences have no ground-truth revisits, so no loop edges to calibrate "
-         "(export without --calibrate; nb_infer --information sigmas or identity)");
+    fail(
+        "calibration: the training sequences have no ground-truth revisits, so no loop edges to calibrate "
+        "(export without --calibrate; nb_infer --information sigmas or identity)");
   s.loop = (loop_sq / static_cast<double>(s.loop_edges)).cwiseSqrt();
   return s;
 }

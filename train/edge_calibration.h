@@ -25,7 +25,7 @@ using SequencePoseFunction = std::function<PoseFunction(const KittiSequence&)>;
 
 // Sequences without poses are an error; sequences without revisits add only local residuals (none with
 // one at all: an error, as there would be no loop sigmas).
-EdgeSigmas calibrate_edge_sigmas(const SequencePoseFunction& net_for, const std::vector<const KittiSequence*>& sequences,
-                                 const CalibrationInput& in);
+EdgeSigmas calibrate_edge_sigmas(const SequencePoseFunction& net_for,
+                                 const std::vector<const KittiSequence*>& sequences, const CalibrationInput& in);
 
 }  // namespace nb

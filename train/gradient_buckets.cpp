@@ -8,8 +8,9 @@ namespace nb {
 
 namespace {
 std::vector<torch::Tensor> trainable(std::vector<torch::Tensor> parameters) {
-  parameters.erase(std::remove_if(parameters.begin(), parameters.end(), [](const torch::Tensor& p) { return !p.requires_grad(); }),
-                   parameters.end());
+  parameters.erase(
+      std::remove_if(parameters.begin(), parameters.end(), [](const torch::Tensor& p) { return !p.requires_grad(); }),
+      parameters.end());
   return parameters;
 }
 }  // namespace

@@ -8,8 +8,8 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <random>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "nb/base/error.h"
 #include "nb/geometry/window_edges.h"
@@ -35,8 +35,8 @@ torch::jit::Module traced_module(const std::string& name, torch::nn::Module& net
   const auto traced = torch::jit::tracer::trace(
       {example}, [&](torch::jit::Stack in) -> torch::jit::Stack { return {fn(in.at(0).toTensor())}; },
       [](const torch::autograd::Variable&) { return std::string(); }, /*strict=*/true, /*force_outplace=*/false, &m);
-  auto* forward = m._ivalue()->compilation_unit()->create_function(
-      c10::QualifiedName(*m.type()->name(), "forward"), traced.first->graph);
+  auto* forward = m._ivalue()->compilation_unit()->create_function(c10::QualifiedName(*m.type()->name(), "forward"),
+                                                                   traced.first->graph);
   m.type()->addMethod(forward);
   return m;
 }
@@ -74,17 +74,18 @@ void export_models(DepthNet& depth, PoseNet& pose, const ExportShape& shape, con
   for (const auto& [from, to] : pose_edges(N)) meta["edge_order"].push_back({from, to});
   meta["edge_transform"] = "T_to_from: points of view `from` into view `to`, [tx, ty, tz, rx, ry, rz]";
   meta["euler"] = "R = Rx(rx) Ry(ry) Rz(rz), radians";
-  meta["input"] = "RGB in [0, 1], [B, 3, H, W] (depth) or the N frames on channels [B, 3N, H, W] (pose); "
-                  "normalised inside as (x - 0.45) / 0.225";
+  meta["input"] =
+      "RGB in [0, 1], [B, 3, H, W] (depth) or the N frames on channels [B, 3N, H, W] (pose); "
+      "normalised inside as (x - 0.45) / 0.225";
   meta["depth_output"] = "metres, [B, 1, H, W], finest scale";
   meta["training_config"] = training_config;
   const std::string metadata = meta.dump();
 
   EvalMode depth_eval(*depth), pose_eval(*pose);
   const auto device = depth->parameters().front().device();
-  torch::jit::Module pose_module = traced_module(
-      "PoseNet", *pose, torch::rand({1, 3 * N, shape.height, shape.width}, device),
-      [&](const torch::Tensor& x) { return pose->forward(x); });
+  torch::jit::Module pose_module =
+      traced_module("PoseNet", *pose, torch::rand({1, 3 * N, shape.height, shape.width}, device),
+                    [&](const torch::Tensor& x) { return pose->forward(x); });
   const auto& o = depth->options();
   torch::jit::Module depth_module = traced_module(
       "DepthNet", *depth, torch::rand({1, 3, shape.height, shape.width}, device),
@@ -92,7 +93,8 @@ void export_models(DepthNet& depth, PoseNet& pose, const ExportShape& shape, con
   for (auto* m : {&pose_module, &depth_module}) add_attributes(*m, shape, N, o, metadata);
   const std::filesystem::path dir(out_dir);
   // Through a sink: Module::save(file) aborts the process on a full disk.
-  for (const auto& [name, module] : {std::pair{"pose_net.pt", &pose_module}, std::pair{"depth_net.pt", &depth_module}}) {
+  for (const auto& [name, module] :
+       {std::pair{"pose_net.pt", &pose_module}, std::pair{"depth_net.pt", &depth_module}}) {
     const std::string path = (dir / name).string();
     write_path_atomic(path, [&](const std::string& tmp) {
       try {

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <type_traits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <type_traits>
 #include <utility>
 
 #include "nb/config/config_reader.h"
@@ -38,7 +38,8 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("model.max_depth", c.depth.max_depth, "depth of disparity 0 in metres");
   v("model.initial_depth", c.depth.initial_depth, "depth the untrained net predicts (the disparity convs' bias)");
   v("model.pose_widths", c.pose.widths, "channels of the pose net's 7 stride-2 convolutions");
-  v("model.pose_rotation_scale", c.pose.rotation_scale, "pose net output scale of the rotations (small initial motions)");
+  v("model.pose_rotation_scale", c.pose.rotation_scale,
+    "pose net output scale of the rotations (small initial motions)");
   v("model.pose_translation_scale", c.pose.translation_scale, "pose net output scale of the translations");
   v("model.pose_mirror_symmetric", c.pose.mirror_symmetric,
     "motion = mean of the window's prediction and the mirrored window's, mirrored back");
@@ -60,11 +61,13 @@ void visit_settings(TrainConfig& c, Visit&& v) {
     0.0, 1.0);
   v("loss.temporal_starts", c.temporal_starts, "fraction of the steps before the temporal and cycle terms start", 0.0,
     0.99);
-  v("loss.distill", c.distill, "weight of the pose net's pull toward its refined edges (self-distillation; 0: off)", 0.0,
-    1000.0);
-  v("refine.method", c.refine.method, "test-time pose refinement: direct (Levenberg-Marquardt) or adam (the reference)");
+  v("loss.distill", c.distill, "weight of the pose net's pull toward its refined edges (self-distillation; 0: off)",
+    0.0, 1000.0);
+  v("refine.method", c.refine.method,
+    "test-time pose refinement: direct (Levenberg-Marquardt) or adam (the reference)");
   using Limits = RefinementLimits;
-  v("refine.levels", c.refine.levels, "pyramid levels refined at, in order (empty: no refinement)", 0, Limits::max_level);
+  v("refine.levels", c.refine.levels, "pyramid levels refined at, in order (empty: no refinement)", 0,
+    Limits::max_level);
   v("refine.iterations", c.refine.iterations, "steps per level (direct: at most)", 0, Limits::max_iterations);
   v("refine.brightness", c.refine.brightness, "direct: an affine brightness per frame pair (exposure changes)");
   v("refine.translation_step", c.refine.translation_step, "adam: first step of each translation coordinate (m)",
@@ -116,11 +119,16 @@ void check_setting(const ConfigReader& top, const std::string& path, const T& va
 
 template <typename T>
 std::string type_name() {
-  if constexpr (is_list<T>::value) return "list of " + type_name<typename T::value_type>() + "s";
-  else if constexpr (std::is_same_v<T, bool>) return "bool";
-  else if constexpr (std::is_integral_v<T>) return "integer";
-  else if constexpr (std::is_floating_point_v<T>) return "number";
-  else return "string";
+  if constexpr (is_list<T>::value)
+    return "list of " + type_name<typename T::value_type>() + "s";
+  else if constexpr (std::is_same_v<T, bool>)
+    return "bool";
+  else if constexpr (std::is_integral_v<T>)
+    return "integer";
+  else if constexpr (std::is_floating_point_v<T>)
+    return "number";
+  else
+    return "string";
 }
 
 std::pair<std::string, std::string> split_key(const std::string& path) {
@@ -173,9 +181,11 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
       top.error("'data.select_sequences' lists '" + s + "' twice");
     // The selection split is validated anyway; a held-out route in it would choose the nets it scores.
     if (listed(c.val_sequences))
-      top.error("'data.select_sequences' and 'data.val_sequences' both list '" + s + "': a selection route must not be a held-out one");
+      top.error("'data.select_sequences' and 'data.val_sequences' both list '" + s +
+                "': a selection route must not be a held-out one");
     if (listed(c.train_sequences))
-      top.error("'data.select_sequences' and 'data.train_sequences' both list '" + s + "': a selection route must not be trained on");
+      top.error("'data.select_sequences' and 'data.train_sequences' both list '" + s +
+                "': a selection route must not be trained on");
   }
   c.pose.window = c.data.window;
   c.loss.min_depth = c.depth.min_depth;
@@ -189,8 +199,10 @@ YAML::Node train_config_to_yaml(const TrainConfig& config) {
   YAML::Node root;
   visit_settings(c, [&](const std::string& path, auto& value, const char*, auto...) {
     const auto [section, key] = split_key(path);
-    if (section.empty()) root[key] = value;
-    else root[section][key] = value;
+    if (section.empty())
+      root[key] = value;
+    else
+      root[section][key] = value;
   });
   return root;
 }
@@ -200,8 +212,10 @@ nlohmann::json train_config_to_json(const TrainConfig& config) {
   nlohmann::json root = nlohmann::json::object();
   visit_settings(c, [&](const std::string& path, auto& value, const char*, auto...) {
     const auto [section, key] = split_key(path);
-    if (section.empty()) root[key] = value;
-    else root[section][key] = value;
+    if (section.empty())
+      root[key] = value;
+    else
+      root[section][key] = value;
   });
   return root;
 }

@@ -1,32 +1,32 @@
 // Settings of nb_train, read from YAML (nb/config/config_reader.h: unknown keys are errors) and written
 // back in full as the resolved config saved beside every checkpoint.
 #pragma once
-#include <nlohmann/json_fwd.hpp>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json_fwd.hpp>
 
 #include <string>
 #include <vector>
 
-#include "nb/refine/pose_refinement.h"
 #include "nb/losses/window_loss.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
+#include "nb/refine/pose_refinement.h"
 #include "nb/torch/window_loader.h"
 
 namespace nb {
 
 struct TrainConfig {
-  WindowDatasetOptions data;              // data.root, width, height, window, cameras
+  WindowDatasetOptions data;  // data.root, width, height, window, cameras
   std::vector<std::string> train_sequences, val_sequences;
   // A validation split that chooses the kept checkpoint <out_dir>/best/ (train/checkpoint_selection.h):
   // validated with val_sequences; empty: no selection, the last checkpoint is the result.
   std::vector<std::string> select_sequences;
-  int val_max_frames = 0;                 // 0 = whole val sequences
-  int depth_eval_frames = 20;             // frames per val sequence scored against depth_2/ (0 = off)
+  int val_max_frames = 0;      // 0 = whole val sequences
+  int depth_eval_frames = 20;  // frames per val sequence scored against depth_2/ (0 = off)
   DepthNetOptions depth;
   PoseNetOptions pose;
   WindowLossOptions loss;
-  PoseRefinementOptions refine;           // test-time pose refinement of the validated (and exported) odometry
+  PoseRefinementOptions refine;  // test-time pose refinement of the validated (and exported) odometry
   LoaderOptions loader;
   double lr = 1e-4, beta1 = 0.9, beta2 = 0.999;
   // Coarse-to-fine temporal term: on images downsampled 2^coarse_to_fine[k] times until the fraction
@@ -46,14 +46,14 @@ struct TrainConfig {
   // this decay per step (train/weight_average.h); 0: the last step's (the paper).
   double ema_decay = 0;
   int epochs = 30;
-  long long max_steps = 0;      // 0 = epochs x batches per epoch
+  long long max_steps = 0;  // 0 = epochs x batches per epoch
   std::string device = "auto";
-  int threads = 0;              // torch threads; 0 = nb_train --threads
+  int threads = 0;  // torch threads; 0 = nb_train --threads
   unsigned long long seed = 1;
   std::string out_dir = "runs/train";
   int checkpoint_every = 500, log_every = 10;
-  int validate_every = 0;       // steps between validations; 0 = once per epoch
-  double max_minutes = 0;       // wall-clock budget; 0 = none
+  int validate_every = 0;  // steps between validations; 0 = once per epoch
+  double max_minutes = 0;  // wall-clock budget; 0 = none
 };
 
 // Reads `root` (already merged with --set overrides). `file` names the source in errors.

@@ -1,5 +1,6 @@
 // The nb_train loop: data, nets, Adam with the step schedule, losses, logging (progress bar + JSONL),
-// atomic checkpoints, resume, SIGINT / SIGTERM (save and stop), NaN/Inf guard, wall-clock budget and per-epoch validation.
+// atomic checkpoints, resume, SIGINT / SIGTERM (save and stop), NaN/Inf guard, wall-clock budget and per-epoch
+// validation.
 #pragma once
 #include <limits>
 #include <string>
@@ -12,12 +13,12 @@
 namespace nb {
 
 struct TrainResult {
-  long long steps = 0;       // steps done when the run ended
-  bool interrupted = false;  // stopped by SIGINT (Ctrl-C) or SIGTERM, after saving a checkpoint
-  int stop_signal = 0;       // that signal (0: not interrupted)
-  std::vector<double> losses;                   // mean total loss of every log interval
-  std::vector<SequenceValidation> validation;   // the last validation, one per validated sequence
-  long long best_step = -1;                     // data.select_sequences: the step of the kept checkpoint (-1: none)
+  long long steps = 0;                         // steps done when the run ended
+  bool interrupted = false;                    // stopped by SIGINT (Ctrl-C) or SIGTERM, after saving a checkpoint
+  int stop_signal = 0;                         // that signal (0: not interrupted)
+  std::vector<double> losses;                  // mean total loss of every log interval
+  std::vector<SequenceValidation> validation;  // the last validation, one per validated sequence
+  long long best_step = -1;                    // data.select_sequences: the step of the kept checkpoint (-1: none)
   double best_t_err_pct = std::numeric_limits<double>::quiet_NaN();  // and its mean t_err on them
 };
 

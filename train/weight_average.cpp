@@ -21,8 +21,10 @@ void blend(torch::nn::Module& average, torch::nn::Module& weights, double d) {
   const std::vector<torch::Tensor> a = tensors(average), w = tensors(weights);
   if (a.size() != w.size()) fail("weight average: the averaged nets do not match the trained ones");
   for (size_t i = 0; i < a.size(); ++i) {
-    if (a[i].is_floating_point()) a[i].mul_(d).add_(w[i], 1.0 - d);
-    else a[i].copy_(w[i]);
+    if (a[i].is_floating_point())
+      a[i].mul_(d).add_(w[i], 1.0 - d);
+    else
+      a[i].copy_(w[i]);
   }
 }
 

@@ -11,9 +11,9 @@
 
 #include "backend/place_recognition/loop_detector.h"
 #include "backend/place_recognition/loop_evaluation.h"
-#include "nb/app/progress_bar.h"
 #include "backend/place_recognition/vocabulary_io.h"
 #include "nb/app/app.h"
+#include "nb/app/progress_bar.h"
 #include "nb/base/seconds_since.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
@@ -31,9 +31,11 @@ int main(int argc, char** argv) {
   cli.add_option("--config", config, "Loop detector YAML (see configs/loops.yaml); built-in defaults otherwise");
   cli.add_option("--set", overrides, "Override a config key, e.g. --set min_consecutive=3");
   cli.add_option("--out", out, "Accepted loops, 'i j score inliers' a line")->required();
-  cli.add_option("--decisions", decisions_path, "Also write one line per frame: frame status candidate score consecutive inliers");
+  cli.add_option("--decisions", decisions_path,
+                 "Also write one line per frame: frame status candidate score consecutive inliers");
   cli.add_option("--camera", camera, "Camera (image_<camera>)")->check(CLI::Range(0, 3));
-  cli.add_option("--width", width, "Resize images to this width (with --height; intrinsics follow)")->check(CLI::NonNegativeNumber);
+  cli.add_option("--width", width, "Resize images to this width (with --height; intrinsics follow)")
+      ->check(CLI::NonNegativeNumber);
   cli.add_option("--height", height, "Resize images to this height")->check(CLI::NonNegativeNumber);
   cli.add_flag("--depth", use_depth, "Use depth_2/ (nb_synth) for a metric PnP check instead of the essential matrix");
   cli.add_flag("--evaluate", evaluate,
@@ -63,8 +65,10 @@ int main(int argc, char** argv) {
     }
     nb::check_outputs(inputs, {{"--out", out}, {"--decisions", decisions_path}});
     nb::place::LoopDetectorConfig cfg;
-    if (!config.empty()) cfg = nb::place::load_loop_detector_config(config, overrides);
-    else if (!overrides.empty()) nb::fail("--set needs --config");
+    if (!config.empty())
+      cfg = nb::place::load_loop_detector_config(config, overrides);
+    else if (!overrides.empty())
+      nb::fail("--set needs --config");
     const nb::place::Vocabulary vocabulary = nb::place::load_vocabulary(vocab_path);
     nb::place::LoopDetector detector(vocabulary, cfg, seq.camera(camera, width, height));
 
@@ -75,7 +79,8 @@ int main(int argc, char** argv) {
     for (size_t n = 0; n < frames.size(); ++n) {
       const size_t f = frames[n];
       const cv::Mat image = seq.image(camera, f, false, width, height);
-      const cv::Mat depth = use_depth && seq.has_depth(camera, f) ? seq.depth(camera, f, image.cols, image.rows) : cv::Mat();
+      const cv::Mat depth =
+          use_depth && seq.has_depth(camera, f) ? seq.depth(camera, f, image.cols, image.rows) : cv::Mat();
       const nb::place::FrameDecision d = detector.process(static_cast<int>(f), seq.times().at(f), image, depth);
       if (d.loop) loops.push_back(*d.loop);
       decisions << f << ' ' << nb::place::status_name(d.status) << ' ' << d.candidate << ' ' << d.score << ' '
@@ -85,9 +90,10 @@ int main(int argc, char** argv) {
     bar.finish();
     const double seconds = nb::seconds_since(t0);
     nb::place::write_loops(out, loops);
-    if (!decisions_path.empty()) nb::write_file_atomic(decisions_path, [&](std::ostream& os) { os << decisions.str(); });
-    std::cout << frames.size() << " frames, " << loops.size() << " loops accepted, "
-              << 1000 * seconds / frames.size() << " ms/frame (including image reading) -> " << out << "\n";
+    if (!decisions_path.empty())
+      nb::write_file_atomic(decisions_path, [&](std::ostream& os) { os << decisions.str(); });
+    std::cout << frames.size() << " frames, " << loops.size() << " loops accepted, " << 1000 * seconds / frames.size()
+              << " ms/frame (including image reading) -> " << out << "\n";
     if (evaluate) {
       if (!seq.has_poses()) nb::fail(nb::kitti_pose_path(root, seq.name()), ": --evaluate needs ground-truth poses");
       const nb::LoopCriteria truth = nb::LoopCriteria::same_place();
@@ -97,7 +103,8 @@ int main(int argc, char** argv) {
       std::cout << "precision " << sc.precision() << " (" << sc.true_positives << " of " << sc.accepted
                 << " loops join cameras within " << truth.max_distance << " m), recall " << sc.recall() << " ("
                 << sc.revisits_found << " of " << sc.revisits << " revisit frames), opposite-direction recall "
-                << sc.opposite_recall() << " (" << sc.opposite_revisits_found << " of " << sc.opposite_revisits << ")\n";
+                << sc.opposite_recall() << " (" << sc.opposite_revisits_found << " of " << sc.opposite_revisits
+                << ")\n";
     }
     return 0;
   });

@@ -68,9 +68,10 @@ int run(const Options& o, const CLI::App& cli) {
     report.nodes = graph.nodes.size(), report.edges = graph.edges.size();
     report.initial_chi2 = report.init_chi2 = report.final_chi2 = graph_chi2(graph);
     report.termination = "nothing_to_optimise";
-    std::printf("nothing to optimise: %zu nodes, %zu edges, %zu fixed; no edge moves a free node, so the outputs "
-                "are the input unchanged\n",
-                graph.nodes.size(), graph.edges.size(), graph.gauge().size());
+    std::printf(
+        "nothing to optimise: %zu nodes, %zu edges, %zu fixed; no edge moves a free node, so the outputs "
+        "are the input unchanged\n",
+        graph.nodes.size(), graph.edges.size(), graph.gauge().size());
   } else {
     report = optimise(graph, opt);
   }
@@ -85,8 +86,8 @@ int run(const Options& o, const CLI::App& cli) {
                                : initialisation_name(opt.init);
   std::printf("%zu nodes, %zu edges (%zu loops, local window %d), init %s\n", report.nodes, report.edges, loops,
               o.local_window, init.c_str());
-  std::printf("chi2 %.6g -> %.6g in %d iterations (%d solves), %.3f s, %s\n", report.initial_chi2,
-              report.final_chi2, report.iterations, report.solves, report.time_s, report.termination.c_str());
+  std::printf("chi2 %.6g -> %.6g in %d iterations (%d solves), %.3f s, %s\n", report.initial_chi2, report.final_chi2,
+              report.iterations, report.solves, report.time_s, report.termination.c_str());
   for (const RejectedLoop& l : report.rejected_loops)
     std::printf("rejected loop %d -> %d (edge %zu), chi2 %.4g\n", l.from, l.to, l.edge, l.chi2);
 
@@ -112,8 +113,11 @@ int main(int argc, char** argv) {
   Options o;
   cli.add_option("--input", o.input, "Input g2o file")->required();
   cli.add_option("--output", o.output, "Optimised g2o file (rejected loops left out)");
-  cli.add_option("--config", o.config, "Optimiser settings (YAML, as configs/posegraph.yaml); the flags below override");
-  cli.add_option("--init", o.init, "Initial poses: auto (chordal where the graph has loops, unless the given poses fit better) | odometry (as in the file) | chordal")
+  cli.add_option("--config", o.config,
+                 "Optimiser settings (YAML, as configs/posegraph.yaml); the flags below override");
+  cli.add_option("--init", o.init,
+                 "Initial poses: auto (chordal where the graph has loops, unless the given poses fit better) | "
+                 "odometry (as in the file) | chordal")
       ->check(CLI::IsMember({"auto", "odometry", "chordal"}));
   cli.add_option("--robust", o.robust, "Robust kernel: none | huber | cauchy")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));

@@ -7,9 +7,9 @@
 #include "backend/place_recognition/batch_extraction.h"
 #include "backend/place_recognition/image_list.h"
 #include "backend/place_recognition/loop_detector.h"
-#include "nb/app/progress_bar.h"
 #include "backend/place_recognition/vocabulary_io.h"
 #include "nb/app/app.h"
+#include "nb/app/progress_bar.h"
 #include "nb/io/path_checks.h"
 
 int main(int argc, char** argv) {
@@ -32,7 +32,8 @@ int main(int argc, char** argv) {
   cli.add_option("--camera", camera, "Camera folder image_<camera>")->check(CLI::Range(0, 3));
   cli.add_option("--stride", stride, "Use every n-th image")->check(CLI::PositiveNumber);
   cli.add_option("--max-images", max_images, "At most this many images in all (0 = no limit; taken evenly)");
-  cli.add_option("--width", width, "Resize images to this width before ORB (with --height)")->check(CLI::NonNegativeNumber);
+  cli.add_option("--width", width, "Resize images to this width before ORB (with --height)")
+      ->check(CLI::NonNegativeNumber);
   cli.add_option("--height", height, "Resize images to this height")->check(CLI::NonNegativeNumber);
   cli.add_option("--config", config, "Loop detector YAML (configs/loops.yaml) whose orb: settings are used");
   cli.add_option("--set", overrides, "Override a config key, e.g. --set orb.features=500");
@@ -43,8 +44,10 @@ int main(int argc, char** argv) {
     params.scoring = nb::place::scoring_from_name(scoring);
     params.threads = nb::app_threads();
     nb::place::LoopDetectorConfig cfg;
-    if (!config.empty()) cfg = nb::place::load_loop_detector_config(config, overrides);
-    else if (!overrides.empty()) nb::fail("--set needs --config");
+    if (!config.empty())
+      cfg = nb::place::load_loop_detector_config(config, overrides);
+    else if (!overrides.empty())
+      nb::fail("--set needs --config");
 
     std::vector<std::string> paths;
     std::vector<nb::NamedPath> inputs{{"--config", config}};  // every image, also those --stride skips
@@ -61,15 +64,16 @@ int main(int argc, char** argv) {
     }
     const auto t0 = clock::now();
     nb::ProgressBar extract_bar("ORB       ", static_cast<long long>(paths.size()), 0, !quiet);
-    const auto images = nb::place::extract_descriptors(paths, cfg.orb, nb::app_threads(), width, height,
-                                                       [&](size_t d, size_t) { extract_bar.update(static_cast<long long>(d)); });
+    const auto images =
+        nb::place::extract_descriptors(paths, cfg.orb, nb::app_threads(), width, height,
+                                       [&](size_t d, size_t) { extract_bar.update(static_cast<long long>(d)); });
     extract_bar.finish();
     size_t descriptors = 0;
     for (const auto& im : images) descriptors += im.size();
     const auto t1 = clock::now();
     nb::ProgressBar train_bar("k-majority %", 100, 0, !quiet);
-    const nb::place::Vocabulary vocabulary =
-        nb::place::Vocabulary::train(images, params, [&](double f) { train_bar.update(static_cast<long long>(f * 100)); });
+    const nb::place::Vocabulary vocabulary = nb::place::Vocabulary::train(
+        images, params, [&](double f) { train_bar.update(static_cast<long long>(f * 100)); });
     train_bar.finish();
     const auto t2 = clock::now();
     nb::place::save_vocabulary(out, vocabulary);
@@ -77,8 +81,8 @@ int main(int argc, char** argv) {
     const auto s = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
     std::cout << "images " << paths.size() << ", descriptors " << descriptors << ", k " << params.k << ", L "
               << params.L << ", words " << vocabulary.num_words() << ", nodes " << vocabulary.num_nodes() << "\n"
-              << "ORB " << s(t0, t1) << " s, training " << s(t1, t2) << " s, writing " << s(t2, t3) << " s -> "
-              << out << "\n";
+              << "ORB " << s(t0, t1) << " s, training " << s(t1, t2) << " s, writing " << s(t2, t3) << " s -> " << out
+              << "\n";
     return 0;
   });
 }

@@ -16,16 +16,19 @@ std::vector<std::vector<Descriptor>> extract_descriptors(const std::vector<std::
   std::vector<std::vector<Descriptor>> out(paths.size());
   size_t done = 0;
   std::mutex progress_mutex;
-  parallel_for(paths.size(), [&](size_t i) {
-    cv::Mat image = cv::imread(paths[i], cv::IMREAD_GRAYSCALE);
-    if (image.empty()) fail(paths[i], ": cannot read image");
-    if (width > 0 && height > 0) cv::resize(image, image, cv::Size(width, height), 0, 0, cv::INTER_AREA);
-    // An extractor per image: it is not thread-safe, and making one costs nothing beside ORB itself.
-    out[i] = OrbExtractor(orb).extract(image).descriptors;
-    if (!progress) return;
-    std::lock_guard<std::mutex> lock(progress_mutex);
-    progress(++done, paths.size());
-  }, threads);
+  parallel_for(
+      paths.size(),
+      [&](size_t i) {
+        cv::Mat image = cv::imread(paths[i], cv::IMREAD_GRAYSCALE);
+        if (image.empty()) fail(paths[i], ": cannot read image");
+        if (width > 0 && height > 0) cv::resize(image, image, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+        // An extractor per image: it is not thread-safe, and making one costs nothing beside ORB itself.
+        out[i] = OrbExtractor(orb).extract(image).descriptors;
+        if (!progress) return;
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(++done, paths.size());
+      },
+      threads);
   return out;
 }
 

@@ -27,31 +27,44 @@ Scoring scoring_from_name(const std::string& name) {
 
 std::string weighting_name(Weighting w) {
   switch (w) {
-    case Weighting::tf_idf: return "tf_idf";
-    case Weighting::tf: return "tf";
-    case Weighting::idf: return "idf";
-    case Weighting::binary: return "binary";
+    case Weighting::tf_idf:
+      return "tf_idf";
+    case Weighting::tf:
+      return "tf";
+    case Weighting::idf:
+      return "idf";
+    case Weighting::binary:
+      return "binary";
   }
   return "?";
 }
 
 std::string scoring_name(Scoring s) {
   switch (s) {
-    case Scoring::l1: return "l1";
-    case Scoring::l2: return "l2";
-    case Scoring::chi_square: return "chi_square";
-    case Scoring::kl: return "kl";
-    case Scoring::bhattacharyya: return "bhattacharyya";
-    case Scoring::dot_product: return "dot";
+    case Scoring::l1:
+      return "l1";
+    case Scoring::l2:
+      return "l2";
+    case Scoring::chi_square:
+      return "chi_square";
+    case Scoring::kl:
+      return "kl";
+    case Scoring::bhattacharyya:
+      return "bhattacharyya";
+    case Scoring::dot_product:
+      return "dot";
   }
   return "?";
 }
 
 Norm norm_for(Scoring s) {
   switch (s) {
-    case Scoring::l2: return Norm::l2;
-    case Scoring::dot_product: return Norm::none;
-    default: return Norm::l1;  // L1, chi-square, KL and Bhattacharyya compare distributions
+    case Scoring::l2:
+      return Norm::l2;
+    case Scoring::dot_product:
+      return Norm::none;
+    default:
+      return Norm::l1;  // L1, chi-square, KL and Bhattacharyya compare distributions
   }
 }
 
@@ -93,28 +106,43 @@ double score(const BowVector& a, const BowVector& b, Scoring scoring) {
   switch (scoring) {
     case Scoring::l1:
       // |a - b|_1 = 2 + sum over shared words of (|a_i - b_i| - |a_i| - |b_i|) for L1-unit vectors.
-      merge(a, b, [&](double x, double y) { s += std::abs(x - y) - std::abs(x) - std::abs(y); }, ignore);
+      merge(
+          a, b, [&](double x, double y) { s += std::abs(x - y) - std::abs(x) - std::abs(y); }, ignore);
       return -s / 2;
     case Scoring::l2:
       // |a - b|_2 = sqrt(2 - 2 a.b) for unit vectors; similarity 1 - |a - b|_2 / 2.
-      merge(a, b, [&](double x, double y) { s += x * y; }, ignore);
+      merge(
+          a, b, [&](double x, double y) { s += x * y; }, ignore);
       return s >= 1 ? 1.0 : 1 - std::sqrt(2 - 2 * s) / 2;
     case Scoring::chi_square:
       // 1 - chi^2/2 with chi^2 = sum (a-b)^2/(a+b) = 2 - 4 sum over shared a b/(a+b) (positive entries).
-      merge(a, b, [&](double x, double y) { if (x + y > 0) s += x * y / (x + y); }, ignore);
+      merge(
+          a, b,
+          [&](double x, double y) {
+            if (x + y > 0) s += x * y / (x + y);
+          },
+          ignore);
       return 2 * s;
     case Scoring::kl: {
       // KL(a||b) = sum a log(a/b); words absent from b get b = epsilon.
       const double log_eps = std::log(std::numeric_limits<double>::epsilon());
-      merge(a, b, [&](double x, double y) { if (x > 0 && y > 0) s += x * std::log(x / y); },
-            [&](double x, bool in_a) { if (in_a && x > 0) s += x * (std::log(x) - log_eps); });
+      merge(
+          a, b,
+          [&](double x, double y) {
+            if (x > 0 && y > 0) s += x * std::log(x / y);
+          },
+          [&](double x, bool in_a) {
+            if (in_a && x > 0) s += x * (std::log(x) - log_eps);
+          });
       return s;  // a divergence: 0 for identical vectors, larger is less similar
     }
     case Scoring::bhattacharyya:
-      merge(a, b, [&](double x, double y) { s += std::sqrt(x * y); }, ignore);
+      merge(
+          a, b, [&](double x, double y) { s += std::sqrt(x * y); }, ignore);
       return s;
     case Scoring::dot_product:
-      merge(a, b, [&](double x, double y) { s += x * y; }, ignore);
+      merge(
+          a, b, [&](double x, double y) { s += x * y; }, ignore);
       return s;
   }
   return s;

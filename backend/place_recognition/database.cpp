@@ -68,12 +68,22 @@ std::vector<QueryResult> Database::query(const BowVector& q, int max_results, in
       const double v = p.weight;
       double term = 0;
       switch (scoring) {
-        case Scoring::l1: term = std::abs(qv - v) - std::abs(qv) - std::abs(v); break;
+        case Scoring::l1:
+          term = std::abs(qv - v) - std::abs(qv) - std::abs(v);
+          break;
         case Scoring::l2:
-        case Scoring::dot_product: term = qv * v; break;
-        case Scoring::chi_square: term = qv + v > 0 ? qv * v / (qv + v) : 0; break;
-        case Scoring::kl: term = qv > 0 && v > 0 ? qv * (log_eps - std::log(v)) : 0; break;
-        case Scoring::bhattacharyya: term = std::sqrt(qv * v); break;
+        case Scoring::dot_product:
+          term = qv * v;
+          break;
+        case Scoring::chi_square:
+          term = qv + v > 0 ? qv * v / (qv + v) : 0;
+          break;
+        case Scoring::kl:
+          term = qv > 0 && v > 0 ? qv * (log_eps - std::log(v)) : 0;
+          break;
+        case Scoring::bhattacharyya:
+          term = std::sqrt(qv * v);
+          break;
       }
       if (!seen[p.id]) seen[p.id] = 1, touched.push_back(p.id);
       acc[p.id] += term;
@@ -85,12 +95,22 @@ std::vector<QueryResult> Database::query(const BowVector& q, int max_results, in
     const double a = acc[id];
     double s = 0;
     switch (scoring) {
-      case Scoring::l1: s = -a / 2; break;
-      case Scoring::l2: s = a >= 1 ? 1.0 : 1 - std::sqrt(2 - 2 * a) / 2; break;
-      case Scoring::chi_square: s = 2 * a; break;
-      case Scoring::kl: s = kl_base + a; break;
+      case Scoring::l1:
+        s = -a / 2;
+        break;
+      case Scoring::l2:
+        s = a >= 1 ? 1.0 : 1 - std::sqrt(2 - 2 * a) / 2;
+        break;
+      case Scoring::chi_square:
+        s = 2 * a;
+        break;
+      case Scoring::kl:
+        s = kl_base + a;
+        break;
       case Scoring::bhattacharyya:
-      case Scoring::dot_product: s = a; break;
+      case Scoring::dot_product:
+        s = a;
+        break;
     }
     results.push_back({id, s});
   }

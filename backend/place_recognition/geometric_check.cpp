@@ -32,16 +32,17 @@ std::vector<Match> match_guided(const FeatureVector& direct_a, const std::vector
       uint32_t best_b = 0;
       for (uint32_t ib : fb) {
         const int d = hamming(a[ia], b[ib]);
-        if (d < best) second = best, best = d, best_b = ib;
-        else if (d < second) second = d;
+        if (d < best)
+          second = best, best = d, best_b = ib;
+        else if (d < second)
+          second = d;
       }
       if (best <= max_hamming && best < ratio * second) candidates.push_back({ia, best_b, best});
     }
   });
   // One-to-one: the closest a for each b (a is unique already: it lies under a single node).
-  std::sort(candidates.begin(), candidates.end(), [](const Match& x, const Match& y) {
-    return x.b != y.b ? x.b < y.b : x.distance < y.distance;
-  });
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Match& x, const Match& y) { return x.b != y.b ? x.b < y.b : x.distance < y.distance; });
   std::vector<Match> out;
   for (const Match& m : candidates)
     if (out.empty() || out.back().b != m.b) out.push_back(m);
@@ -113,9 +114,8 @@ GeometricResult verify_pnp(const std::vector<cv::Point2f>& points_a, const std::
   if (static_cast<int>(object.size()) < std::max(6, config.min_inliers)) return r;
   cv::Mat rvec, tvec, R;
   std::vector<int> inliers;
-  if (!cv::solvePnPRansac(object, image, camera_matrix(camera), cv::noArray(), rvec, tvec, false,
-                          config.pnp_iterations, static_cast<float>(config.pnp_threshold_px), config.confidence,
-                          inliers, cv::SOLVEPNP_EPNP))
+  if (!cv::solvePnPRansac(object, image, camera_matrix(camera), cv::noArray(), rvec, tvec, false, config.pnp_iterations,
+                          static_cast<float>(config.pnp_threshold_px), config.confidence, inliers, cv::SOLVEPNP_EPNP))
     return r;
   cv::Rodrigues(rvec, R);
   r.T_a_b = pose_from(R, tvec).inverse();  // PnP gives T_b_a: points of a into camera b

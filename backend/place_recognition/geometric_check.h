@@ -14,8 +14,8 @@
 namespace nb::place {
 
 struct GeometricCheckConfig {
-  int max_hamming = 50;   // largest descriptor distance of a match
-  double ratio = 0.8;     // best / second best distance (Lowe's test) within a shared node
+  int max_hamming = 50;  // largest descriptor distance of a match
+  double ratio = 0.8;    // best / second best distance (Lowe's test) within a shared node
   int min_inliers = 30;
   double essential_threshold_px = 1.5;  // RANSAC distance to the epipolar line
   double pnp_threshold_px = 3.0;        // RANSAC reprojection error

@@ -36,13 +36,20 @@ LoopDetectorConfig load_loop_detector_config(const std::string& yaml_path, const
 
 const char* status_name(FrameDecision::Status s) {
   switch (s) {
-    case FrameDecision::Status::first_frame: return "first_frame";
-    case FrameDecision::Status::low_previous_score: return "low_previous_score";
-    case FrameDecision::Status::no_candidates: return "no_candidates";
-    case FrameDecision::Status::no_island: return "no_island";
-    case FrameDecision::Status::not_consistent: return "not_consistent";
-    case FrameDecision::Status::geometry_failed: return "geometry_failed";
-    case FrameDecision::Status::accepted: return "accepted";
+    case FrameDecision::Status::first_frame:
+      return "first_frame";
+    case FrameDecision::Status::low_previous_score:
+      return "low_previous_score";
+    case FrameDecision::Status::no_candidates:
+      return "no_candidates";
+    case FrameDecision::Status::no_island:
+      return "no_island";
+    case FrameDecision::Status::not_consistent:
+      return "not_consistent";
+    case FrameDecision::Status::geometry_failed:
+      return "geometry_failed";
+    case FrameDecision::Status::accepted:
+      return "accepted";
   }
   return "?";
 }
@@ -63,7 +70,8 @@ std::vector<float> sample_depth(const cv::Mat& depth, const std::vector<cv::Poin
   std::vector<float> d;
   d.reserve(points.size());
   for (const cv::Point2f& p : points)
-    d.push_back(depth.at<float>(cvRound(std::min<float>(p.y, depth.rows - 1)), cvRound(std::min<float>(p.x, depth.cols - 1))));
+    d.push_back(
+        depth.at<float>(cvRound(std::min<float>(p.y, depth.rows - 1)), cvRound(std::min<float>(p.x, depth.cols - 1))));
   return d;
 }
 
@@ -89,7 +97,8 @@ int64_t LoopDetector::newest_candidate(int frame, double time) const {
 }
 
 uint32_t LoopDetector::entry_of(int frame) const {
-  const auto it = std::lower_bound(frames_.begin(), frames_.end(), frame, [](const Stored& s, int f) { return s.frame < f; });
+  const auto it =
+      std::lower_bound(frames_.begin(), frames_.end(), frame, [](const Stored& s, int f) { return s.frame < f; });
   return static_cast<uint32_t>(it - frames_.begin());
 }
 
@@ -102,12 +111,13 @@ FrameDecision::Status LoopDetector::verify(int frame, const Island& island, cons
   if (config_.geometric_check) {
     std::vector<cv::Point2f> points;
     for (const cv::KeyPoint& kp : features.keypoints) points.push_back(kp.pt);
-    const std::vector<Match> matches = match_guided(database_.direct_index(entry), e.descriptors, direct,
-                                                    features.descriptors, config_.geometry.max_hamming,
-                                                    config_.geometry.ratio);
+    const std::vector<Match> matches =
+        match_guided(database_.direct_index(entry), e.descriptors, direct, features.descriptors,
+                     config_.geometry.max_hamming, config_.geometry.ratio);
     const std::vector<float> depth = !e.depth.empty() || !depth_source_ ? e.depth : depth_source_(e.frame, e.points);
     if (depth.size() != e.depth.size() && depth.size() != e.points.size())
-      fail("loop detector: the depth source gave ", depth.size(), " depths for ", e.points.size(), " points (frame ", e.frame, ")");
+      fail("loop detector: the depth source gave ", depth.size(), " depths for ", e.points.size(), " points (frame ",
+           e.frame, ")");
     const GeometricResult g = depth.empty() ? verify_essential(e.points, points, matches, camera_, config_.geometry)
                                             : verify_pnp(e.points, depth, points, matches, camera_, config_.geometry);
     d.inliers = loop.inliers = g.inliers;
@@ -119,7 +129,8 @@ FrameDecision::Status LoopDetector::verify(int frame, const Island& island, cons
   return FrameDecision::Status::accepted;
 }
 
-FrameDecision LoopDetector::process(int frame, double time, const OrbFeatures& features, const std::vector<float>& depth) {
+FrameDecision LoopDetector::process(int frame, double time, const OrbFeatures& features,
+                                    const std::vector<float>& depth) {
   using Status = FrameDecision::Status;
   if (!frames_.empty() && frame <= frames_.back().frame)
     fail("loop detector: frame ", frame, " does not follow frame ", frames_.back().frame);

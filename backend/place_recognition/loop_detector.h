@@ -16,9 +16,9 @@ namespace nb::place {
 
 struct LoopDetectorConfig {
   OrbConfig orb;
-  int direct_index_levels = 4;     // direct index this many levels above the words (guided matching)
-  int max_results = 50;            // database results per query
-  int exclude_recent_frames = 50;  // frames closer than this in index (and ...
+  int direct_index_levels = 4;        // direct index this many levels above the words (guided matching)
+  int max_results = 50;               // database results per query
+  int exclude_recent_frames = 50;     // frames closer than this in index (and ...
   double exclude_recent_seconds = 0;  // ... closer than this in time) are never candidates
   double min_previous_score = 0.005;  // below it s(v_t, v_t-1) cannot normalise: the frame is skipped
   double min_normalised_score = 0.3;  // alpha: eta = s(v_t, v_j) / s(v_t, v_t-1)
@@ -38,7 +38,8 @@ struct LoopDetectorConfig {
 };
 // Reads a loop detector config mapping (configs/loops.yaml): unknown keys and bad ranges are errors.
 LoopDetectorConfig read_loop_detector_config(ConfigReader reader);
-LoopDetectorConfig load_loop_detector_config(const std::string& yaml_path, const std::vector<std::string>& overrides = {});
+LoopDetectorConfig load_loop_detector_config(const std::string& yaml_path,
+                                             const std::vector<std::string>& overrides = {});
 
 struct Loop {
   int earlier = 0, later = 0;  // frame indices as passed to process()
@@ -50,7 +51,15 @@ struct Loop {
 
 // What happened to one frame (for diagnostics and evaluation).
 struct FrameDecision {
-  enum class Status { first_frame, low_previous_score, no_candidates, no_island, not_consistent, geometry_failed, accepted };
+  enum class Status {
+    first_frame,
+    low_previous_score,
+    no_candidates,
+    no_island,
+    not_consistent,
+    geometry_failed,
+    accepted
+  };
   Status status = Status::first_frame;
   int candidate = -1;  // best entry of the chosen island (frame index)
   double score = 0;    // its normalised score

@@ -17,7 +17,9 @@ struct LoopScores {
   int opposite_revisits = 0, opposite_revisits_found = 0;
   double precision() const { return accepted ? double(true_positives) / accepted : 1.0; }
   double recall() const { return revisits ? double(revisits_found) / revisits : 0.0; }
-  double opposite_recall() const { return opposite_revisits ? double(opposite_revisits_found) / opposite_revisits : 0.0; }
+  double opposite_recall() const {
+    return opposite_revisits ? double(opposite_revisits_found) / opposite_revisits : 0.0;
+  }
 };
 
 // True detections by `criteria` (nb/eval/loop_truth.h); recall over the later frames of the ground-truth pairs.

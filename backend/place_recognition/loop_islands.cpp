@@ -5,7 +5,8 @@
 namespace nb::place {
 
 std::vector<Island> group_islands(std::vector<Candidate> candidates, int gap, int min_size) {
-  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.frame < b.frame; });
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.frame < b.frame; });
   std::vector<Island> out;
   for (size_t i = 0; i < candidates.size();) {
     Island isl;
@@ -15,7 +16,8 @@ std::vector<Island> group_islands(std::vector<Candidate> candidates, int gap, in
       isl.last = candidates[j].frame;
       isl.total += candidates[j].score;
       ++isl.size;
-      if (isl.size == 1 || candidates[j].score > isl.best_score) isl.best_score = candidates[j].score, isl.best = candidates[j].frame;
+      if (isl.size == 1 || candidates[j].score > isl.best_score)
+        isl.best_score = candidates[j].score, isl.best = candidates[j].frame;
     }
     if (isl.size >= min_size) out.push_back(isl);
     i = j;

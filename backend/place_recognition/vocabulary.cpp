@@ -23,7 +23,8 @@ Vocabulary Vocabulary::from_records(int k, int L, Scoring scoring, Weighting wei
     children[r.parent].push_back(static_cast<NodeId>(f));
   }
   for (size_t f = 1; f < n; ++f)
-    if (!records[f - 1].is_leaf && children[f].empty()) fail("vocabulary node ", f, " is not a leaf but has no children");
+    if (!records[f - 1].is_leaf && children[f].empty())
+      fail("vocabulary node ", f, " is not a leaf but has no children");
   if (children[0].empty()) fail("vocabulary has no nodes");
 
   // Breadth-first renumbering so that the children of each node are contiguous.
@@ -79,7 +80,8 @@ void Vocabulary::finalise() {
       words_[word_[u]] = static_cast<NodeId>(u);
     }
   tree_.resize(n);
-  for (size_t u = 0; u < n; ++u) tree_[u] = {descriptor_[u], n_children_[u] ? first_child_[u] : word_[u], n_children_[u]};
+  for (size_t u = 0; u < n; ++u)
+    tree_[u] = {descriptor_[u], n_children_[u] ? first_child_[u] : word_[u], n_children_[u]};
   // FNV-1a over the shape, word ids and descriptors.
   uint64_t h = 1469598103934665603ull;
   const auto mix = [&h](uint64_t x) { h = (h ^ x) * 1099511628211ull; };
@@ -219,15 +221,17 @@ std::vector<Cluster> cluster_k_majority(const std::vector<Descriptor>& all, cons
   }
   std::vector<uint32_t> assign(n, 0), previous;
   for (int it = 0; it < params.max_iterations; ++it) {
-    parallel_for((n + kAssignChunk - 1) / kAssignChunk, [&](size_t chunk) {
-      for (size_t i = chunk * kAssignChunk; i < std::min(n, (chunk + 1) * kAssignChunk); ++i) {
-        int best_d = 257;
-        for (size_t c = 0; c < centres.size(); ++c) {
-          const int d = hamming(all[indices[i]], centres[c]);
-          if (d < best_d) best_d = d, assign[i] = static_cast<uint32_t>(c);
-        }
-      }
-    }, params.threads);
+    parallel_for((n + kAssignChunk - 1) / kAssignChunk,
+                 [&](size_t chunk) {
+                   for (size_t i = chunk * kAssignChunk; i < std::min(n, (chunk + 1) * kAssignChunk); ++i) {
+                     int best_d = 257;
+                     for (size_t c = 0; c < centres.size(); ++c) {
+                       const int d = hamming(all[indices[i]], centres[c]);
+                       if (d < best_d) best_d = d, assign[i] = static_cast<uint32_t>(c);
+                     }
+                   }
+                 },
+                 params.threads);
     if (assign == previous || it + 1 == params.max_iterations) break;
     previous = assign;
     std::vector<std::vector<uint32_t>> members(centres.size());
@@ -248,7 +252,8 @@ std::vector<Cluster> cluster_k_majority(const std::vector<Descriptor>& all, cons
 
 Vocabulary Vocabulary::train(const std::vector<std::vector<Descriptor>>& images, const VocabularyParams& params,
                              const std::function<void(double)>& progress) {
-  if (params.k < 2 || params.L < 1) fail("vocabulary training needs k >= 2 and L >= 1, got k=", params.k, " L=", params.L);
+  if (params.k < 2 || params.L < 1)
+    fail("vocabulary training needs k >= 2 and L >= 1, got k=", params.k, " L=", params.L);
   std::vector<Descriptor> all;
   for (const auto& im : images) all.insert(all.end(), im.begin(), im.end());
   if (all.empty()) fail("vocabulary training: no descriptors");
@@ -269,8 +274,8 @@ Vocabulary Vocabulary::train(const std::vector<std::vector<Descriptor>>& images,
     queue.pop_front();
     std::vector<Cluster> clusters = cluster_k_majority(all, w.indices, params, rng);
     for (Cluster& c : clusters) {
-      const bool same = std::all_of(c.members.begin(), c.members.end(),
-                                    [&](uint32_t i) { return all[i] == all[c.members[0]]; });
+      const bool same =
+          std::all_of(c.members.begin(), c.members.end(), [&](uint32_t i) { return all[i] == all[c.members[0]]; });
       const bool leaf = w.level + 1 >= params.L || same;
       records.push_back({w.file_id, leaf, c.centre, 0.0});
       if (leaf) {

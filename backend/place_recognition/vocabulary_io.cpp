@@ -31,7 +31,8 @@ std::string read_all(const std::string& path) {
 // Minimal tokenizer over a text buffer that knows the current line for messages.
 class TextCursor {
  public:
-  TextCursor(const std::string& path, const std::string& text) : path_(path), p_(text.c_str()), end_(p_ + text.size()) {}
+  TextCursor(const std::string& path, const std::string& text)
+      : path_(path), p_(text.c_str()), end_(p_ + text.size()) {}
 
   // Moves to the start of the next non-blank line; false at end of file.
   bool next_line() {
@@ -145,7 +146,8 @@ void save_vocabulary_binary(const std::string& path, const Vocabulary& vocabular
     out.write(kMagic, sizeof kMagic);
     const uint32_t header[5] = {static_cast<uint32_t>(vocabulary.k()), static_cast<uint32_t>(vocabulary.L()),
                                 static_cast<uint32_t>(vocabulary.scoring()),
-                                static_cast<uint32_t>(vocabulary.weighting()), static_cast<uint32_t>(l.descriptor.size())};
+                                static_cast<uint32_t>(vocabulary.weighting()),
+                                static_cast<uint32_t>(l.descriptor.size())};
     out.write(reinterpret_cast<const char*>(header), sizeof header);
     write_array(out, l.descriptor), write_array(out, l.weight), write_array(out, l.parent);
     write_array(out, l.first_child), write_array(out, l.n_children), write_array(out, l.word);

@@ -113,8 +113,8 @@ void chordal_solve(PoseGraph& graph, const std::vector<Mat6>& omega, const std::
     if (!used(k)) continue;
     const Edge& e = graph.edges[k];
     const Pose& T_i = graph.nodes.at(e.from);
-    const Eigen::Matrix3d W = T_i.linear() * omega[k].topLeftCorner<3, 3>() * T_i.linear().transpose() +
-                              1e-12 * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d W =
+        T_i.linear() * omega[k].topLeftCorner<3, 3>() * T_i.linear().transpose() + 1e-12 * Eigen::Matrix3d::Identity();
     const Eigen::Vector3d c = T_i.linear() * e.T_from_to.translation();
     trans.add(u.index.at(e.from), u.index.at(e.to), Eigen::Matrix3d::Identity(), W, c, T_i.translation(),
               graph.nodes.at(e.to).translation());

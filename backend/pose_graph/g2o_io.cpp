@@ -81,7 +81,8 @@ G2oReadResult read_g2o(const std::string& path, int local_window) {
     std::getline(is, rest);
     if (tag == "VERTEX_SE3:QUAT") {
       const std::vector<double> v = in.numbers(rest);
-      if (v.size() != 8) in.error("VERTEX_SE3:QUAT needs 8 numbers (id x y z qx qy qz qw), got " + std::to_string(v.size()));
+      if (v.size() != 8)
+        in.error("VERTEX_SE3:QUAT needs 8 numbers (id x y z qx qy qz qw), got " + std::to_string(v.size()));
       const int id = as_id(in, v[0]);
       if (!graph.nodes.emplace(id, pose_from(in, v, 1, "vertex " + std::to_string(id))).second)
         in.error("duplicate vertex " + std::to_string(id));

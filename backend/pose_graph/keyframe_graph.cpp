@@ -19,7 +19,8 @@ KeyframeGraph keyframe_graph(const posegraph::PoseGraph& tracking) {
   std::map<int, const posegraph::Edge*> into;
   for (const posegraph::Edge& e : tracking.edges) {
     if (e.kind != posegraph::EdgeKind::local || e.from >= e.to || !into.emplace(e.to, &e).second)
-      fail("key-frame graph: edge ", e.from, " -> ", e.to, " is not the one local edge into ", e.to, " from an earlier frame");
+      fail("key-frame graph: edge ", e.from, " -> ", e.to, " is not the one local edge into ", e.to,
+           " from an earlier frame");
     keyframes.insert(e.from);
   }
   KeyframeGraph g;
@@ -28,8 +29,10 @@ KeyframeGraph keyframe_graph(const posegraph::PoseGraph& tracking) {
     if (keyframes.count(id)) g.graph.nodes[id] = T;
   }
   for (const auto& [to, e] : into) {
-    if (keyframes.count(to)) g.graph.edges.push_back(*e);
-    else g.leaves[to] = {e->from, e->T_from_to};
+    if (keyframes.count(to))
+      g.graph.edges.push_back(*e);
+    else
+      g.leaves[to] = {e->from, e->T_from_to};
   }
   for (const int id : tracking.fixed)
     if (!keyframes.count(id)) fail("key-frame graph: fixed node ", id, " is not a key-frame");

@@ -17,14 +17,17 @@ bool finite(const Pose& T) { return T.matrix().allFinite(); }
 double rotation_error_deg(const AcceptedLoop& loop, const std::map<int, Pose>& poses) {
   double worst = 0;
   for (const posegraph::Edge& e : loop.edges)
-    worst = std::max(worst, posegraph::relative_pose_error(e.T_from_to, poses.at(e.from), poses.at(e.to)).tail<3>().norm());
+    worst =
+        std::max(worst, posegraph::relative_pose_error(e.T_from_to, poses.at(e.from), poses.at(e.to)).tail<3>().norm());
   return worst * 180 / M_PI;
 }
 
 void check_loop(const AcceptedLoop& loop, int last) {
-  if (loop.frame <= last) fail("online back-end: loops must be in increasing frame order (", loop.frame, " after ", last, ")");
+  if (loop.frame <= last)
+    fail("online back-end: loops must be in increasing frame order (", loop.frame, " after ", last, ")");
   for (const posegraph::Edge& e : loop.edges)
-    if (e.from > loop.frame || e.to > loop.frame) fail("online back-end: a loop edge of frame ", loop.frame, " reaches frame ", std::max(e.from, e.to));
+    if (e.from > loop.frame || e.to > loop.frame)
+      fail("online back-end: a loop edge of frame ", loop.frame, " reaches frame ", std::max(e.from, e.to));
 }
 
 // The frames up to `frame` and the edges among them; index[k]: the graph edge of seen edge k.

@@ -30,10 +30,10 @@ std::string lower(std::string s) {
 // Everything the solves share: parameter blocks, one cost per edge, the shared robust loss.
 struct SolverState {
   std::vector<std::array<double, kPoseAmbientSize>> params;
-  std::unordered_map<int, size_t> index;        // node id -> params index
+  std::unordered_map<int, size_t> index;                 // node id -> params index
   std::vector<std::unique_ptr<RelativePoseCost>> costs;  // owned here, one per edge
-  std::vector<ceres::ResidualBlockId> blocks;   // nullptr while the edge is not in the problem
-  std::vector<bool> robust;                     // edge gets the robust loss
+  std::vector<ceres::ResidualBlockId> blocks;            // nullptr while the edge is not in the problem
+  std::vector<bool> robust;                              // edge gets the robust loss
   Se3Manifold manifold;
   ceres::LossFunctionWrapper loss{nullptr, ceres::TAKE_OWNERSHIP};
   std::unique_ptr<ceres::Problem> problem;
@@ -127,8 +127,8 @@ Start initialise(PoseGraph& graph, const OptimiserOptions& o, const std::vector<
   Start start{std::vector<bool>(graph.edges.size(), false)};
   const bool has_loops =
       std::any_of(graph.edges.begin(), graph.edges.end(), [](const Edge& e) { return e.kind == EdgeKind::loop; });
-  report.init = o.init == Initialisation::automatic ? (has_loops ? Initialisation::chordal : Initialisation::odometry)
-                                                    : o.init;
+  report.init =
+      o.init == Initialisation::automatic ? (has_loops ? Initialisation::chordal : Initialisation::odometry) : o.init;
   if (report.init == Initialisation::chordal) {
     const std::map<int, Pose> given_nodes = graph.nodes;
     // The chordal start is not the optimum: true loops there sit up to a few times above their chi2 at
@@ -177,7 +177,8 @@ ceres::Solver::Options solver_options(const OptimiserOptions& o) {
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  solver.trust_region_strategy_type = o.trust_region == TrustRegion::dogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
+  solver.trust_region_strategy_type =
+      o.trust_region == TrustRegion::dogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
   solver.max_num_iterations = o.max_iterations;
   solver.function_tolerance = o.function_tolerance;
   solver.num_threads = std::max(1, o.threads);

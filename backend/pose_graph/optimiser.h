@@ -18,16 +18,16 @@ struct RejectedLoop {
 
 struct OptimiserReport {
   size_t nodes = 0, edges = 0;
-  int projected_information = 0;  // non-PSD information matrices projected to the PSD cone
-  double initial_chi2 = 0;        // sum e^T Omega e over all edges at the start (after initialisation)
-  double init_chi2 = 0;           // the same before initialisation (= initial_chi2 for odometry)
+  int projected_information = 0;                   // non-PSD information matrices projected to the PSD cone
+  double initial_chi2 = 0;                         // sum e^T Omega e over all edges at the start (after initialisation)
+  double init_chi2 = 0;                            // the same before initialisation (= initial_chi2 for odometry)
   Initialisation init = Initialisation::odometry;  // the start used (auto resolved)
-  int left_out_at_start = 0;      // loops the start left out (robust chordal start, loops_off)
-  double final_chi2 = 0;          // over the edges still active (rejected loops left out)
-  int iterations = 0;             // Ceres iterations over all solves
-  int solves = 0;                 // annealing stages + re-solves after rejection
-  double time_s = 0;              // initialisation + optimisation wall time
-  std::string termination;        // Ceres termination type of the last solve, lower case
+  int left_out_at_start = 0;                       // loops the start left out (robust chordal start, loops_off)
+  double final_chi2 = 0;                           // over the edges still active (rejected loops left out)
+  int iterations = 0;                              // Ceres iterations over all solves
+  int solves = 0;                                  // annealing stages + re-solves after rejection
+  double time_s = 0;                               // initialisation + optimisation wall time
+  std::string termination;                         // Ceres termination type of the last solve, lower case
   std::vector<RejectedLoop> rejected_loops;
 };
 

@@ -14,9 +14,12 @@ Initialisation parse_initialisation(const std::string& name) {
 
 std::string initialisation_name(Initialisation init) {
   switch (init) {
-    case Initialisation::chordal: return "chordal";
-    case Initialisation::automatic: return "auto";
-    default: return "odometry";
+    case Initialisation::chordal:
+      return "chordal";
+    case Initialisation::automatic:
+      return "auto";
+    default:
+      return "odometry";
   }
 }
 

@@ -18,15 +18,15 @@ enum class Initialisation { odometry, chordal, automatic };
 enum class TrustRegion { levenberg_marquardt, dogleg };
 Initialisation parse_initialisation(const std::string& name);  // "odometry", "chordal", "auto"
 std::string initialisation_name(Initialisation init);
-TrustRegion parse_trust_region(const std::string& name);       // "lm", "dogleg"
+TrustRegion parse_trust_region(const std::string& name);  // "lm", "dogleg"
 
 struct OptimiserOptions {
   Initialisation init = Initialisation::automatic;
   TrustRegion trust_region = TrustRegion::levenberg_marquardt;
   RobustKernel robust = RobustKernel::none;
-  double robust_scale = 3.5;   // in units of |L^T e|; 3.5^2 ~ the 95% quantile of chi2 with 6 dof
+  double robust_scale = 3.5;  // in units of |L^T e|; 3.5^2 ~ the 95% quantile of chi2 with 6 dof
   RobustOn robust_on = RobustOn::loops;
-  bool anneal = true;          // graduated non-convexity on the robust scale (needs robust != none)
+  bool anneal = true;  // graduated non-convexity on the robust scale (needs robust != none)
   double anneal_factor = 4.0;
   int anneal_stage_iterations = 5;  // Ceres iterations of each stage but the last
   // After optimising, the worst loop edges with e^T Omega e above reject_chi2 (99.9% of chi2 with
@@ -37,11 +37,11 @@ struct OptimiserOptions {
   bool reject_outlier_loops = false;
   double reject_chi2 = 22.46;
   int reject_rounds = 8;
-  int max_iterations = 100;    // Ceres iterations per solve (each annealing stage is one solve)
+  int max_iterations = 100;  // Ceres iterations per solve (each annealing stage is one solve)
   double function_tolerance = 1e-7;
   // How to run, not what to solve: set by the caller, not read from YAML.
   int threads = 1;
-  bool verbose = false;        // Ceres progress to stdout
+  bool verbose = false;  // Ceres progress to stdout
 };
 
 // Every key of configs/posegraph.yaml from the mapping `reader` is on (a whole file, or a section of a

@@ -22,7 +22,7 @@ struct Edge {
 struct PoseGraph {
   std::map<int, Pose> nodes;  // id -> T_world_node, ordered by id
   std::vector<Edge> edges;
-  std::set<int> fixed;        // FIX ids; when empty the optimiser fixes the first (lowest) id
+  std::set<int> fixed;  // FIX ids; when empty the optimiser fixes the first (lowest) id
 
   // The gauge: the FIX ids, or the lowest id when there are none.
   std::set<int> gauge() const;

@@ -16,9 +16,12 @@ RobustKernel parse_robust_kernel(const std::string& name) {
 
 std::string robust_kernel_name(RobustKernel kernel) {
   switch (kernel) {
-    case RobustKernel::huber: return "huber";
-    case RobustKernel::cauchy: return "cauchy";
-    default: return "none";
+    case RobustKernel::huber:
+      return "huber";
+    case RobustKernel::cauchy:
+      return "cauchy";
+    default:
+      return "none";
   }
 }
 
@@ -31,9 +34,12 @@ RobustOn parse_robust_on(const std::string& name) {
 std::unique_ptr<ceres::LossFunction> make_loss(RobustKernel kernel, double scale) {
   if (!(scale > 0)) fail("robust scale must be positive, got ", scale);
   switch (kernel) {
-    case RobustKernel::huber: return std::make_unique<ceres::HuberLoss>(scale);
-    case RobustKernel::cauchy: return std::make_unique<ceres::CauchyLoss>(scale);
-    default: return nullptr;
+    case RobustKernel::huber:
+      return std::make_unique<ceres::HuberLoss>(scale);
+    case RobustKernel::cauchy:
+      return std::make_unique<ceres::CauchyLoss>(scale);
+    default:
+      return nullptr;
   }
 }
 

@@ -17,7 +17,7 @@ enum class RobustOn { loops, all };
 
 RobustKernel parse_robust_kernel(const std::string& name);  // "none", "huber", "cauchy"
 std::string robust_kernel_name(RobustKernel kernel);
-RobustOn parse_robust_on(const std::string& name);          // "loops", "all"
+RobustOn parse_robust_on(const std::string& name);  // "loops", "all"
 
 // The Ceres loss for `kernel` at `scale` (rho applied to |r|^2); nullptr for none.
 std::unique_ptr<ceres::LossFunction> make_loss(RobustKernel kernel, double scale);

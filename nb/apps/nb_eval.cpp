@@ -42,8 +42,9 @@ void require_finite(const nb::OdometryMetrics& m, const std::string& what) {
       {"rpe_delta_rot_rmse_deg", m.rpe_delta_rot_rmse_deg, false}};
   for (const auto& [name, v, may_be_undefined] : figures)
     if (!std::isfinite(v) && !(may_be_undefined && std::isnan(v)))
-      nb::fail(what, ": ", name, " came out ", v, " (a degenerate trajectory, e.g. one that never moves, under --align ",
-               nb::alignment_name(m.align), "); nothing written");
+      nb::fail(what, ": ", name, " came out ", v,
+               " (a degenerate trajectory, e.g. one that never moves, under --align ", nb::alignment_name(m.align),
+               "); nothing written");
 }
 
 nb::OdometryMetrics evaluate_files(const std::string& gt_path, const std::string& est_path, const Options& o) {
@@ -170,7 +171,8 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App cli{"KITTI odometry evaluation: devkit segment errors (t_err %, r_err deg/100 m), ATE, RPE, evo APE", "nb_eval"};
+  CLI::App cli{"KITTI odometry evaluation: devkit segment errors (t_err %, r_err deg/100 m), ATE, RPE, evo APE",
+               "nb_eval"};
   Options o;
   cli.add_option("--gt", o.gt, "Ground-truth poses (KITTI, 12 columns)");
   cli.add_option("--est", o.est, "Estimated poses (KITTI 12 or 13 columns, or TUM)");

@@ -31,7 +31,8 @@ Curves read_curves(const std::string& path) {
     if (j.is_discarded() || !j.is_object()) nb::fail(path, ":", n, ": not a JSON object");
     const std::string type = j.value("type", "");
     if (type != "train" && type != "val") continue;
-    if (!j.contains("step") || !j["step"].is_number()) nb::fail(path, ":", n, ": a ", type, " line without a numeric step");
+    if (!j.contains("step") || !j["step"].is_number())
+      nb::fail(path, ":", n, ": a ", type, " line without a numeric step");
     const double step = j["step"].get<double>();
     const auto add = [&](nb::PlotSeries& s, const std::string& label, const nlohmann::json& v) {
       if (!v.is_number()) return;

@@ -15,8 +15,10 @@ int main(int argc, char** argv) {
   std::string out;
   bool quiet = false;
   cli.add_option("--data", o.source, "Dataset root (sequences/, poses/)")->required();
-  cli.add_option("--out", out, "Cache root: use it as data.root (frame_cache.json records size and source)")->required();
-  cli.add_option("--width", o.width, "Width of the cached frames (the training config's data.width)")->check(CLI::Range(8, 8192));
+  cli.add_option("--out", out, "Cache root: use it as data.root (frame_cache.json records size and source)")
+      ->required();
+  cli.add_option("--width", o.width, "Width of the cached frames (the training config's data.width)")
+      ->check(CLI::Range(8, 8192));
   cli.add_option("--height", o.height, "Height (data.height)")->check(CLI::Range(8, 8192));
   cli.add_option("--seq", o.sequences, "Sequences to prepare (default: all of <data>/sequences)");
   cli.add_option("--cameras", o.cameras, "Cameras (0, 1 grey; 2, 3 colour)")->check(CLI::Range(0, 3));
@@ -29,8 +31,9 @@ int main(int argc, char** argv) {
     const auto start = std::chrono::steady_clock::now();
     const nb::FrameCacheInfo info = nb::prepare_frame_cache(o, out, !quiet);
     const double s = nb::seconds_since(start);
-    std::cout << std::fixed << std::setprecision(1) << "frame cache " << out << ": " << info.images << " images at " << info.width << "x" << info.height
-              << " in " << s << " s (" << info.images / s << " images/s); sequences:";
+    std::cout << std::fixed << std::setprecision(1) << "frame cache " << out << ": " << info.images << " images at "
+              << info.width << "x" << info.height << " in " << s << " s (" << info.images / s
+              << " images/s); sequences:";
     for (const auto& name : info.sequences) std::cout << ' ' << name;
     std::cout << "\n";
     return 0;

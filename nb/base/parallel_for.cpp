@@ -22,17 +22,20 @@ void parallel_for(size_t count, const std::function<void(size_t)>& body, int thr
   std::exception_ptr error;
   std::mutex error_mutex;
   // Exceptions stay inside the stripes: not every OpenCV backend carries them out (OpenMP terminates).
-  cv::parallel_for_(cv::Range(0, static_cast<int>(workers)), [&](const cv::Range&) {
-    for (size_t i; (i = next++) < count;) {
-      try {
-        body(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        next = count;
-      }
-    }
-  }, static_cast<double>(workers));
+  cv::parallel_for_(
+      cv::Range(0, static_cast<int>(workers)),
+      [&](const cv::Range&) {
+        for (size_t i; (i = next++) < count;) {
+          try {
+            body(i);
+          } catch (...) {
+            std::lock_guard<std::mutex> lock(error_mutex);
+            if (!error) error = std::current_exception();
+            next = count;
+          }
+        }
+      },
+      static_cast<double>(workers));
   if (error) std::rethrow_exception(error);
 }
 

@@ -48,8 +48,10 @@ void inherit(YAML::Node own, const YAML::Node& base) {
   for (const auto& kv : base) {
     const std::string key = kv.first.Scalar();
     const YAML::Node mine = own[key];
-    if (!mine || mine.IsNull()) own[key] = copy_without_lines(kv.second);
-    else if (mine.IsMap() && kv.second.IsMap()) inherit(mine, kv.second);
+    if (!mine || mine.IsNull())
+      own[key] = copy_without_lines(kv.second);
+    else if (mine.IsMap() && kv.second.IsMap())
+      inherit(mine, kv.second);
   }
 }
 
@@ -134,8 +136,7 @@ void apply_yaml_override(YAML::Node& root, const std::string& assignment) {
 
 ConfigReader::ConfigReader(const YAML::Node& node, std::string file, std::string prefix)
     : node_(node), file_(std::move(file)), prefix_(std::move(prefix)) {
-  if (node_ && !node_.IsNull() && !node_.IsMap())
-    error_at(node_, "", "must be a mapping of key: value");
+  if (node_ && !node_.IsNull() && !node_.IsMap()) error_at(node_, "", "must be a mapping of key: value");
 }
 
 YAML::Node ConfigReader::lookup(const std::string& key) {
@@ -148,9 +149,7 @@ YAML::Node ConfigReader::lookup(const std::string& key) {
 
 bool ConfigReader::has(const std::string& key) const { return node_ && node_.IsMap() && node_[key]; }
 
-ConfigReader ConfigReader::child(const std::string& key) {
-  return ConfigReader(lookup(key), file_, path_of(key));
-}
+ConfigReader ConfigReader::child(const std::string& key) { return ConfigReader(lookup(key), file_, path_of(key)); }
 
 void ConfigReader::finish() const {
   if (!node_ || !node_.IsMap()) return;

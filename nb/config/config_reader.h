@@ -26,8 +26,10 @@ void apply_yaml_override(YAML::Node& root, const std::string& assignment);
 // range check written as `v < lo || v > hi`, and neither NaN nor inf is a meaningful setting.
 template <typename T>
 bool all_finite(const T& value) {
-  if constexpr (std::is_floating_point_v<T>) return std::isfinite(value);
-  else return true;
+  if constexpr (std::is_floating_point_v<T>)
+    return std::isfinite(value);
+  else
+    return true;
 }
 template <typename T>
 bool all_finite(const std::vector<T>& values) {

@@ -84,9 +84,10 @@ void run_job(const Job& job, const FrameCacheOptions& o) {
   const cv::Mat image = job.seq->image(job.camera, job.frame, job.camera >= 2, o.width, o.height);
   const fs::path src(job.seq->image_path(job.camera, job.frame));
   const fs::path dst = job.dir / src.parent_path().filename() / src.filename().replace_extension("." + o.format);
-  const std::vector<int> params = o.format == "png" ? std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, o.png_compression,
-                                                                       cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE}
-                                                    : std::vector<int>{cv::IMWRITE_PXM_BINARY, 1};
+  const std::vector<int> params = o.format == "png"
+                                      ? std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, o.png_compression,
+                                                         cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE}
+                                      : std::vector<int>{cv::IMWRITE_PXM_BINARY, 1};
   write_path_atomic(dst.string(), [&](const std::string& tmp) {
     if (!cv::imwrite(tmp, image, params)) fail("cannot write image ", dst.string());
   });
@@ -130,7 +131,8 @@ FrameCacheInfo prepare_frame_cache(const FrameCacheOptions& o, const std::string
   for (int cam : o.cameras)
     if (cam < 0 || cam > 3) fail("camera index must be 0-3, got ", cam);
   const fs::path source = fs::absolute(o.source).lexically_normal();
-  if (!fs::is_directory(source / "sequences")) fail("dataset root has no sequences/ folder: ", (source / "sequences").string());
+  if (!fs::is_directory(source / "sequences"))
+    fail("dataset root has no sequences/ folder: ", (source / "sequences").string());
   fs::create_directories(out);
   if (fs::equivalent(source, out)) fail("the cache folder ", out, " is the source dataset itself");
   refuse_links_below(out, "the cache folder's entry");  // a linked copy of the source (cp -rs) would be rewritten
@@ -174,11 +176,14 @@ FrameCacheInfo prepare_frame_cache(const FrameCacheOptions& o, const std::string
   ProgressBar bar("images", static_cast<long long>(jobs.size()), 0, progress);
   size_t done = 0;
   std::mutex bar_mutex;
-  parallel_for(jobs.size(), [&](size_t k) {
-    run_job(jobs[k], o);
-    std::lock_guard<std::mutex> lock(bar_mutex);
-    bar.update(static_cast<long long>(++done));
-  }, o.threads);
+  parallel_for(
+      jobs.size(),
+      [&](size_t k) {
+        run_job(jobs[k], o);
+        std::lock_guard<std::mutex> lock(bar_mutex);
+        bar.update(static_cast<long long>(++done));
+      },
+      o.threads);
   bar.finish();
 
   std::set<std::string> all(names.begin(), names.end());

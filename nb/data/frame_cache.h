@@ -11,10 +11,10 @@ struct FrameCacheOptions {
   std::string source;                  // dataset root holding sequences/ (and poses/, loops/)
   std::vector<std::string> sequences;  // empty: every folder in <source>/sequences
   int width = 416, height = 128;
-  std::vector<int> cameras{2, 3};      // cameras 0, 1 are stored grey, 2, 3 colour (KITTI's); absent ones skipped
+  std::vector<int> cameras{2, 3};  // cameras 0, 1 are stored grey, 2, 3 colour (KITTI's); absent ones skipped
   // "pnm": binary PNM, ~10x faster to decode than PNG at 416x128, ~1.5x larger; "png": lossless too.
   std::string format = "pnm";
-  int png_compression = 1;             // zlib level 0-9 of "png"
+  int png_compression = 1;  // zlib level 0-9 of "png"
   int threads = 1;
 };
 
@@ -25,7 +25,7 @@ struct FrameCacheInfo {
   std::vector<int> cameras;
   std::string format;
   int png_compression = 0;
-  size_t images = 0;   // images written by this run
+  size_t images = 0;  // images written by this run
 };
 
 // Writes under `out`: sequences/XX/image_<camera>/NNNNNN.<format> (each frame present in the source, as

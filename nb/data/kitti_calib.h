@@ -12,7 +12,7 @@ namespace nb {
 
 struct KittiCalib {
   std::array<Eigen::Matrix<double, 3, 4>, 4> P;  // P_i = K [I | t_i], t_i: camera 0 origin in camera i's frame
-  int width = 0, height = 0;                      // image size the calib belongs to
+  int width = 0, height = 0;                     // image size the calib belongs to
 
   // Intrinsics of camera i (all rectified cameras share K in KITTI).
   PinholeCamera camera(int i) const;

@@ -71,8 +71,8 @@ KittiSequence::KittiSequence(const std::string& root, const std::string& seq, bo
   // More images than timestamps would cut the sequence at the last timestamp without a word.
   for (int cam : {0, 1, 2, 3})
     if (fs::exists(image_path(cam, times_.size())))
-      fail((fs::path(dir_) / "times.txt").string(), ": ", times_.size(), " timestamps, but ", image_path(cam, times_.size()),
-           " exists (one timestamp per frame)");
+      fail((fs::path(dir_) / "times.txt").string(), ": ", times_.size(), " timestamps, but ",
+           image_path(cam, times_.size()), " exists (one timestamp per frame)");
   // Each camera's format from its first image; the native size from the first camera present (2, 0, 3, 1).
   for (int cam : {2, 0, 3, 1}) {
     if (!fs::is_directory(fs::path(image_path(cam, 0)).parent_path())) continue;  // no such camera here
@@ -143,8 +143,10 @@ cv::Mat KittiSequence::image(int camera, size_t frame, bool colour, int width, i
   if (img.cols != f.width || img.rows != f.height || img.type() != f.type)
     fail(path, ": ", describe_image(img), ", but ", f.first, " is ", describe_image(cv::Mat(f.height, f.width, f.type)),
          " (every frame of a camera has one size and format)");
-  if (colour && img.channels() != 3) cv::cvtColor(img, img, img.channels() == 1 ? cv::COLOR_GRAY2BGR : cv::COLOR_BGRA2BGR);
-  if (!colour && img.channels() != 1) cv::cvtColor(img, img, img.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+  if (colour && img.channels() != 3)
+    cv::cvtColor(img, img, img.channels() == 1 ? cv::COLOR_GRAY2BGR : cv::COLOR_BGRA2BGR);
+  if (!colour && img.channels() != 1)
+    cv::cvtColor(img, img, img.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
   if (width > 0 && height > 0 && (img.cols != width || img.rows != height))
     cv::resize(img, img, cv::Size(width, height), 0, 0, cv::INTER_AREA);
   return img;

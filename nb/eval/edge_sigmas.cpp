@@ -15,7 +15,8 @@ constexpr double kMinSigma = 1e-6, kMaxSigma = 1e3;
 
 Mat6 information(const Vec6& sigma, const char* kind) {
   for (int k = 0; k < 6; ++k)
-    if (!(sigma[k] > 0) || !std::isfinite(sigma[k])) fail("edge sigmas: the ", kind, " sigma of axis ", k, " is ", sigma[k]);
+    if (!(sigma[k] > 0) || !std::isfinite(sigma[k]))
+      fail("edge sigmas: the ", kind, " sigma of axis ", k, " is ", sigma[k]);
   return sigma.cwiseProduct(sigma).cwiseInverse().asDiagonal();
 }
 
@@ -36,7 +37,8 @@ void write_edge_sigmas(const std::string& path, const EdgeSigmas& s) {
 }
 
 EdgeSigmas read_edge_sigmas(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) fail(path, ": not a file (write the edge sigmas with nb_export --calibrate)");
+  if (!std::filesystem::is_regular_file(path))
+    fail(path, ": not a file (write the edge sigmas with nb_export --calibrate)");
   std::ifstream in(path);
   if (!in) fail(path, ": cannot read the edge sigmas (write them with nb_export --calibrate)");
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);

@@ -10,8 +10,8 @@ namespace nb {
 
 struct EdgeSigmas {
   Vec6 local = Vec6::Zero(), loop = Vec6::Zero();  // RMS residual per axis of window edges / crossed loop edges
-  size_t local_edges = 0, loop_edges = 0;           // residuals behind each
-  std::string export_id;                            // the export whose nets were calibrated (nb_export; "" in older files)
+  size_t local_edges = 0, loop_edges = 0;          // residuals behind each
+  std::string export_id;  // the export whose nets were calibrated (nb_export; "" in older files)
   // diag(1 / sigma^2); an axis with sigma 0 (no residuals) is an error naming the kind.
   Mat6 local_information() const;
   Mat6 loop_information() const;

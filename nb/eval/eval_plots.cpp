@@ -55,7 +55,8 @@ void legend(cv::Mat& img, cv::Point at, const std::vector<std::pair<std::string,
 }  // namespace
 
 void plot_top_view(const std::string& png_path, const std::vector<TopViewTrack>& tracks,
-                   const std::vector<std::pair<int, int>>& links, const std::string& title, const std::string& caption) {
+                   const std::vector<std::pair<int, int>>& links, const std::string& title,
+                   const std::string& caption) {
   const int size = 800, margin = 60;
   const cv::Scalar palette[] = {kGt, kEst, kRot, cv::Scalar(40, 160, 40)};
   cv::Mat img(size, size, CV_8UC3, cv::Scalar(255, 255, 255));
@@ -77,8 +78,8 @@ void plot_top_view(const std::string& png_path, const std::vector<TopViewTrack>&
   const std::vector<Eigen::Vector3d>& last = tracks.back().positions;
   for (const auto& [a, b] : links)
     if (a >= 0 && b >= 0 && static_cast<size_t>(std::max(a, b)) < last.size())
-      cv::line(img, to_px(last[static_cast<size_t>(a)]), to_px(last[static_cast<size_t>(b)]), cv::Scalar(40, 160, 40), 1,
-               cv::LINE_AA);
+      cv::line(img, to_px(last[static_cast<size_t>(a)]), to_px(last[static_cast<size_t>(b)]), cv::Scalar(40, 160, 40),
+               1, cv::LINE_AA);
   std::vector<std::pair<std::string, cv::Scalar>> entries;
   for (size_t k = 0; k < tracks.size(); ++k) {
     const auto& pts = tracks[k].positions;
@@ -117,9 +118,11 @@ void plot_points(const std::string& png_path, const std::vector<PlotSeries>& ser
   const std::array<cv::Scalar, 4> colours = {kEst, kRot, cv::Scalar(40, 160, 40), kGt};
   double x_max = 1e-9, y_max = 1e-9;
   for (const PlotSeries& s : series) {
-    if (s.x.size() != s.y.size()) fail("plot_points: series '", s.label, "' has ", s.x.size(), " x and ", s.y.size(), " y");
+    if (s.x.size() != s.y.size())
+      fail("plot_points: series '", s.label, "' has ", s.x.size(), " x and ", s.y.size(), " y");
     for (size_t i = 0; i < s.x.size(); ++i)
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) x_max = std::max(x_max, s.x[i]), y_max = std::max(y_max, s.y[i]);
+      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
+        x_max = std::max(x_max, s.x[i]), y_max = std::max(y_max, s.y[i]);
   }
   const double x_step = nice_step(x_max / 6), y_step = nice_step(y_max / 4);
   const double x_top = x_step * std::ceil(x_max / x_step), y_top = y_step * std::ceil(y_max / y_step);
@@ -131,7 +134,8 @@ void plot_points(const std::string& png_path, const std::vector<PlotSeries>& ser
     cv::line(img, {x_left, py(y)}, {x_right, py(y)}, kGrey, 1);
     text(img, format_number(y), {10, py(y) + 5}, 0.4);
   }
-  for (double x = 0; x <= x_top + 1e-9 * x_top; x += x_step) text(img, format_number(x), {px(x) - 12, y_bottom + 18}, 0.4);
+  for (double x = 0; x <= x_top + 1e-9 * x_top; x += x_step)
+    text(img, format_number(x), {px(x) - 12, y_bottom + 18}, 0.4);
   cv::rectangle(img, {x_left, y_upper}, {x_right, y_bottom}, kBlack, 1);
   std::vector<std::pair<std::string, cv::Scalar>> entries;
   for (size_t k = 0; k < series.size(); ++k) {

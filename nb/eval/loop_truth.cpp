@@ -36,8 +36,7 @@ LoopCriteria LoopCriteria::same_place() {
 }
 
 LoopKind classify_loop(const std::vector<Pose>& T, size_t i, size_t j, const LoopCriteria& c) {
-  if (i >= T.size() || j >= T.size() || (i > j ? i - j : j - i) < frames_apart(c))
-    return LoopKind::none;
+  if (i >= T.size() || j >= T.size() || (i > j ? i - j : j - i) < frames_apart(c)) return LoopKind::none;
   if (meets(T[i], T[j], c, false)) return LoopKind::same_direction;
   if (meets(T[i], T[j], c, true)) return LoopKind::opposite_direction;
   return LoopKind::none;

@@ -11,10 +11,10 @@ namespace nb {
 
 // The defaults are the ground truth of revisits (ground_truth()); same_place() judges detections.
 struct LoopCriteria {
-  int min_gap = 50;                     // frames: |j - i| >= min_gap (and >= 1)
-  double max_distance = 3;              // m between camera centres, same direction
-  double max_angle_deg = 30;            // between optical axes, same direction
-  double opposite_max_distance = 5;     // opposite direction: the car is in the other lane, 2 x 1.5 m aside
+  int min_gap = 50;                  // frames: |j - i| >= min_gap (and >= 1)
+  double max_distance = 3;           // m between camera centres, same direction
+  double max_angle_deg = 30;         // between optical axes, same direction
+  double opposite_max_distance = 5;  // opposite direction: the car is in the other lane, 2 x 1.5 m aside
   double opposite_min_angle_deg = 150;
 
   // The revisits a detector should find (nb_synth's loops/ files, the frames that recall counts): strict,

@@ -120,10 +120,14 @@ Alignment parse_alignment(const std::string& name) {
 
 std::string alignment_name(Alignment a) {
   switch (a) {
-    case Alignment::none: return "none";
-    case Alignment::scale: return "scale";
-    case Alignment::six_dof: return "6dof";
-    case Alignment::seven_dof: return "7dof";
+    case Alignment::none:
+      return "none";
+    case Alignment::scale:
+      return "scale";
+    case Alignment::six_dof:
+      return "6dof";
+    case Alignment::seven_dof:
+      return "7dof";
   }
   return "?";
 }
@@ -134,7 +138,8 @@ void check_inputs(const std::vector<Pose>& gt, const std::vector<Pose>& est, con
                   const MetricOptions& options) {
   if (est.empty()) fail("the estimated trajectory is empty");
   if (options.step_size < 1) fail("evaluate_odometry: segment step must be >= 1 frame, got ", options.step_size);
-  if (est.size() != est_frames.size()) fail("evaluate_odometry: ", est.size(), " poses but ", est_frames.size(), " frame indices");
+  if (est.size() != est_frames.size())
+    fail("evaluate_odometry: ", est.size(), " poses but ", est_frames.size(), " frame indices");
   for (size_t k = 0; k < est_frames.size(); ++k) {
     if (est_frames[k] < 0 || static_cast<size_t>(est_frames[k]) >= gt.size())
       fail("estimated frame ", est_frames[k], " has no ground truth (", gt.size(), " frames)");
@@ -147,7 +152,8 @@ void check_inputs(const std::vector<Pose>& gt, const std::vector<Pose>& est, con
 struct Relative {
   std::vector<Pose> gt, est;
 };
-Relative relative_to_first(const std::vector<Pose>& gt_in, const std::vector<Pose>& est_in, const std::vector<long>& est_frames) {
+Relative relative_to_first(const std::vector<Pose>& gt_in, const std::vector<Pose>& est_in,
+                           const std::vector<long>& est_frames) {
   const Pose gt0_inv = inv(gt_in[static_cast<size_t>(est_frames.front())]), est0_inv = inv(est_in.front());
   Relative r;
   for (const Pose& T : gt_in) r.gt.push_back(gt0_inv * T);
@@ -185,8 +191,8 @@ void segment_errors(const std::vector<Pose>& gt, const std::vector<Pose>& est, c
                     const MetricOptions& options, OdometryMetrics& m) {
   std::vector<long> est_index(gt.size(), -1);
   for (size_t k = 0; k < est_frames.size(); ++k) est_index[static_cast<size_t>(est_frames[k])] = static_cast<long>(k);
-  const std::vector<std::vector<long>> ends = options.align == Alignment::none ? segment_ends<float>(gt, options)
-                                                                              : segment_ends<double>(gt, options);
+  const std::vector<std::vector<long>> ends =
+      options.align == Alignment::none ? segment_ends<float>(gt, options) : segment_ends<double>(gt, options);
   const size_t nl = options.lengths.size();
   std::vector<double> t_sum(nl, 0), r_sum(nl, 0);
   std::vector<int> count(nl, 0);
@@ -196,7 +202,8 @@ void segment_errors(const std::vector<Pose>& gt, const std::vector<Pose>& est, c
       const long last = ends[row][li];
       if (last < 0 || est_index[first] < 0 || est_index[static_cast<size_t>(last)] < 0) continue;
       const Pose delta_gt = inv(gt[first]) * gt[static_cast<size_t>(last)];
-      const Pose delta_est = inv(est[static_cast<size_t>(est_index[first])]) * est[static_cast<size_t>(est_index[static_cast<size_t>(last)])];
+      const Pose delta_est = inv(est[static_cast<size_t>(est_index[first])]) *
+                             est[static_cast<size_t>(est_index[static_cast<size_t>(last)])];
       const Pose E = inv(delta_est) * delta_gt;
       SegmentError s;
       s.first_frame = first;

@@ -14,27 +14,27 @@ std::string alignment_name(Alignment a);
 
 struct SegmentError {
   size_t first_frame = 0;
-  double length_m = 0;   // 100 .. 800
-  double t_err = 0;      // |t_E| / length (fraction, not %)
-  double r_err = 0;      // rotation angle of E / length (rad / m)
-  double speed = 0;      // length / (frames * 0.1 s), as the devkit
+  double length_m = 0;  // 100 .. 800
+  double t_err = 0;     // |t_E| / length (fraction, not %)
+  double r_err = 0;     // rotation angle of E / length (rad / m)
+  double speed = 0;     // length / (frames * 0.1 s), as the devkit
 };
 
 struct OdometryMetrics {
-  double t_err_pct = 0;             // mean over segments of t_err, in %
-  double r_err_deg_per_100m = 0;    // mean over segments of r_err, in deg / 100 m
-  double ate_m = 0;                 // RMSE of positions after alignment
-  double rpe_trans_m = 0;           // mean translation error between consecutive frames (m)
-  double rpe_rot_deg = 0;           // mean rotation error between consecutive frames (deg)
-  double scale = 1;                 // scale applied by the alignment (1 for none / 6dof)
+  double t_err_pct = 0;           // mean over segments of t_err, in %
+  double r_err_deg_per_100m = 0;  // mean over segments of r_err, in deg / 100 m
+  double ate_m = 0;               // RMSE of positions after alignment
+  double rpe_trans_m = 0;         // mean translation error between consecutive frames (m)
+  double rpe_rot_deg = 0;         // mean rotation error between consecutive frames (deg)
+  double scale = 1;               // scale applied by the alignment (1 for none / 6dof)
   Alignment align = Alignment::none;
-  size_t frames = 0;                // frames evaluated
+  size_t frames = 0;  // frames evaluated
   std::vector<SegmentError> segments;
   // Per segment length (100..800): mean t_err (%) and r_err (deg/100 m), NaN where no segment exists.
   std::vector<double> t_err_by_length_pct, r_err_by_length_deg;
   // evo-style figures on the raw (not first-frame-relative) poses.
-  double ape_trans_rmse_m = 0;      // APE after SE(3) Umeyama alignment (Sim(3) when align = 7dof)
-  double rpe_delta_m = 0;           // path distance of the RPE pairs (0 = not computed)
+  double ape_trans_rmse_m = 0;  // APE after SE(3) Umeyama alignment (Sim(3) when align = 7dof)
+  double rpe_delta_m = 0;       // path distance of the RPE pairs (0 = not computed)
   double rpe_delta_trans_rmse_m = 0, rpe_delta_rot_rmse_deg = 0;
   size_t rpe_delta_pairs = 0;
   // Matched positions after the first-frame change and the alignment (for plots).

@@ -20,13 +20,12 @@ void write_path_atomic(const std::string& path, const std::function<void(const s
   // Renaming onto a device node or a pipe would replace it (as root, even /dev/full) with a plain file.
   if (fs::exists(status) && !fs::is_regular_file(status)) return write(path);
   // Through a symlink the file it names is replaced, so the link stays.
-  const fs::path target = fs::is_symlink(fs::symlink_status(path, ec)) && fs::exists(status) ? fs::canonical(path)
-                                                                                              : fs::path(path);
+  const fs::path target =
+      fs::is_symlink(fs::symlink_status(path, ec)) && fs::exists(status) ? fs::canonical(path) : fs::path(path);
   if (target.has_parent_path()) create_output_dir(target.parent_path().string());
   // Keep the extension last: writers such as cv::imwrite pick the format from it.
-  const std::string tmp = (target.parent_path() / (".tmp." + std::to_string(::getpid()) + "." +
-                                                   target.filename().string()))
-                              .string();
+  const std::string tmp =
+      (target.parent_path() / (".tmp." + std::to_string(::getpid()) + "." + target.filename().string())).string();
   try {
     write(tmp);
   } catch (...) {

@@ -62,7 +62,8 @@ void refuse_linked_outputs(const std::vector<NamedPath>& outputs) {
 void refuse_links_below(const std::string& dir, const std::string& role) {
   std::error_code ec;
   if (!fs::is_directory(fs::symlink_status(dir, ec))) return;
-  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec))
     if (it->is_symlink(ec)) fail_linked(role, it->path());
   if (ec) fail(role, " ", dir, ": cannot list the folder: ", ec.message());
 }
@@ -80,7 +81,8 @@ void create_output_dir(const std::string& path) {
   std::error_code ec;
   while (!fs::exists(existing, ec) && existing.has_parent_path() && existing != existing.parent_path())
     existing = existing.parent_path();
-  if (!fs::is_directory(existing, ec)) fail("cannot create the folder ", path, ": ", existing.string(), " is not a folder");
+  if (!fs::is_directory(existing, ec))
+    fail("cannot create the folder ", path, ": ", existing.string(), " is not a folder");
   fs::create_directories(path, ec);
   if (ec) fail("cannot create the folder ", path, ": ", ec.message());
   if (::access(path.c_str(), W_OK | X_OK) != 0) fail("cannot write in the folder ", path, ": ", std::strerror(errno));
@@ -103,7 +105,8 @@ void check_outputs(const std::vector<NamedPath>& inputs, const std::vector<Named
              "): refusing to overwrite an input; write the output elsewhere");
     for (size_t j = 0; j < k; ++j)
       if (same_file(o, out[j]))
-        fail(out[j].named->role, " and ", o.named->role, " both name ", o.named->path, ": give each output its own file");
+        fail(out[j].named->role, " and ", o.named->role, " both name ", o.named->path,
+             ": give each output its own file");
   }
 }
 

@@ -24,20 +24,28 @@ Pose pose_from_row_major(const double* v) {
 
 size_t expected_columns(PoseFormat f) {
   switch (f) {
-    case PoseFormat::kitti: return 12;
-    case PoseFormat::kitti_indexed: return 13;
-    case PoseFormat::tum: return 8;
-    case PoseFormat::detect: break;
+    case PoseFormat::kitti:
+      return 12;
+    case PoseFormat::kitti_indexed:
+      return 13;
+    case PoseFormat::tum:
+      return 8;
+    case PoseFormat::detect:
+      break;
   }
   return 0;
 }
 
 const char* format_name(PoseFormat f) {
   switch (f) {
-    case PoseFormat::kitti: return "KITTI (12 columns)";
-    case PoseFormat::kitti_indexed: return "indexed KITTI (13 columns)";
-    case PoseFormat::tum: return "TUM (8 columns)";
-    case PoseFormat::detect: break;
+    case PoseFormat::kitti:
+      return "KITTI (12 columns)";
+    case PoseFormat::kitti_indexed:
+      return "indexed KITTI (13 columns)";
+    case PoseFormat::tum:
+      return "TUM (8 columns)";
+    case PoseFormat::detect:
+      break;
   }
   return "?";
 }
@@ -65,15 +73,19 @@ Trajectory read_trajectory(const std::string& path, PoseFormat format) {
   while (reader.next(line)) {
     const std::vector<double> v = reader.numbers(line);
     if (format == PoseFormat::detect) {
-      if (v.size() == 12) format = PoseFormat::kitti;
-      else if (v.size() == 13) format = PoseFormat::kitti_indexed;
-      else if (v.size() == 8) format = PoseFormat::tum;
-      else reader.error("cannot tell the pose format from " + std::to_string(v.size()) +
-                        " columns (expected 12 for KITTI, 13 for indexed KITTI, 8 for TUM)");
+      if (v.size() == 12)
+        format = PoseFormat::kitti;
+      else if (v.size() == 13)
+        format = PoseFormat::kitti_indexed;
+      else if (v.size() == 8)
+        format = PoseFormat::tum;
+      else
+        reader.error("cannot tell the pose format from " + std::to_string(v.size()) +
+                     " columns (expected 12 for KITTI, 13 for indexed KITTI, 8 for TUM)");
     }
     if (v.size() != expected_columns(format))
-      reader.error("expected " + std::to_string(expected_columns(format)) + " numbers for " +
-                   format_name(format) + ", got " + std::to_string(v.size()));
+      reader.error("expected " + std::to_string(expected_columns(format)) + " numbers for " + format_name(format) +
+                   ", got " + std::to_string(v.size()));
     switch (format) {
       case PoseFormat::kitti:
         traj.frames.push_back(static_cast<long>(traj.poses.size()));
@@ -102,7 +114,8 @@ Trajectory read_trajectory(const std::string& path, PoseFormat format) {
         traj.poses.push_back(T);
         break;
       }
-      case PoseFormat::detect: break;
+      case PoseFormat::detect:
+        break;
     }
     check_pose(reader, traj.poses.back(), traj.frames.back());
   }
@@ -117,11 +130,11 @@ void write_trajectory(const std::string& path, const Trajectory& traj, PoseForma
       const Pose& T = traj.poses[i];
       if (format == PoseFormat::tum) {
         const Eigen::Vector4d q = rotation_to_quaternion(T.linear());
-        const double stamp = i < traj.stamps.size() ? traj.stamps[i]
-                                                    : static_cast<double>(i < traj.frames.size() ? traj.frames[i] : i);
-        os << std::fixed << std::setprecision(6) << stamp << std::setprecision(9) << ' ' << T.translation().x()
-           << ' ' << T.translation().y() << ' ' << T.translation().z() << ' ' << q.x() << ' ' << q.y() << ' '
-           << q.z() << ' ' << q.w() << '\n';
+        const double stamp =
+            i < traj.stamps.size() ? traj.stamps[i] : static_cast<double>(i < traj.frames.size() ? traj.frames[i] : i);
+        os << std::fixed << std::setprecision(6) << stamp << std::setprecision(9) << ' ' << T.translation().x() << ' '
+           << T.translation().y() << ' ' << T.translation().z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' '
+           << q.w() << '\n';
         continue;
       }
       if (format == PoseFormat::kitti_indexed) os << (i < traj.frames.size() ? traj.frames[i] : long(i)) << ' ';
@@ -133,9 +146,7 @@ void write_trajectory(const std::string& path, const Trajectory& traj, PoseForma
   });
 }
 
-std::vector<Pose> read_kitti_poses(const std::string& path) {
-  return read_trajectory(path, PoseFormat::kitti).poses;
-}
+std::vector<Pose> read_kitti_poses(const std::string& path) { return read_trajectory(path, PoseFormat::kitti).poses; }
 
 void write_kitti_poses(const std::string& path, const std::vector<Pose>& poses) {
   Trajectory t;

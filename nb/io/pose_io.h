@@ -11,9 +11,9 @@ namespace nb {
 enum class PoseFormat { kitti, kitti_indexed, tum, detect };
 
 struct Trajectory {
-  std::vector<Pose> poses;    // T_world_cam
-  std::vector<long> frames;   // frame index of each pose (0, 1, ... for plain KITTI files)
-  std::vector<double> stamps; // TUM timestamps; empty for KITTI files
+  std::vector<Pose> poses;     // T_world_cam
+  std::vector<long> frames;    // frame index of each pose (0, 1, ... for plain KITTI files)
+  std::vector<double> stamps;  // TUM timestamps; empty for KITTI files
   size_t size() const { return poses.size(); }
 };
 

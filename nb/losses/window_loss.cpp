@@ -3,11 +3,11 @@
 #include <torch/nn/functional/pooling.h>
 #include <torch/nn/functional/upsampling.h>
 
+#include "nb/geometry/window_edges.h"
 #include "nb/losses/cycle_consistency.h"
 #include "nb/losses/photometric.h"
 #include "nb/losses/smoothness.h"
 #include "nb/models/depth_net.h"
-#include "nb/geometry/window_edges.h"
 #include "nb/torch/geometry.h"
 
 namespace nb {
@@ -37,12 +37,11 @@ namespace {
 // [B * N, 1, h', w'] (bilinear upsampling where the sizes differ).
 torch::Tensor depth_at(const WindowBatch& level, const torch::Tensor& disp, const WindowLossOptions& o) {
   const int64_t B = level.frames.size(0), N = level.frames.size(1), h = level.frames.size(3), w = level.frames.size(4);
-  const auto sized = disp.size(2) == h && disp.size(3) == w
-                         ? disp
-                         : F::interpolate(disp, F::InterpolateFuncOptions()
-                                                    .size(std::vector<int64_t>{h, w})
-                                                    .mode(torch::kBilinear)
-                                                    .align_corners(false));
+  const auto sized = disp.size(2) == h && disp.size(3) == w ? disp
+                                                            : F::interpolate(disp, F::InterpolateFuncOptions()
+                                                                                       .size(std::vector<int64_t>{h, w})
+                                                                                       .mode(torch::kBilinear)
+                                                                                       .align_corners(false));
   return disp_to_depth(sized, o.min_depth, o.max_depth).view({B, N, 1, h, w});
 }
 
@@ -63,7 +62,7 @@ std::vector<torch::Tensor> unwarped_errors(const WindowBatch& level, const Windo
 // unusable). Minimum reprojection takes, per pixel of each target, the best of its sources. These two paths
 // use every pixel, as Monodepth2 does (border padding); only the plain path drops those warped from outside.
 torch::Tensor temporal_photometric_term(const WindowBatch& level, const torch::Tensor& depth, const torch::Tensor& T,
-                            const std::vector<torch::Tensor>& unwarped, const WindowLossOptions& o) {
+                                        const std::vector<torch::Tensor>& unwarped, const WindowLossOptions& o) {
   const int64_t N = level.frames.size(1);
   const auto edges = pose_edges(static_cast<int>(N));
   const auto frame = [&](int64_t i) { return level.frames.select(1, i); };
@@ -123,7 +122,8 @@ WindowLoss window_loss(const WindowBatch& batch, const std::vector<torch::Tensor
     const WindowBatch level = pyramid ? downsampled_batch(batch, H / disp.size(2)) : batch;
     const auto depth = depth_at(level, disp, o);
     if (o.temporal > 0 && (o.temporal_level > 0 || !pyramid))
-      temporal = temporal + temporal_photometric_term(coarse, o.temporal_level > 0 ? depth_at(coarse, disp, o) : depth, T, coarse_unwarped, o);
+      temporal = temporal + temporal_photometric_term(coarse, o.temporal_level > 0 ? depth_at(coarse, disp, o) : depth,
+                                                      T, coarse_unwarped, o);
     else if (o.temporal > 0)
       temporal = temporal + temporal_photometric_term(level, depth, T, unwarped_errors(level, o), o);
     if (o.stereo > 0) stereo = stereo + stereo_term(level, depth.select(1, 0), o.ssim_weight);

@@ -13,9 +13,9 @@
 namespace nb {
 
 struct WindowLossOptions {
-  double ssim_weight = 0.25;                 // a in (1 - a) L1 + a (1 - SSIM) / 2
+  double ssim_weight = 0.25;                                            // a in (1 - a) L1 + a (1 - SSIM) / 2
   double temporal = 1.0, stereo = 1.0, cycle = 0.1, smoothness = 1e-3;  // term weights (0 disables)
-  double min_depth = 0.1, max_depth = 100.0;  // the depth net's range (disp_to_depth)
+  double min_depth = 0.1, max_depth = 100.0;                            // the depth net's range (disp_to_depth)
   bool cycle_scale_free = false;  // the cycle's translations relative to its motions' lengths (CycleForm::scale_free)
   bool min_reprojection = false;  // per-pixel minimum over the sources of each target instead of the sum
   bool automask = false;          // per pixel the smaller of the warped and the unwarped source's error (static scenes)
@@ -28,8 +28,8 @@ struct WindowLossOptions {
 };
 
 struct WindowLoss {
-  torch::Tensor total;                   // scalar, differentiable
-  std::map<std::string, double> terms;   // weighted-before values of temporal, stereo, cycle, smoothness
+  torch::Tensor total;                  // scalar, differentiable
+  std::map<std::string, double> terms;  // weighted-before values of temporal, stereo, cycle, smoothness
 };
 
 // The batch seen at 1/factor of its size: images box-filtered (the right image where there is one),

@@ -29,7 +29,8 @@ DepthNetImpl::DepthNetImpl(const DepthNetOptions& options) : options_(options) {
   if (!(options.initial_depth > options.min_depth && options.initial_depth < options.max_depth))
     fail("initial depth ", options.initial_depth, " must lie inside the depth range");
   const double s0 =
-      depth_to_disp(torch::full({}, options.initial_depth, torch::kFloat64), options.min_depth, options.max_depth).item<double>();
+      depth_to_disp(torch::full({}, options.initial_depth, torch::kFloat64), options.min_depth, options.max_depth)
+          .item<double>();
   for (int i = 4; i >= 0; --i) {
     const int64_t in0 = i == 4 ? enc[4] : kDecoderChannels[i + 1];
     upconv0->push_back(nn::Conv2d(nn::Conv2dOptions(in0, kDecoderChannels[i], 3)));
@@ -56,7 +57,8 @@ std::vector<torch::Tensor> DepthNetImpl::forward(const torch::Tensor& image) {
   size_t level = 0, disp_index = 0;
   for (int i = 4; i >= 0; --i, ++level) {
     x = F::elu(conv3x3(*upconv0[level], x));
-    x = F::interpolate(x, F::InterpolateFuncOptions().scale_factor(std::vector<double>{2.0, 2.0}).mode(torch::kNearest));
+    x = F::interpolate(x,
+                       F::InterpolateFuncOptions().scale_factor(std::vector<double>{2.0, 2.0}).mode(torch::kNearest));
     if (i > 0) x = torch::cat({x, features[i - 1]}, 1);
     x = F::elu(conv3x3(*upconv1[level], x));
     if (i < options_.scales) disps[i] = torch::sigmoid(conv3x3(*dispconv[disp_index++], x));

@@ -12,8 +12,8 @@
 namespace nb {
 
 struct DepthNetOptions {
-  int encoder_depth = 50;   // 18, 34, 50
-  int scales = 4;           // disparity outputs at 1, 1/2, 1/4, 1/8 of the input (1..4)
+  int encoder_depth = 50;  // 18, 34, 50
+  int scales = 4;          // disparity outputs at 1, 1/2, 1/4, 1/8 of the input (1..4)
   double min_depth = 0.1, max_depth = 100.0;
   // Depth the untrained net predicts (the disparity convs' bias). Starting at the sigmoid's midpoint
   // (~2 min_depth) makes every early gradient say "farther", which can saturate the sigmoid at max_depth

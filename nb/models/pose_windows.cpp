@@ -37,7 +37,8 @@ std::vector<WindowEdge> predict_window_edges(const PoseFunction& net, const std:
     for (size_t w = w0; w < w1; ++w) {
       std::vector<torch::Tensor> views;
       for (const int t : windows[w]) {
-        if (t < 0 || static_cast<size_t>(t) >= images.size()) fail("window frame ", t, " is outside the ", images.size(), " frames");
+        if (t < 0 || static_cast<size_t>(t) >= images.size())
+          fail("window frame ", t, " is outside the ", images.size(), " frames");
         views.push_back(images[static_cast<size_t>(t)]);
       }
       stacked.push_back(torch::cat(views, 0));
@@ -47,7 +48,8 @@ std::vector<WindowEdge> predict_window_edges(const PoseFunction& net, const std:
     for (size_t w = w0; w < w1; ++w) {
       const auto pairs = pose_edges(static_cast<int>(windows[w].size()));
       if (out.size(1) != static_cast<int64_t>(pairs.size()))
-        fail("pose net gives ", out.size(1), " edges per window; a window of ", windows[w].size(), " needs ", pairs.size());
+        fail("pose net gives ", out.size(1), " edges per window; a window of ", windows[w].size(), " needs ",
+             pairs.size());
       for (size_t e = 0; e < pairs.size(); ++e)
         edges.push_back({windows[w].front(), windows[w][static_cast<size_t>(pairs[e].first)],
                          windows[w][static_cast<size_t>(pairs[e].second)],

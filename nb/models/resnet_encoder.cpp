@@ -43,9 +43,12 @@ TORCH_MODULE(ResBlock);
 ResNetEncoderImpl::ResNetEncoderImpl(int depth, int64_t in_channels) {
   std::vector<int> blocks;
   const bool bottleneck = depth == 50;
-  if (depth == 18) blocks = {2, 2, 2, 2};
-  else if (depth == 34 || depth == 50) blocks = {3, 4, 6, 3};
-  else fail("ResNet encoder depth must be 18, 34 or 50, got ", depth);
+  if (depth == 18)
+    blocks = {2, 2, 2, 2};
+  else if (depth == 34 || depth == 50)
+    blocks = {3, 4, 6, 3};
+  else
+    fail("ResNet encoder depth must be 18, 34 or 50, got ", depth);
   conv1 = register_module("conv1", nn::Conv2d(nn::Conv2dOptions(in_channels, 64, 7).stride(2).padding(3).bias(false)));
   bn1 = register_module("bn1", nn::BatchNorm2d(64));
   pool = register_module("pool", nn::MaxPool2d(nn::MaxPool2dOptions(3).stride(2).padding(1)));

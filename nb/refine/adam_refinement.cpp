@@ -16,8 +16,9 @@ namespace {
 torch::Tensor depth_resized(const torch::Tensor& depth, int64_t h, int64_t w) {
   const int64_t B = depth.size(0), N = depth.size(1), H = depth.size(3), W = depth.size(4);
   if (h == H && w == W) return depth;
-  const auto inv = F::interpolate(depth.reshape({B * N, 1, H, W}).reciprocal(),
-                                  F::InterpolateFuncOptions().size(std::vector<int64_t>{h, w}).mode(torch::kBilinear).align_corners(false));
+  const auto inv = F::interpolate(
+      depth.reshape({B * N, 1, H, W}).reciprocal(),
+      F::InterpolateFuncOptions().size(std::vector<int64_t>{h, w}).mode(torch::kBilinear).align_corners(false));
   return inv.reciprocal().view({B, N, 1, h, w});
 }
 
@@ -34,8 +35,9 @@ torch::Tensor adam_refined_poses(const torch::Tensor& frames, const torch::Tenso
   batch.K = K.detach();
   batch.K_inv = torch::linalg_inv(batch.K);
   // Adam's step is ~lr per coordinate: the variables are the poses in units of each coordinate's step.
-  const auto step = torch::tensor({o.translation_step, o.translation_step, o.translation_step, o.rotation_step,
-                                   o.rotation_step, o.rotation_step}, poses.options());
+  const auto step = torch::tensor(
+      {o.translation_step, o.translation_step, o.translation_step, o.rotation_step, o.rotation_step, o.rotation_step},
+      poses.options());
   const auto start = poses.detach();
   auto u = torch::zeros_like(start).requires_grad_(true);
   for (const int level : o.levels) {

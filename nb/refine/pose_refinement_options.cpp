@@ -22,7 +22,8 @@ std::string PoseRefinementOptions::describe() const {
 }
 
 void check_refinement_method(const std::string& method, const std::string& where) {
-  if (method != "direct" && method != "adam") fail(where, ": refinement method '", method, "' (must be direct or adam)");
+  if (method != "direct" && method != "adam")
+    fail(where, ": refinement method '", method, "' (must be direct or adam)");
 }
 
 }  // namespace nb

@@ -20,7 +20,9 @@ inline uint32_t hash(uint32_t seed, int32_t a, int32_t b = 0, int32_t c = 0) {
   if (b | c) h = mix32(h ^ (static_cast<uint32_t>(b) * 0x165667b1u) ^ (static_cast<uint32_t>(c) * 0xd3a2646cu));
   return h;
 }
-inline uint32_t fold_seed(uint64_t seed) { return mix32(static_cast<uint32_t>(seed) ^ mix32(static_cast<uint32_t>(seed >> 32))); }
+inline uint32_t fold_seed(uint64_t seed) {
+  return mix32(static_cast<uint32_t>(seed) ^ mix32(static_cast<uint32_t>(seed >> 32)));
+}
 // Uniform in [0, 1) from a hash.
 inline float unit(uint32_t h) { return static_cast<float>(h >> 8) * (1.0f / 16777216.0f); }
 // Uniform in [lo, hi) from a hash.

@@ -34,7 +34,8 @@ class ViewCaster {
 
   // Ray through image point (x, y); its parameter t equals the depth z because d_cam.z = 1.
   void cast(float x, float y, Probe& p) const {
-    const Vector3f d_cam((x - static_cast<float>(cam_.cx)) * inv_fx_, (y - static_cast<float>(cam_.cy)) / static_cast<float>(cam_.fy), 1);
+    const Vector3f d_cam((x - static_cast<float>(cam_.cx)) * inv_fx_,
+                         (y - static_cast<float>(cam_.cy)) / static_cast<float>(cam_.fy), 1);
     p.d = R_ * d_cam;
     if (!world_.intersect(o_, p.d, settings_.max_distance / p.d.norm(), p.hit, moving_)) p.hit.box = -2;
   }
@@ -75,55 +76,61 @@ void render_view(const World& world, const PinholeCamera& camera, const Pose& T_
   // edge; they get 4 more rays at their corners, blended with quincunx weights (centre 1/2, corners 1/8).
   std::vector<Vector3f> colour(static_cast<size_t>(W) * H);
   std::vector<int32_t> surface(static_cast<size_t>(W) * H);
-  parallel_for(static_cast<size_t>(H), [&](size_t row) {
-    const int r = static_cast<int>(row);
-    Probe p;
-    float* z = depth ? depth->ptr<float>(r) : nullptr;
-    for (int c = 0; c < W; ++c) {
-      caster.cast(static_cast<float>(c), static_cast<float>(r), p);
-      const size_t k = static_cast<size_t>(r) * W + c;
-      colour[k] = caster.colour(p);
-      surface[k] = p.surface();
-      if (z) z[c] = p.hit.box == -2 ? 0.0f : p.hit.t;
-    }
-  }, settings.threads);
+  parallel_for(
+      static_cast<size_t>(H),
+      [&](size_t row) {
+        const int r = static_cast<int>(row);
+        Probe p;
+        float* z = depth ? depth->ptr<float>(r) : nullptr;
+        for (int c = 0; c < W; ++c) {
+          caster.cast(static_cast<float>(c), static_cast<float>(r), p);
+          const size_t k = static_cast<size_t>(r) * W + c;
+          colour[k] = caster.colour(p);
+          surface[k] = p.surface();
+          if (z) z[c] = p.hit.box == -2 ? 0.0f : p.hit.t;
+        }
+      },
+      settings.threads);
   // Pass 2 by bands of rows, each with its own cache of corner colours (a corner serves up to 4 pixels).
   constexpr int kBand = 16;
-  parallel_for(static_cast<size_t>((H + kBand - 1) / kBand), [&](size_t band) {
-    std::vector<Vector3f> corner(static_cast<size_t>(kBand + 1) * (W + 1));
-    std::vector<uint8_t> cached(corner.size());
-    Probe p;
-    const int r0 = kBand * static_cast<int>(band);
-    for (int r = r0; r < std::min(H, r0 + kBand); ++r) {
-      uint8_t* out = bgr.ptr<uint8_t>(r);
-      for (int c = 0; c < W; ++c) {
-        const size_t k = static_cast<size_t>(r) * W + c;
-        Vector3f v = colour[k];
-        bool edge = false;
-        for (int dr = -1; dr <= 1 && !edge; ++dr)
-          for (int dc = -1; dc <= 1 && !edge; ++dc) {
-            const int rr = std::clamp(r + dr, 0, H - 1), cc = std::clamp(c + dc, 0, W - 1);
-            edge = surface[static_cast<size_t>(rr) * W + cc] != surface[k];
-          }
-        if (edge && settings.antialias) {
-          v *= 0.5f;
-          for (int dy = 0; dy < 2; ++dy)
-            for (int dx = 0; dx < 2; ++dx) {
-              const size_t q = static_cast<size_t>(r - r0 + dy) * (W + 1) + c + dx;
-              if (!cached[q]) {
-                caster.cast(c + dx - 0.5f, r + dy - 0.5f, p);
-                corner[q] = caster.colour(p);
-                cached[q] = 1;
+  parallel_for(
+      static_cast<size_t>((H + kBand - 1) / kBand),
+      [&](size_t band) {
+        std::vector<Vector3f> corner(static_cast<size_t>(kBand + 1) * (W + 1));
+        std::vector<uint8_t> cached(corner.size());
+        Probe p;
+        const int r0 = kBand * static_cast<int>(band);
+        for (int r = r0; r < std::min(H, r0 + kBand); ++r) {
+          uint8_t* out = bgr.ptr<uint8_t>(r);
+          for (int c = 0; c < W; ++c) {
+            const size_t k = static_cast<size_t>(r) * W + c;
+            Vector3f v = colour[k];
+            bool edge = false;
+            for (int dr = -1; dr <= 1 && !edge; ++dr)
+              for (int dc = -1; dc <= 1 && !edge; ++dc) {
+                const int rr = std::clamp(r + dr, 0, H - 1), cc = std::clamp(c + dc, 0, W - 1);
+                edge = surface[static_cast<size_t>(rr) * W + cc] != surface[k];
               }
-              v += 0.125f * corner[q];
+            if (edge && settings.antialias) {
+              v *= 0.5f;
+              for (int dy = 0; dy < 2; ++dy)
+                for (int dx = 0; dx < 2; ++dx) {
+                  const size_t q = static_cast<size_t>(r - r0 + dy) * (W + 1) + c + dx;
+                  if (!cached[q]) {
+                    caster.cast(c + dx - 0.5f, r + dy - 0.5f, p);
+                    corner[q] = caster.colour(p);
+                    cached[q] = 1;
+                  }
+                  v += 0.125f * corner[q];
+                }
             }
+            out[3 * c + 0] = to_byte(v.z());
+            out[3 * c + 1] = to_byte(v.y());
+            out[3 * c + 2] = to_byte(v.x());
+          }
         }
-        out[3 * c + 0] = to_byte(v.z());
-        out[3 * c + 1] = to_byte(v.y());
-        out[3 * c + 2] = to_byte(v.x());
-      }
-    }
-  }, settings.threads);
+      },
+      settings.threads);
 }
 
 }  // namespace nb::synth

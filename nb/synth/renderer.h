@@ -12,16 +12,15 @@
 namespace nb::synth {
 
 struct RenderSettings {
-  bool antialias = true;      // at geometric edges: the pixel centre (1/2) and its 4 corners (1/8 each)
-  float max_distance = 250;   // along the ray; nothing is drawn beyond (sky colour, depth 0)
+  bool antialias = true;     // at geometric edges: the pixel centre (1/2) and its 4 corners (1/8 each)
+  float max_distance = 250;  // along the ray; nothing is drawn beyond (sky colour, depth 0)
   int threads = 1;
 };
 
 // Renders `camera` at T_map_cam (camera frame x right, y down, z forward). Pixel (u, v) is centred at
 // image coordinates (u, v). bgr: CV_8UC3. depth (optional): CV_32F, z of the surface seen at the pixel
 // centre, 0 where nothing is hit. `moving`: extra boxes (moving objects) for this instant.
-void render_view(const World& world, const PinholeCamera& camera, const Pose& T_map_cam,
-                 const RenderSettings& settings, cv::Mat& bgr, cv::Mat* depth = nullptr,
-                 const std::vector<Box>* moving = nullptr);
+void render_view(const World& world, const PinholeCamera& camera, const Pose& T_map_cam, const RenderSettings& settings,
+                 cv::Mat& bgr, cv::Mat* depth = nullptr, const std::vector<Box>* moving = nullptr);
 
 }  // namespace nb::synth

@@ -227,16 +227,20 @@ std::vector<Pose> make_route(const StreetGrid& streets, const RouteOptions& opt,
     const Eigen::Vector2d p = a.p + w * (b.p - a.p);
     const double yaw = a.yaw + w * wrap_angle(b.yaw - a.yaw);
     const double t = f * dt, speed = speed_at(s);
-    auto wobble = [&](int channel, double period) { return 2.0 * value_noise(static_cast<float>(t / period), 0.5f, seed + 100 + channel) - 1; };
+    auto wobble = [&](int channel, double period) {
+      return 2.0 * value_noise(static_cast<float>(t / period), 0.5f, seed + 100 + channel) - 1;
+    };
     const double lateral = 0.15 * wobble(0, 8);
     const double height = opt.camera_height + 0.01 * wobble(1, 0.7);
     const double pitch = 0.008 * wobble(2, 3) + 0.002 * wobble(3, 0.5);
-    const double roll = 0.005 * wobble(4, 4) - 0.004 * speed * speed * a.curvature * (wrap_angle(b.yaw - a.yaw) > 0 ? 1 : -1);
+    const double roll =
+        0.005 * wobble(4, 4) - 0.004 * speed * speed * a.curvature * (wrap_angle(b.yaw - a.yaw) > 0 ? 1 : -1);
     const Eigen::Vector2d right(std::cos(yaw), -std::sin(yaw));
     Pose T = Pose::Identity();
-    T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()) *
-                  Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()))
-                     .toRotationMatrix();
+    T.linear() =
+        (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()) *
+         Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()))
+            .toRotationMatrix();
     T.translation() = Eigen::Vector3d(p.x() + lateral * right.x(), -height, p.y() + lateral * right.y());
     poses.push_back(T);
     // Midpoint step of ds/dt = v(s).

@@ -9,8 +9,8 @@
 namespace nb::synth {
 
 struct StereoRig {
-  PinholeCamera camera;   // shared by both cameras (rectified)
-  double baseline = 0.54; // m, right camera at +baseline along the left camera's x axis
+  PinholeCamera camera;    // shared by both cameras (rectified)
+  double baseline = 0.54;  // m, right camera at +baseline along the left camera's x axis
 
   // fx, fy, cx, cy of KITTI seq 00 (718.856, 718.856, 607.1928, 185.2157 at 1241x376) scaled to the size.
   static StereoRig kitti_like(int width, int height);

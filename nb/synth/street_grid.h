@@ -19,11 +19,11 @@ struct GroundInfo {
 
 class StreetGrid {
  public:
-  static constexpr double kPitch = 55;       // mean distance between parallel streets (m)
-  static constexpr double kJitter = 8;       // street positions vary by up to this (m)
-  static constexpr double kRoadHalf = 5;     // half the road width: 2 lanes of 3 m + 2 m parking strips
-  static constexpr double kPavement = 3;     // pavement width beyond the road edge
-  static constexpr double kLaneOffset = 1.5; // cars drive this far right of the centre line
+  static constexpr double kPitch = 55;        // mean distance between parallel streets (m)
+  static constexpr double kJitter = 8;        // street positions vary by up to this (m)
+  static constexpr double kRoadHalf = 5;      // half the road width: 2 lanes of 3 m + 2 m parking strips
+  static constexpr double kPavement = 3;      // pavement width beyond the road edge
+  static constexpr double kLaneOffset = 1.5;  // cars drive this far right of the centre line
 
   explicit StreetGrid(uint64_t seed);
   // x of the i-th street running along z, z of the j-th street running along x.

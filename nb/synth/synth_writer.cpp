@@ -12,11 +12,11 @@
 #include "nb/base/error.h"
 #include "nb/base/parallel_for.h"
 #include "nb/base/seconds_since.h"
+#include "nb/data/depth_png.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/io/atomic_file.h"
 #include "nb/io/path_checks.h"
 #include "nb/io/pose_io.h"
-#include "nb/data/depth_png.h"
 #include "nb/synth/synth_scene.h"
 
 namespace nb::synth {
@@ -27,7 +27,9 @@ namespace {
 // Fast settings (level 1, run-length strategy): encoding is a fifth of the time per frame otherwise.
 void write_png(const std::string& path, const cv::Mat& image) {
   write_path_atomic(path, [&](const std::string& tmp) {
-    if (!cv::imwrite(tmp, image, {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE})) fail("cannot write image ", path);
+    if (!cv::imwrite(tmp, image,
+                     {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE}))
+      fail("cannot write image ", path);
   });
 }
 
@@ -59,23 +61,27 @@ SequenceInfo generate_sequence(const SynthOptions& options, const std::string& r
   });
   const std::vector<Pose> poses = scene.kitti_poses();
   write_kitti_poses(kitti_pose_path(root, seq), poses);
-  const std::vector<LoopPair> same = find_loop_pairs(poses, loops, false), opposite = find_loop_pairs(poses, loops, true);
+  const std::vector<LoopPair> same = find_loop_pairs(poses, loops, false),
+                              opposite = find_loop_pairs(poses, loops, true);
   write_loop_pairs((fs::path(root) / "loops" / (seq + ".txt")).string(), same);
   write_loop_pairs((fs::path(root) / "loops" / (seq + "_opposite.txt")).string(), opposite);
 
   // Frames in parallel, each on one thread: rows are too few at 416x128 to split well.
-  parallel_for(scene.frames(), [&](size_t f) {
-    cv::Mat bgr, depth;
-    scene.render(f, 2, bgr, options.write_depth ? &depth : nullptr);
-    write_png((dir / "image_2" / frame_name(f)).string(), bgr);
-    if (options.write_grey) write_png((dir / "image_0" / frame_name(f)).string(), to_grey(bgr));
-    if (options.write_depth) write_png((dir / "depth_2" / frame_name(f)).string(), depth_to_png16(depth));
-    if (options.write_right) {
-      scene.render(f, 3, bgr);
-      write_png((dir / "image_3" / frame_name(f)).string(), bgr);
-      if (options.write_grey) write_png((dir / "image_1" / frame_name(f)).string(), to_grey(bgr));
-    }
-  }, options.threads);
+  parallel_for(
+      scene.frames(),
+      [&](size_t f) {
+        cv::Mat bgr, depth;
+        scene.render(f, 2, bgr, options.write_depth ? &depth : nullptr);
+        write_png((dir / "image_2" / frame_name(f)).string(), bgr);
+        if (options.write_grey) write_png((dir / "image_0" / frame_name(f)).string(), to_grey(bgr));
+        if (options.write_depth) write_png((dir / "depth_2" / frame_name(f)).string(), depth_to_png16(depth));
+        if (options.write_right) {
+          scene.render(f, 3, bgr);
+          write_png((dir / "image_3" / frame_name(f)).string(), bgr);
+          if (options.write_grey) write_png((dir / "image_1" / frame_name(f)).string(), to_grey(bgr));
+        }
+      },
+      options.threads);
 
   SequenceInfo info;
   info.frames = scene.frames();

@@ -13,9 +13,9 @@ namespace nb::synth {
 
 struct SequenceInfo {
   size_t frames = 0;
-  double length_m = 0;           // driven distance
+  double length_m = 0;  // driven distance
   size_t loop_pairs = 0, opposite_pairs = 0;
-  double seconds = 0;            // wall time to render and write
+  double seconds = 0;  // wall time to render and write
 };
 
 SequenceInfo generate_sequence(const SynthOptions& options, const std::string& root, const std::string& seq,

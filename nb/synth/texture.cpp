@@ -48,7 +48,8 @@ Vector3f ground(const StreetGrid& streets, const Vector3f& p, uint32_t seed, flo
   const GroundInfo g = streets.ground(x, z);
   const Vector3f white(0.85f, 0.85f, 0.82f);
   switch (g.kind) {
-    case GroundKind::crossing: return asphalt(x, z, seed, fp);
+    case GroundKind::crossing:
+      return asphalt(x, z, seed, fp);
     case GroundKind::road: {
       Vector3f c = asphalt(x, z, seed, fp);
       const float a = g.across, s = g.along;
@@ -63,11 +64,12 @@ Vector3f ground(const StreetGrid& streets, const Vector3f& p, uint32_t seed, flo
     }
     case GroundKind::pavement: {
       const float tile = 0.45f;
-      const float grout = std::max(filtered_periodic_pulse(x, tile, 0, 0.03f, fp), filtered_periodic_pulse(z, tile, 0, 0.03f, fp));
+      const float grout =
+          std::max(filtered_periodic_pulse(x, tile, 0, 0.03f, fp), filtered_periodic_pulse(z, tile, 0, 0.03f, fp));
       const float n = value_noise(x / tile, z / tile, seed + 41);
       const float fade = 1 - smoothstep(0.1f, 0.25f, fp);
-      const Vector3f base = Vector3f(0.6f, 0.57f, 0.52f) * vary(fbm(x, z, seed + 43, 6, 4, fp), 0.25f) *
-                            (1 + 0.15f * fade * (2 * n - 1));
+      const Vector3f base =
+          Vector3f(0.6f, 0.57f, 0.52f) * vary(fbm(x, z, seed + 43, 6, 4, fp), 0.25f) * (1 + 0.15f * fade * (2 * n - 1));
       return mix(base, Vector3f(0.35f, 0.34f, 0.32f), grout);
     }
     case GroundKind::interior:
@@ -84,12 +86,14 @@ const std::array<Vector3f, 12> kWalls = {
     Vector3f(0.60f, 0.68f, 0.75f), Vector3f(0.88f, 0.88f, 0.85f), Vector3f(0.62f, 0.78f, 0.66f),
     Vector3f(0.78f, 0.60f, 0.32f), Vector3f(0.60f, 0.28f, 0.20f), Vector3f(0.45f, 0.25f, 0.18f),
     Vector3f(0.78f, 0.66f, 0.45f), Vector3f(0.55f, 0.55f, 0.53f), Vector3f(0.40f, 0.40f, 0.42f)};
-const std::array<Vector3f, 8> kSigns = {
-    Vector3f(0.8f, 0.1f, 0.1f), Vector3f(0.1f, 0.3f, 0.75f), Vector3f(0.9f, 0.75f, 0.1f), Vector3f(0.1f, 0.55f, 0.25f),
-    Vector3f(0.95f, 0.45f, 0.1f), Vector3f(0.5f, 0.15f, 0.6f), Vector3f(0.1f, 0.1f, 0.1f), Vector3f(0.9f, 0.9f, 0.9f)};
-const std::array<Vector3f, 8> kCars = {
-    Vector3f(0.7f, 0.08f, 0.08f), Vector3f(0.1f, 0.2f, 0.55f), Vector3f(0.7f, 0.7f, 0.72f), Vector3f(0.06f, 0.06f, 0.07f),
-    Vector3f(0.9f, 0.9f, 0.88f), Vector3f(0.1f, 0.35f, 0.2f), Vector3f(0.45f, 0.45f, 0.48f), Vector3f(0.85f, 0.7f, 0.2f)};
+const std::array<Vector3f, 8> kSigns = {Vector3f(0.8f, 0.1f, 0.1f),   Vector3f(0.1f, 0.3f, 0.75f),
+                                        Vector3f(0.9f, 0.75f, 0.1f),  Vector3f(0.1f, 0.55f, 0.25f),
+                                        Vector3f(0.95f, 0.45f, 0.1f), Vector3f(0.5f, 0.15f, 0.6f),
+                                        Vector3f(0.1f, 0.1f, 0.1f),   Vector3f(0.9f, 0.9f, 0.9f)};
+const std::array<Vector3f, 8> kCars = {Vector3f(0.7f, 0.08f, 0.08f),  Vector3f(0.1f, 0.2f, 0.55f),
+                                       Vector3f(0.7f, 0.7f, 0.72f),   Vector3f(0.06f, 0.06f, 0.07f),
+                                       Vector3f(0.9f, 0.9f, 0.88f),   Vector3f(0.1f, 0.35f, 0.2f),
+                                       Vector3f(0.45f, 0.45f, 0.48f), Vector3f(0.85f, 0.7f, 0.2f)};
 
 // A building face: wall material, window grid, a ground floor with shop fronts or doors, a plinth.
 Vector3f facade(const Box& b, int axis, const Vector3f& p, float fp) {
@@ -108,7 +112,8 @@ Vector3f facade(const Box& b, int axis, const Vector3f& p, float fp) {
     wall = mix(wall * vary(fbm(wu, v, s + 7, 1.0f, 5, fp), 0.25f), Vector3f(0.7f, 0.68f, 0.62f), mortar * 0.6f);
   } else if (kind == 2) {  // concrete panels
     const float pw = uniform(hash(s, 4), 1.5f, 3.0f);
-    const float lines = std::max(filtered_periodic_pulse(u, pw, 0, 0.05f, fp), filtered_periodic_pulse(v, 1.5f, 0, 0.05f, fp));
+    const float lines =
+        std::max(filtered_periodic_pulse(u, pw, 0, 0.05f, fp), filtered_periodic_pulse(v, 1.5f, 0, 0.05f, fp));
     wall = mix(wall * vary(fbm(wu, v, s + 7, 3.0f, 5, fp), 0.2f), wall * 0.55f, lines);
   } else {  // plaster with stains
     wall *= vary(fbm(wu, v, s + 7, 2.0f, 5, fp), 0.2f);
@@ -133,10 +138,12 @@ Vector3f facade(const Box& b, int axis, const Vector3f& p, float fp) {
       const uint32_t hw = hash(s, 15, static_cast<int>(std::floor(uw / sp)), static_cast<int>(std::floor(v / fh)));
       Vector3f glass = Vector3f(0.12f, 0.16f, 0.22f) * uniform(hash(hw, 1), 0.7f, 1.6f);
       const float r = unit(hash(hw, 2));
-      if (r < 0.12f) glass = Vector3f(0.85f, 0.72f, 0.42f);                      // lit
-      else if (r < 0.4f) {                                                         // curtains in the upper part
+      if (r < 0.12f)
+        glass = Vector3f(0.85f, 0.72f, 0.42f);  // lit
+      else if (r < 0.4f) {                      // curtains in the upper part
         const float vv = std::fmod(v, fh) - sill;
-        glass = mix(glass, jitter(Vector3f(0.75f, 0.7f, 0.62f), hash(hw, 3), 0.1f), filtered_pulse(vv, wh * uniform(hash(hw, 4), 0.3f, 0.7f), wh, fp));
+        glass = mix(glass, jitter(Vector3f(0.75f, 0.7f, 0.62f), hash(hw, 3), 0.1f),
+                    filtered_pulse(vv, wh * uniform(hash(hw, 4), 0.3f, 0.7f), wh, fp));
       }
       // A lighter frame around the glass.
       const float fu = std::fmod(uw + 100 * sp, sp) - 0.5f * (sp - ww), fv = std::fmod(v, fh) - sill;
@@ -151,14 +158,16 @@ Vector3f facade(const Box& b, int axis, const Vector3f& p, float fp) {
     if (unit(hash(s, 20)) < 0.5f) {
       const float shop = uniform(hash(s, 21), 4.0f, 7.0f);
       const float su = u + 100 * shop;
-      const float m = filtered_periodic_pulse(su, shop, 0.6f, shop - 0.6f, fp) * filtered_pulse(v, 0.45f, fh - 1.05f, fp);
+      const float m =
+          filtered_periodic_pulse(su, shop, 0.6f, shop - 0.6f, fp) * filtered_pulse(v, 0.45f, fh - 1.05f, fp);
       const uint32_t hs = hash(s, 22, static_cast<int>(std::floor(su / shop)));
       c = mix(c, Vector3f(0.1f, 0.13f, 0.16f) * uniform(hash(hs, 1), 0.8f, 2.5f), m);
       const Vector3f sign = jitter(kSigns[hash(hs, 2) % kSigns.size()], hash(hs, 3), 0.05f);
       const float band = filtered_pulse(v, fh - 0.9f, fh - 0.2f, fp);
       const float letter_cell = std::floor(su / 0.45f);
       const float letters = (unit(hash(hs, 4, static_cast<int>(letter_cell))) < 0.7f ? 1.0f : 0.0f) *
-                            filtered_periodic_pulse(su, 0.45f, 0.1f, 0.35f, fp) * filtered_pulse(v, fh - 0.75f, fh - 0.35f, fp) *
+                            filtered_periodic_pulse(su, 0.45f, 0.1f, 0.35f, fp) *
+                            filtered_pulse(v, fh - 0.75f, fh - 0.35f, fp) *
                             filtered_pulse(std::fmod(su, shop), 0.8f, shop - 0.8f, fp);
       const Vector3f ink = sign.sum() > 1.5f ? Vector3f(0.05f, 0.05f, 0.05f) : Vector3f(0.95f, 0.95f, 0.9f);
       c = mix(c, mix(sign, ink, letters), band);
@@ -166,7 +175,8 @@ Vector3f facade(const Box& b, int axis, const Vector3f& p, float fp) {
       const float gap = uniform(hash(s, 23), 6.0f, 11.0f);
       const float du = u + 100 * gap;
       const uint32_t hd = hash(s, 24, static_cast<int>(std::floor(du / gap)));
-      const float m = filtered_periodic_pulse(du, gap, 0.5f * gap - 0.6f, 0.5f * gap + 0.6f, fp) * filtered_pulse(v, 0, 2.2f, fp);
+      const float m =
+          filtered_periodic_pulse(du, gap, 0.5f * gap - 0.6f, 0.5f * gap + 0.6f, fp) * filtered_pulse(v, 0, 2.2f, fp);
       c = mix(c, jitter(Vector3f(0.35f, 0.22f, 0.12f), hd, 0.1f), m);
     }
     c = mix(c, wall * 0.55f, filtered_pulse(v, 0, 0.4f, fp));  // plinth
@@ -184,7 +194,8 @@ Vector3f car(const Box& b, int axis, const Vector3f& p, float fp) {
   const float u = axis == 0 ? p.z() - b.lo.z() : p.x() - b.lo.x();
   const float len = axis == 0 ? b.hi.z() - b.lo.z() : b.hi.x() - b.lo.x();
   Vector3f c = body;
-  const float window = filtered_pulse(v, height - 0.55f, height - 0.08f, fp) * filtered_pulse(u, 0.25f, len - 0.25f, fp);
+  const float window =
+      filtered_pulse(v, height - 0.55f, height - 0.08f, fp) * filtered_pulse(u, 0.25f, len - 0.25f, fp);
   c = mix(c, Vector3f(0.1f, 0.12f, 0.15f), window);
   if (long_side) {
     const float wheels = (filtered_pulse(u, 0.5f, 1.15f, fp) + filtered_pulse(u, len - 1.15f, len - 0.5f, fp)) *
@@ -194,7 +205,8 @@ Vector3f car(const Box& b, int axis, const Vector3f& p, float fp) {
     const float lights = (filtered_pulse(u, 0.1f, 0.4f, fp) + filtered_pulse(u, len - 0.4f, len - 0.1f, fp)) *
                          filtered_pulse(v, 0.55f, 0.75f, fp);
     c = mix(c, Vector3f(0.9f, 0.75f, 0.5f), lights);
-    c = mix(c, Vector3f(0.9f, 0.9f, 0.9f), filtered_pulse(u, 0.5f * len - 0.26f, 0.5f * len + 0.26f, fp) * filtered_pulse(v, 0.3f, 0.42f, fp));
+    c = mix(c, Vector3f(0.9f, 0.9f, 0.9f),
+            filtered_pulse(u, 0.5f * len - 0.26f, 0.5f * len + 0.26f, fp) * filtered_pulse(v, 0.3f, 0.42f, fp));
   }
   return c * (1 - 0.5f * filtered_pulse(v, -0.2f, 0.12f, fp));
 }
@@ -211,10 +223,12 @@ Vector3f shade(const World& world, const Hit& hit, float fp, const std::vector<B
   Vector3f c;
   switch (b.material) {
     case Material::building:
-      c = hit.axis == 1 ? Vector3f(0.35f, 0.33f, 0.32f) * vary(fbm(u, v, b.seed, 4, 4, fp), 0.3f) : facade(b, hit.axis, p, fp);
+      c = hit.axis == 1 ? Vector3f(0.35f, 0.33f, 0.32f) * vary(fbm(u, v, b.seed, 4, 4, fp), 0.3f)
+                        : facade(b, hit.axis, p, fp);
       break;
     case Material::pole:
-      c = Vector3f(0.42f, 0.44f, 0.47f) * vary(fbm(u, v, b.seed, 1, 3, fp), 0.25f) * (v < 0.8f && hit.axis != 1 ? 0.6f : 1.0f);
+      c = Vector3f(0.42f, 0.44f, 0.47f) * vary(fbm(u, v, b.seed, 1, 3, fp), 0.25f) *
+          (v < 0.8f && hit.axis != 1 ? 0.6f : 1.0f);
       break;
     case Material::trunk:
       c = Vector3f(0.33f, 0.24f, 0.15f) * vary(fbm(4 * u, v, b.seed, 1, 4, fp), 0.4f);
@@ -224,7 +238,9 @@ Vector3f shade(const World& world, const Hit& hit, float fp, const std::vector<B
       c = leaf * vary(fbm(u, v, b.seed, 1.5f, 6, fp), 0.7f);
       break;
     }
-    case Material::car: c = car(b, hit.axis, p, fp); break;
+    case Material::car:
+      c = car(b, hit.axis, p, fp);
+      break;
     case Material::crate:
     default: {
       const Vector3f base = jitter(kCars[hash(b.seed, 5) % kCars.size()], hash(b.seed, 6), 0.1f) * 0.8f;
@@ -238,7 +254,7 @@ Vector3f shade(const World& world, const Hit& hit, float fp, const std::vector<B
 
 Vector3f sky(const Vector3f& d, uint32_t seed) {
   const Vector3f n = d.normalized();
-  const float e = -n.y();  // elevation (y is down)
+  const float e = -n.y();                            // elevation (y is down)
   if (e <= 0) return Vector3f(0.42f, 0.42f, 0.40f);  // ground beyond the drawing distance
   Vector3f c = mix(Vector3f(0.80f, 0.84f, 0.90f), Vector3f(0.30f, 0.50f, 0.82f), std::sqrt(e));
   const float k = 1 / std::max(e, 0.05f);

@@ -36,8 +36,7 @@ inline bool hit_box(const Box& b, const Vector3f& o, const Vector3f& inv, float&
 
 }  // namespace
 
-World::World(uint64_t seed, double x0, double z0, double x1, double z1)
-    : seed_(fold_seed(seed)), streets_(seed) {
+World::World(uint64_t seed, double x0, double z0, double x1, double z1) : seed_(fold_seed(seed)), streets_(seed) {
   const int i0 = streets_.nearest_x(x0) - 1, i1 = streets_.nearest_x(x1) + 1;
   const int j0 = streets_.nearest_z(z0) - 1, j1 = streets_.nearest_z(z1) + 1;
   for (int i = i0; i < i1; ++i)
@@ -55,8 +54,10 @@ const Box& World::box(const Hit& hit, const std::vector<Box>* extra) const {
 // edges, or now and then a park with trees.
 void World::build_block(int i, int j) {
   const float inset = kRoadHalf + kPavement;
-  const float bx0 = static_cast<float>(streets_.street_x(i)) + inset, bx1 = static_cast<float>(streets_.street_x(i + 1)) - inset;
-  const float bz0 = static_cast<float>(streets_.street_z(j)) + inset, bz1 = static_cast<float>(streets_.street_z(j + 1)) - inset;
+  const float bx0 = static_cast<float>(streets_.street_x(i)) + inset,
+              bx1 = static_cast<float>(streets_.street_x(i + 1)) - inset;
+  const float bz0 = static_cast<float>(streets_.street_z(j)) + inset,
+              bz1 = static_cast<float>(streets_.street_z(j + 1)) - inset;
   const uint32_t h = hash(seed_, 101, i, j);
   if (unit(hash(h, 1)) < 0.08f) {  // park: a few trees
     for (int k = 0; k < 10; ++k) {
@@ -112,10 +113,13 @@ void World::build_street_furniture(double x0, double z0, double x1, double z1) {
         for (int side = -1; side <= 1; side += 2) {
           const uint32_t h = hash(seed_, 200 + along_z, s * 4 + side, m);
           // (across, along) to a box; `w` across, `l` along.
-          auto place = [&](float across, float along, float w, float l, float top, float bottom, Material mat, uint32_t sd) {
+          auto place = [&](float across, float along, float w, float l, float top, float bottom, Material mat,
+                           uint32_t sd) {
             const float c = centre + side * across;
-            if (along_z) add(make_box(c - w / 2, c + w / 2, top, bottom, along - l / 2, along + l / 2, mat, sd));
-            else add(make_box(along - l / 2, along + l / 2, top, bottom, c - w / 2, c + w / 2, mat, sd));
+            if (along_z)
+              add(make_box(c - w / 2, c + w / 2, top, bottom, along - l / 2, along + l / 2, mat, sd));
+            else
+              add(make_box(along - l / 2, along + l / 2, top, bottom, c - w / 2, c + w / 2, mat, sd));
           };
           const float lamp_gap = uniform(hash(h, 1), 20, 32);
           int k = 0;
@@ -135,7 +139,8 @@ void World::build_street_furniture(double x0, double z0, double x1, double z1) {
           for (float a = a0 + uniform(hash(h, 7), 1, 8); a < a1 - 2; a += uniform(hash(h, 8, k), 6, 25), ++k) {
             const uint32_t hc = hash(h, 9, k);
             const float w = uniform(hash(hc, 1), 0.5f, 1.2f), l = uniform(hash(hc, 2), 0.5f, 1.6f);
-            place(kRoadHalf + kPavement - 0.1f - w / 2, a, w, l, -uniform(hash(hc, 3), 0.6f, 1.4f), 0, Material::crate, hc);
+            place(kRoadHalf + kPavement - 0.1f - w / 2, a, w, l, -uniform(hash(hc, 3), 0.6f, 1.4f), 0, Material::crate,
+                  hc);
           }
           k = 0;
           for (float a = a0 + 6; a < a1 - 9; a += 6.0f, ++k) {
@@ -183,7 +188,8 @@ void World::build_grid() {
   for (uint32_t k = 0; k < boxes_.size(); ++k) cells(boxes_[k], [&](size_t c) { cell_items_[count[c]++] = k; });
 }
 
-bool World::intersect(const Vector3f& o, const Vector3f& d_in, float t_max, Hit& hit, const std::vector<Box>* extra) const {
+bool World::intersect(const Vector3f& o, const Vector3f& d_in, float t_max, Hit& hit,
+                      const std::vector<Box>* extra) const {
   Vector3f d = d_in;
   for (int a = 0; a < 3; ++a)
     if (std::abs(d[a]) < 1e-9f) d[a] = 1e-9f;

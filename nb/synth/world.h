@@ -16,16 +16,16 @@ enum class Material : uint8_t { building, pole, trunk, crown, car, crate };
 struct Box {
   Eigen::Vector3f lo, hi;  // corners; y from -height (top) to 0 (ground) for objects standing on the ground
   Material material;
-  uint32_t seed;           // per-object texture seed (a hash of the town seed and the object's place)
+  uint32_t seed;  // per-object texture seed (a hash of the town seed and the object's place)
 };
 
 // What a ray hit: a box face or the ground (box < 0).
 struct Hit {
-  float t = 0;            // ray parameter: the point is o + t d
-  Eigen::Vector3f p;      // point in the map frame
-  int box = -1;           // index into World::boxes(), or -1 for the ground
-  int axis = 1;           // axis of the face normal (0 x, 1 y, 2 z)
-  float sign = -1;        // sign of the normal along that axis (ground: -1, i.e. up)
+  float t = 0;        // ray parameter: the point is o + t d
+  Eigen::Vector3f p;  // point in the map frame
+  int box = -1;       // index into World::boxes(), or -1 for the ground
+  int axis = 1;       // axis of the face normal (0 x, 1 y, 2 z)
+  float sign = -1;    // sign of the normal along that axis (ground: -1, i.e. up)
 };
 
 class World {

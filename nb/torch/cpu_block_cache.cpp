@@ -16,9 +16,9 @@
 namespace nb {
 namespace {
 
-constexpr size_t kLargeBytes = size_t{1} << 20;   // cached from here on
-constexpr size_t kMappedBytes = size_t{32} << 20; // from here on mapped (glibc's largest mmap threshold)
-constexpr size_t kAlignment = 64;                 // libtorch's CPU alignment (AVX-512)
+constexpr size_t kLargeBytes = size_t{1} << 20;    // cached from here on
+constexpr size_t kMappedBytes = size_t{32} << 20;  // from here on mapped (glibc's largest mmap threshold)
+constexpr size_t kAlignment = 64;                  // libtorch's CPU alignment (AVX-512)
 
 // Sizes rounded up to 8 classes per power of two (at most 12.5 % more), so that near sizes share blocks.
 size_t size_class(size_t n) {
@@ -44,8 +44,10 @@ void* system_block(size_t size) {
 }
 
 void release_system_block(void* p, size_t size) {
-  if (size < kMappedBytes) std::free(p);
-  else munmap(p, size);
+  if (size < kMappedBytes)
+    std::free(p);
+  else
+    munmap(p, size);
 }
 
 class BlockCache {

@@ -61,15 +61,16 @@ Projection project(const torch::Tensor& points, const torch::Tensor& K, int64_t 
   return p;
 }
 
-Synthesis synthesise_view(const torch::Tensor& src_image, const torch::Tensor& tgt_depth, const torch::Tensor& T_src_tgt,
-                          const torch::Tensor& K, const torch::Tensor& K_inv) {
+Synthesis synthesise_view(const torch::Tensor& src_image, const torch::Tensor& tgt_depth,
+                          const torch::Tensor& T_src_tgt, const torch::Tensor& K, const torch::Tensor& K_inv) {
   namespace F = torch::nn::functional;
   const int64_t H = tgt_depth.size(2), W = tgt_depth.size(3);
   const auto points = transform_points(T_src_tgt, backproject(tgt_depth, K_inv));
   Projection p = project(points, K, H, W);
   Synthesis s;
-  s.image = F::grid_sample(src_image, p.grid,
-                           F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kBorder).align_corners(true));
+  s.image = F::grid_sample(
+      src_image, p.grid,
+      F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kBorder).align_corners(true));
   s.valid = p.valid;
   return s;
 }

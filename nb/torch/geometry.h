@@ -32,7 +32,7 @@ struct Synthesis {
 // View synthesis: each target pixel p_t with depth D_t is mapped by T_src_tgt (points of the target view
 // into the source view): p_s ~ K T D_t K^-1 p_t, and the source image is sampled there (bilinear,
 // border padding; `valid` marks pixels whose p_s lies in front of the camera and inside the image).
-Synthesis synthesise_view(const torch::Tensor& src_image, const torch::Tensor& tgt_depth, const torch::Tensor& T_src_tgt,
-                          const torch::Tensor& K, const torch::Tensor& K_inv);
+Synthesis synthesise_view(const torch::Tensor& src_image, const torch::Tensor& tgt_depth,
+                          const torch::Tensor& T_src_tgt, const torch::Tensor& K, const torch::Tensor& K_inv);
 
 }  // namespace nb::torch_geo

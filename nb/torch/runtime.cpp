@@ -60,7 +60,8 @@ bool cpu_has_native_bfloat16() {
   std::ifstream in("/proc/cpuinfo");
   std::string line;
   while (std::getline(in, line))
-    if (line.rfind("flags", 0) == 0) return line.find(" avx512_bf16") != std::string::npos || line.find(" amx_bf16") != std::string::npos;
+    if (line.rfind("flags", 0) == 0)
+      return line.find(" avx512_bf16") != std::string::npos || line.find(" amx_bf16") != std::string::npos;
   return false;
 }
 
@@ -73,8 +74,9 @@ c10::Device select_device(const std::string& name, const std::string& key) {
   if (name == "cpu") return c10::Device(c10::kCPU);
   if (name == "cuda" || name == "auto") {
     if (torch::cuda::is_available()) return c10::Device(c10::kCUDA, 0);
-    if (name == "cuda") fail(key, ": 'cuda' requested but no CUDA device is available (this libtorch: ",
-                             torch::cuda::is_available() ? "cuda" : "cpu only", ")");
+    if (name == "cuda")
+      fail(key, ": 'cuda' requested but no CUDA device is available (this libtorch: ",
+           torch::cuda::is_available() ? "cuda" : "cpu only", ")");
     return c10::Device(c10::kCPU);
   }
   fail(key, ": expected cpu, cuda or auto, got '", name, "'");

@@ -6,10 +6,10 @@
 namespace nb {
 
 struct WindowBatch {
-  torch::Tensor frames;       // [B, N, 3, H, W] consecutive left images in [0, 1]
-  torch::Tensor right;        // [B, 3, H, W] the right image of frame 0
-  torch::Tensor K, K_inv;     // [B, 3, 3] at (H, W)
-  torch::Tensor T_right_left; // [B, 4, 4] points of the left camera into the right camera
+  torch::Tensor frames;        // [B, N, 3, H, W] consecutive left images in [0, 1]
+  torch::Tensor right;         // [B, 3, H, W] the right image of frame 0
+  torch::Tensor K, K_inv;      // [B, 3, 3] at (H, W)
+  torch::Tensor T_right_left;  // [B, 4, 4] points of the left camera into the right camera
 };
 
 }  // namespace nb

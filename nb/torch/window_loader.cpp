@@ -106,7 +106,8 @@ void WindowLoader::work() {
     {
       std::unique_lock<std::mutex> lock(mutex_);
       cv_.wait(lock, [&] {
-        return stopping_ || next_to_make_ >= end_ || next_to_make_ < next_to_take_ + static_cast<size_t>(options_.prefetch);
+        return stopping_ || next_to_make_ >= end_ ||
+               next_to_make_ < next_to_take_ + static_cast<size_t>(options_.prefetch);
       });
       if (stopping_ || next_to_make_ >= end_) return;
       batch = next_to_make_++;

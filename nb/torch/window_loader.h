@@ -17,10 +17,10 @@ namespace nb {
 struct LoaderOptions {
   int batch_size = 4;
   int workers = 2;
-  int prefetch = 4;        // batches made ahead of the consumer
+  int prefetch = 4;  // batches made ahead of the consumer
   bool shuffle = true;
-  bool augment = true;     // colour jitter of the network inputs (the losses use the original images)
-  bool flip = false;       // mirror half of the windows (seeded), for both the nets and the losses
+  bool augment = true;  // colour jitter of the network inputs (the losses use the original images)
+  bool flip = false;    // mirror half of the windows (seeded), for both the nets and the losses
   ColourJitter jitter;
   uint64_t seed = 0;
   // Distributed sampling (as torch's DistributedSampler with drop_last): every rank shuffles all windows
@@ -29,8 +29,8 @@ struct LoaderOptions {
 };
 
 struct TrainBatch {
-  WindowBatch data;      // original images, for the losses
-  torch::Tensor input;   // [B, N, 3, H, W] the (jittered) images the nets see
+  WindowBatch data;     // original images, for the losses
+  torch::Tensor input;  // [B, N, 3, H, W] the (jittered) images the nets see
 };
 
 class WindowLoader {

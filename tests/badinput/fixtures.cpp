@@ -86,10 +86,9 @@ std::string small_g2o() {
          "VERTEX_SE3:QUAT 1 1.1 0 0 0 0 0.7071 0.7071\n"
          "VERTEX_SE3:QUAT 2 1 0.9 0 0 0 1 0\n"
          "VERTEX_SE3:QUAT 3 0 1.1 0 0 0 -0.7071 0.7071\n"
-         "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0.7071 0.7071" + info +
-         "EDGE_SE3:QUAT 1 2 1 0 0 0 0 0.7071 0.7071" + info +
-         "EDGE_SE3:QUAT 2 3 1 0 0 0 0 0.7071 0.7071" + info +
-         "EDGE_SE3:QUAT 3 0 1 0 0 0 0 0.7071 0.7071" + info + "FIX 0\n";
+         "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0.7071 0.7071" +
+         info + "EDGE_SE3:QUAT 1 2 1 0 0 0 0 0.7071 0.7071" + info + "EDGE_SE3:QUAT 2 3 1 0 0 0 0 0.7071 0.7071" +
+         info + "EDGE_SE3:QUAT 3 0 1 0 0 0 0 0.7071 0.7071" + info + "FIX 0\n";
 }
 
 void write_small_vocabulary(const std::string& path) {

@@ -61,12 +61,13 @@ TEST(BadInputEval, DegenerateAlignmentWritesNoNonFiniteFigure) {
   for (int f = 0; f < 300; ++f) still += "1 0 0 0 0 1 0 0 0 0 1 0\n";
   write_text(dir + "/est.txt", still);
   const std::string eval = app("nb/nb_eval") + " --gt " + dir + "/gt.txt --est " + dir + "/est.txt --json " + dir;
-  EXPECT_TRUE(exits_with(run_command(eval + "/m.json --align 7dof"), 1, "est.txt vs " + dir + "/gt.txt: t_err_pct came out"));
+  EXPECT_TRUE(
+      exits_with(run_command(eval + "/m.json --align 7dof"), 1, "est.txt vs " + dir + "/gt.txt: t_err_pct came out"));
   EXPECT_FALSE(fs::exists(dir + "/m.json"));
   // Too short for any 100 m segment: the segment errors are undefined and written as null, not refused.
   write_text(dir + "/short.txt", kitti_trajectory(20));
-  const CommandResult r = run_command(app("nb/nb_eval") + " --gt " + dir + "/gt.txt --est " + dir + "/short.txt --json " +
-                                      dir + "/short.json");
+  const CommandResult r = run_command(app("nb/nb_eval") + " --gt " + dir + "/gt.txt --est " + dir +
+                                      "/short.txt --json " + dir + "/short.json");
   EXPECT_TRUE(exits_with(r, 0, "short"));
   const auto json = nlohmann::json::parse(read_text(dir + "/short.json"));
   EXPECT_TRUE(json.at("t_err_pct").is_null()) << json;
@@ -81,8 +82,8 @@ TEST(BadInputEval, BatchMeansLeaveOutUndefinedSegmentErrors) {
   for (const char* seq : {"01", "02"}) write_text(dir + "/gt/" + seq + ".txt", kitti_trajectory(300));
   write_text(dir + "/est/01.txt", still);                 // never moves: t_err ~100 %
   write_text(dir + "/est/02.txt", kitti_trajectory(20));  // no 100 m segment: t_err undefined
-  const CommandResult r = run_command(app("nb/nb_eval") + " --gt-dir " + dir + "/gt --est-dir " + dir + "/est --json " +
-                                      dir + "/all.json");
+  const CommandResult r =
+      run_command(app("nb/nb_eval") + " --gt-dir " + dir + "/gt --est-dir " + dir + "/est --json " + dir + "/all.json");
   ASSERT_TRUE(exits_with(r, 0, "02"));
   const auto json = nlohmann::json::parse(read_text(dir + "/all.json"));
   const double top = json.at("t_err_pct");
@@ -105,8 +106,8 @@ TEST(BadInputEval, OutputsNeverOverwriteInputsOrEachOther) {
   fs::create_symlink(c.est, c.dir + "/link.json");  // the same file under another name
   EXPECT_TRUE(exits_with(c.eval("--json " + c.dir + "/link.json"), 1, "is also the input --est"));
   EXPECT_EQ(read_text(c.est), before);
-  EXPECT_TRUE(exits_with(c.eval("--plot " + c.dir + " --json " + c.dir + "/est_top.png"), 1,
-                         "--json and --plot both name"));
+  EXPECT_TRUE(
+      exits_with(c.eval("--plot " + c.dir + " --json " + c.dir + "/est_top.png"), 1, "--json and --plot both name"));
 }
 
 TEST(BadInputEval, DevicesAreWrittenThroughNotReplaced) {

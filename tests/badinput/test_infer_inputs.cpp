@@ -29,7 +29,8 @@ void save_model(const std::string& path, int64_t width, int64_t height, int64_t 
   // The shapes the exported nets give: depth [B, 1, H, W], pose [B, N(N-1), 6].
   const bool depth = fs::path(path).filename() == "depth_net.pt";
   m.define(depth ? "def forward(self, x):\n  return x[:, 0:1]\n"
-                 : "def forward(self, x):\n  return torch.zeros([x.size(0), " + std::to_string(window * (window - 1)) + ", 6])\n");
+                 : "def forward(self, x):\n  return torch.zeros([x.size(0), " + std::to_string(window * (window - 1)) +
+                       ", 6])\n");
   fs::create_directories(fs::path(path).parent_path());
   m.save(path);
 }
@@ -53,26 +54,34 @@ struct InferCase {
 
 TEST(BadInputInfer, ModelsThatDisagreeAreNamed) {
   const InferCase window("infer_window", 64, 2);
-  EXPECT_TRUE(exits_with(window.infer(""), 1, "depth_net.pt: window 2 differs from " + window.model + "/pose_net.pt's 3"));
+  EXPECT_TRUE(
+      exits_with(window.infer(""), 1, "depth_net.pt: window 2 differs from " + window.model + "/pose_net.pt's 3"));
   EXPECT_TRUE(exits_with(InferCase("infer_width", 128).infer(""), 1, "depth_net.pt: input size 128x32 differs from"));
 }
 
 // Files of two exports (an nb_export killed between its renames, edge sigmas of the nets it replaced), the two
 // nets swapped, or an attribute of the wrong type: named, before any frame is read.
 TEST(BadInputInfer, FilesOfAnotherExportAndSwappedNetsAreNamed) {
-  const auto meta = [](const std::string& id) { return R"({"format": "neuralbundler-model-1", "export_id": ")" + id + "\"}"; };
+  const auto meta = [](const std::string& id) {
+    return R"({"format": "neuralbundler-model-1", "export_id": ")" + id + "\"}";
+  };
   const InferCase c("two_exports");
   save_model(c.model + "/pose_net.pt", 64, 32, 3, meta("aaaa"));
   save_model(c.model + "/depth_net.pt", 64, 32, 3, meta("bbbb"));
-  EXPECT_TRUE(exits_with(c.infer(""), 1, c.model + "/depth_net.pt is of export 'bbbb', " + c.model + "/pose_net.pt of export 'aaaa'"));
+  EXPECT_TRUE(exits_with(c.infer(""), 1,
+                         c.model + "/depth_net.pt is of export 'bbbb', " + c.model + "/pose_net.pt of export 'aaaa'"));
   save_model(c.model + "/depth_net.pt", 64, 32, 3, meta("aaaa"));
-  const std::string sigmas = R"({"local": [0.1, 0.1, 0.1, 0.01, 0.01, 0.01], "loop": [1, 1, 1, 0.1, 0.1, 0.1], "export_id": "cccc"})";
+  const std::string sigmas =
+      R"({"local": [0.1, 0.1, 0.1, 0.01, 0.01, 0.01], "loop": [1, 1, 1, 0.1, 0.1, 0.1], "export_id": "cccc"})";
   write_text(c.model + "/edge_sigmas.json", sigmas);
-  EXPECT_TRUE(exits_with(c.infer(""), 1, c.model + "/edge_sigmas.json: calibrated the nets of export 'cccc', the folder's nets are of export 'aaaa'"));
+  EXPECT_TRUE(exits_with(
+      c.infer(""), 1,
+      c.model + "/edge_sigmas.json: calibrated the nets of export 'cccc', the folder's nets are of export 'aaaa'"));
   EXPECT_EQ(read_text(c.model + "/edge_sigmas.json"), sigmas);
   fs::remove(c.model + "/edge_sigmas.json");
   fs::copy_file(c.model + "/depth_net.pt", c.model + "/pose_net.pt", fs::copy_options::overwrite_existing);
-  EXPECT_TRUE(exits_with(c.infer(""), 1, c.model + "/pose_net.pt: forward on a [1, 9, 32, 64] input gives [1, 1, 32, 64], not [1, 6, 6]"));
+  EXPECT_TRUE(exits_with(
+      c.infer(""), 1, c.model + "/pose_net.pt: forward on a [1, 9, 32, 64] input gives [1, 1, 32, 64], not [1, 6, 6]"));
 
   const InferCase typed("attribute_type");
   torch::jit::Module m(c10::QualifiedName("__torch__.nbtest.Typed"));
@@ -87,7 +96,8 @@ TEST(BadInputInfer, FilesOfAnotherExportAndSwappedNetsAreNamed) {
 
 TEST(BadInputInfer, FramesBeyondTheSequenceAreNamed) {
   const InferCase c("infer_frames");
-  EXPECT_TRUE(exits_with(c.infer("--frames 1000"), 1, "--frames 1000: sequence " + c.data + "/sequences/00 has only 40 frames"));
+  EXPECT_TRUE(exits_with(c.infer("--frames 1000"), 1,
+                         "--frames 1000: sequence " + c.data + "/sequences/00 has only 40 frames"));
   fs::remove(c.data + "/sequences/00/image_2/000017.png");
   EXPECT_TRUE(exits_with(c.infer(""), 1, "image_2/000017.png: image not found (frame 17 of 40)"));
 }
@@ -99,24 +109,27 @@ TEST(BadInputInfer, FramesOfAnotherSizeOrFormatAreNamed) {
   const std::string frames = c.data + "/sequences/00/image_2/";
   const auto replace = [&](const std::string& name, const cv::Mat& image) { cv::imwrite(frames + name, image); };
   replace("000017.png", cv::Mat(32, 48, CV_8UC3, cv::Scalar(9, 9, 9)));
-  EXPECT_TRUE(exits_with(c.infer(""), 1, frames + "000017.png: 48x32, 3 channels of 8 bits, but " + frames +
-                                              "000000.png is 64x32, 3 channels of 8 bits"));
+  EXPECT_TRUE(exits_with(
+      c.infer(""), 1,
+      frames + "000017.png: 48x32, 3 channels of 8 bits, but " + frames + "000000.png is 64x32, 3 channels of 8 bits"));
   replace("000017.png", cv::Mat(32, 64, CV_8UC1, cv::Scalar(9)));
   EXPECT_TRUE(exits_with(c.infer(""), 1, frames + "000017.png: 64x32, 1 channel of 8 bits, but "));
   replace("000017.png", cv::Mat(32, 64, CV_16UC3, cv::Scalar(900, 900, 900)));
   EXPECT_TRUE(exits_with(c.infer(""), 1, frames + "000017.png: 64x32, 3 channels of 16 bits, but "));
   replace("000017.png", cv::Mat(32, 64, CV_8UC3, cv::Scalar(9, 9, 9)));
   replace("000000.png", cv::Mat(16, 64, CV_8UC3, cv::Scalar(9, 9, 9)));
-  EXPECT_TRUE(exits_with(c.infer(""), 1, frames + "000001.png: 64x32, 3 channels of 8 bits, but " + frames +
-                                              "000000.png is 64x16"));
+  EXPECT_TRUE(exits_with(c.infer(""), 1,
+                         frames + "000001.png: 64x32, 3 channels of 8 bits, but " + frames + "000000.png is 64x16"));
   replace("000000.png", cv::Mat(32, 64, CV_16UC3, cv::Scalar(900, 900, 900)));
-  EXPECT_TRUE(exits_with(c.infer(""), 1, frames + "000000.png: 64x32, 3 channels of 16 bits (8-bit grey or colour images expected)"));
+  EXPECT_TRUE(exits_with(c.infer(""), 1,
+                         frames + "000000.png: 64x32, 3 channels of 16 bits (8-bit grey or colour images expected)"));
 }
 
 TEST(BadInputInfer, BadCalibrationAndInputFoldersAreNamed) {
   std::string calib = kKittiCalib;
   calib.replace(calib.find("P2: 7.188560000000e+02"), 22, "P2: nan");
-  EXPECT_TRUE(exits_with(InferCase("infer_calib", 64, 3, calib).infer(""), 1, "calib.txt:3: not a finite number: 'nan'"));
+  EXPECT_TRUE(
+      exits_with(InferCase("infer_calib", 64, 3, calib).infer(""), 1, "calib.txt:3: not a finite number: 'nan'"));
   const InferCase c("infer_folders");
   EXPECT_TRUE(exits_with(c.infer("--vocab " + c.dir), 1, c.dir + ": is a folder, expected a file"));
   EXPECT_TRUE(exits_with(c.infer("--loops-config " + c.dir), 1, c.dir + ": is a folder"));
@@ -133,10 +146,10 @@ TEST(BadInputInfer, AnUnwritableOutputFolderIsNamedBeforeTheWork) {
 TEST(BadInputInfer, AMalformedCpuCacheSettingIsNamed) {
   const InferCase c("infer_cache_env");
   for (const std::string value : {"lots", "-1", "99999999999999999999"})
-    EXPECT_TRUE(exits_with(run_command("NB_CPU_CACHE_MIB=" + value + " " + app("infer/nb_infer") +
-                                       " --threads 1 --device cpu --model " + c.model + " --data " + c.data +
-                                       " --seq 00 --out " + c.dir + "/out"),
-                           1, "NB_CPU_CACHE_MIB: expected a whole number of MiB (0: no cache) from 0 to 1073741824, got '" + value + "'"));
+    EXPECT_TRUE(exits_with(
+        run_command("NB_CPU_CACHE_MIB=" + value + " " + app("infer/nb_infer") + " --threads 1 --device cpu --model " +
+                    c.model + " --data " + c.data + " --seq 00 --out " + c.dir + "/out"),
+        1, "NB_CPU_CACHE_MIB: expected a whole number of MiB (0: no cache) from 0 to 1073741824, got '" + value + "'"));
 }
 
 // edge_sigmas.json: a folder, sigmas whose information is 0 or overflows, a count that is a string; each
@@ -145,11 +158,13 @@ TEST(BadInputInfer, BadEdgeSigmasAreNamedWithTheFile) {
   const InferCase c("edge_sigmas");
   const std::string path = c.model + "/edge_sigmas.json";
   const auto sigmas = [](const std::string& local, const std::string& extra) {
-    return R"({"local": [)" + local + R"(, 0.1, 0.1, 0.01, 0.01, 0.01], "loop": [1, 1, 1, 0.1, 0.1, 0.1])" + extra + "}";
+    return R"({"local": [)" + local + R"(, 0.1, 0.1, 0.01, 0.01, 0.01], "loop": [1, 1, 1, 0.1, 0.1, 0.1])" + extra +
+           "}";
   };
-  for (const auto& [text, message] :
-       {std::pair{sigmas("1e300", ""), "key 'local' axis 0 is 1e+300"}, {sigmas("1e-200", ""), "key 'local' axis 0 is 1e-200"},
-        {sigmas("0", ""), "key 'local' axis 0 is 0"}, {sigmas("0.1", R"(, "loop_edges": "many")"), "key 'loop_edges' is \"many\""}}) {
+  for (const auto& [text, message] : {std::pair{sigmas("1e300", ""), "key 'local' axis 0 is 1e+300"},
+                                      {sigmas("1e-200", ""), "key 'local' axis 0 is 1e-200"},
+                                      {sigmas("0", ""), "key 'local' axis 0 is 0"},
+                                      {sigmas("0.1", R"(, "loop_edges": "many")"), "key 'loop_edges' is \"many\""}}) {
     write_text(path, text);
     EXPECT_TRUE(exits_with(c.infer(""), 1, path + ": " + message));
     EXPECT_EQ(read_text(path), text);
@@ -175,7 +190,8 @@ TEST(BadInputInfer, RefinementSettingsOutOfRangeInTheMetadataAreNamed) {
 TEST(BadInputInfer, TheCameraComesFromTheExportsTrainingConfig) {
   const InferCase c("left_camera");
   for (const char* model : {"/pose_net.pt", "/depth_net.pt"})
-    save_model(c.model + model, 64, 32, 3, R"({"format": "neuralbundler-model-1", "training_config": {"data": {"left_camera": 0}}})");
+    save_model(c.model + model, 64, 32, 3,
+               R"({"format": "neuralbundler-model-1", "training_config": {"data": {"left_camera": 0}}})");
   EXPECT_TRUE(exits_with(c.infer(""), 1, c.data + "/sequences/00/image_0/000000.png: image not found"));
   EXPECT_TRUE(exits_with(c.infer("--camera 1"), 1, c.data + "/sequences/00/image_1/000000.png: image not found"));
 }
@@ -185,9 +201,9 @@ TEST(BadInputTrain, NanCalibrationIsRefusedOnRead) {
   std::string calib = kKittiCalib;
   calib.replace(calib.find("P2: 7.188560000000e+02"), 22, "P2: nan");
   const std::string dir = temp_dir("badinput_train_calib"), data = make_dataset(dir, 40, calib);
-  const CommandResult r = run_command(app("train/nb_train") + " " + std::string(NB_SOURCE_DIR) +
-                                      "/configs/tiny.yaml --threads 1 --set data.root=" + data + " --set out_dir=" + dir +
-                                      "/train");
+  const CommandResult r =
+      run_command(app("train/nb_train") + " " + std::string(NB_SOURCE_DIR) +
+                  "/configs/tiny.yaml --threads 1 --set data.root=" + data + " --set out_dir=" + dir + "/train");
   EXPECT_TRUE(exits_with(r, 1, "calib.txt:3: not a finite number: 'nan'"));
 }
 

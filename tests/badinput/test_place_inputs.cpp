@@ -13,7 +13,8 @@ namespace fs = std::filesystem;
 // A dataset of 10 frames (with `calib`) and a valid binary vocabulary in a fresh folder.
 struct PlaceCase {
   std::string dir, data, vocab;
-  explicit PlaceCase(const std::string& name, const std::string& calib = kKittiCalib) : dir(temp_dir("badinput_" + name)) {
+  explicit PlaceCase(const std::string& name, const std::string& calib = kKittiCalib)
+      : dir(temp_dir("badinput_" + name)) {
     data = make_dataset(dir, 10, calib);
     vocab = dir + "/vocab.bin";
     write_small_vocabulary(vocab);
@@ -55,10 +56,12 @@ TEST(BadInputPlace, CorruptVocabularyHeadersAreRefusedWithThePath) {
                          "corrupt_8.bin: corrupt vocabulary header: k 255"));
   EXPECT_TRUE(exits_with(c.loops("--out " + c.dir + "/l.txt", c.corrupted(12)), 1,
                          "corrupt_12.bin: corrupt vocabulary header: k 3, L 4294967295"));
-  EXPECT_TRUE(exits_with(c.loops("--out " + c.dir + "/l.txt", c.corrupted(24, 1)), 1, "corrupt_24.bin: corrupt vocabulary header:"));
+  EXPECT_TRUE(exits_with(c.loops("--out " + c.dir + "/l.txt", c.corrupted(24, 1)), 1,
+                         "corrupt_24.bin: corrupt vocabulary header:"));
   std::string cut = read_text(c.vocab);
   write_text(c.dir + "/cut.bin", cut.substr(0, cut.size() - 3));
-  EXPECT_TRUE(exits_with(c.loops("--out " + c.dir + "/l.txt", c.dir + "/cut.bin"), 1, "cut.bin: vocabulary file is truncated"));
+  EXPECT_TRUE(
+      exits_with(c.loops("--out " + c.dir + "/l.txt", c.dir + "/cut.bin"), 1, "cut.bin: vocabulary file is truncated"));
   write_text(c.dir + "/long.bin", cut + "x");
   EXPECT_TRUE(exits_with(c.loops("--out " + c.dir + "/l.txt", c.dir + "/long.bin"), 1, "longer than its header says"));
   EXPECT_TRUE(exits_with(c.loops("--out " + c.dir + "/l.txt", c.dir), 1, c.dir + ": is a folder, expected a file"));
@@ -99,8 +102,8 @@ TEST(BadInputPlace, BadCalibrationIsRefusedWithFileAndLine) {
 TEST(BadInputPlace, SetOnAnEmptyConfigNamesTheKey) {
   const PlaceCase c("place_config");
   write_text(c.dir + "/empty.yaml", "");
-  EXPECT_TRUE(exits_with(c.loops("--out " + c.dir + "/l.txt --config " + c.dir + "/empty.yaml --set min_consecutive=3"), 1,
-                         "--set min_consecutive: unknown key 'min_consecutive' (the config is empty)"));
+  EXPECT_TRUE(exits_with(c.loops("--out " + c.dir + "/l.txt --config " + c.dir + "/empty.yaml --set min_consecutive=3"),
+                         1, "--set min_consecutive: unknown key 'min_consecutive' (the config is empty)"));
   EXPECT_TRUE(exits_with(c.loops("--out " + c.dir + "/l.txt --config " + c.dir), 1, c.dir + ": is a folder"));
 }
 
@@ -115,8 +118,8 @@ TEST(BadInputPlace, OutputsNeverOverwriteInputs) {
   EXPECT_EQ(read_text(c.vocab), vocab_before);
 
   const std::string image_before = read_text(image);
-  const CommandResult r = run_command(app("backend/nb_vocab") + " --quiet --threads 1 --k 3 --L 2 --sequences " + c.data +
-                                      "/sequences/00 --stride 2 --out " + image);
+  const CommandResult r = run_command(app("backend/nb_vocab") + " --quiet --threads 1 --k 3 --L 2 --sequences " +
+                                      c.data + "/sequences/00 --stride 2 --out " + image);
   EXPECT_TRUE(exits_with(r, 1, "--out " + image + " is also the input an image of --sequences"));
   EXPECT_EQ(read_text(image), image_before);
 }

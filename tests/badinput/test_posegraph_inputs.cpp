@@ -30,9 +30,9 @@ struct GraphCase {
 const std::string kInfo = " 100 0 0 0 0 0 100 0 0 0 0 100 0 0 0 100 0 0 100 0 100";
 
 TEST(BadInputPosegraph, NonFiniteNumbersAreRefusedOnRead) {
-  EXPECT_TRUE(exits_with(GraphCase("pg_nan_info", 5, "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0.7071 0.7071 nan" +
-                                                         kInfo.substr(4)).run(),
-                         1, "in.g2o:5: not a finite number: 'nan'"));
+  EXPECT_TRUE(
+      exits_with(GraphCase("pg_nan_info", 5, "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0.7071 0.7071 nan" + kInfo.substr(4)).run(),
+                 1, "in.g2o:5: not a finite number: 'nan'"));
   EXPECT_TRUE(exits_with(GraphCase("pg_inf_meas", 6, "EDGE_SE3:QUAT 1 2 inf 0 0 0 0 0.7071 0.7071" + kInfo).run(), 1,
                          "in.g2o:6: not a finite number: 'inf'"));
   EXPECT_TRUE(exits_with(GraphCase("pg_nan_vertex", 2, "VERTEX_SE3:QUAT 1 NaN 0 0 0 0 0.7071 0.7071").run(), 1,
@@ -44,12 +44,14 @@ TEST(BadInputPosegraph, NonFiniteNumbersAreRefusedOnRead) {
 }
 
 TEST(BadInputPosegraph, AbsurdOrIndefiniteInformationIsRefusedNamingTheLine) {
-  EXPECT_TRUE(exits_with(GraphCase("pg_huge_info", 7, "EDGE_SE3:QUAT 2 3 1 0 0 0 0 0.7071 0.7071 1e300" +
-                                                          kInfo.substr(4)).run(),
-                         1, "in.g2o:7: edge 2 -> 3: information entry (x, x) = 1e+300 is beyond 1e12"));
-  EXPECT_TRUE(exits_with(GraphCase("pg_neg_info", 8, "EDGE_SE3:QUAT 3 0 1 0 0 0 0 0.7071 0.7071" +
-                                                         kInfo.substr(0, kInfo.size() - 4) + " -5").run(),
-                         1, "in.g2o:8: edge 3 -> 0: information diagonal (qz) = -5.000000 must be positive"));
+  EXPECT_TRUE(exits_with(
+      GraphCase("pg_huge_info", 7, "EDGE_SE3:QUAT 2 3 1 0 0 0 0 0.7071 0.7071 1e300" + kInfo.substr(4)).run(), 1,
+      "in.g2o:7: edge 2 -> 3: information entry (x, x) = 1e+300 is beyond 1e12"));
+  EXPECT_TRUE(
+      exits_with(GraphCase("pg_neg_info", 8,
+                           "EDGE_SE3:QUAT 3 0 1 0 0 0 0 0.7071 0.7071" + kInfo.substr(0, kInfo.size() - 4) + " -5")
+                     .run(),
+                 1, "in.g2o:8: edge 3 -> 0: information diagonal (qz) = -5.000000 must be positive"));
   std::string zeros;
   for (int k = 0; k < 21; ++k) zeros += " 0";
   EXPECT_TRUE(exits_with(GraphCase("pg_zero_info", 5, "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0.7071 0.7071" + zeros).run(), 1,
@@ -85,8 +87,8 @@ TEST(BadInputPosegraph, OutputsNeverOverwriteTheInputOrEachOther) {
   const std::string before = read_text(c.g2o);
   EXPECT_TRUE(exits_with(c.run("--output " + c.g2o), 1, "--output " + c.g2o + " is also the input --input"));
   EXPECT_EQ(read_text(c.g2o), before);
-  EXPECT_TRUE(exits_with(c.run("--output " + c.dir + "/o.g2o --json " + c.dir + "/o.g2o"), 1,
-                         "--output and --json both name"));
+  EXPECT_TRUE(
+      exits_with(c.run("--output " + c.dir + "/o.g2o --json " + c.dir + "/o.g2o"), 1, "--output and --json both name"));
   EXPECT_TRUE(exits_with(c.run("--kitti " + c.dir + "/../" + fs::path(c.dir).filename().string() + "/in.g2o"), 1,
                          "is also the input --input"));
 }
@@ -106,10 +108,11 @@ TEST(BadInputPosegraph, ConfigValuesAreValidated) {
     write_text(c.dir + "/c.yaml", yaml);
     return c.run("--config " + c.dir + "/c.yaml");
   };
-  EXPECT_TRUE(exits_with(with_config("function_tolerance: .nan\n"), 1, "c.yaml:1: 'function_tolerance' must be finite"));
+  EXPECT_TRUE(
+      exits_with(with_config("function_tolerance: .nan\n"), 1, "c.yaml:1: 'function_tolerance' must be finite"));
   EXPECT_TRUE(exits_with(with_config("robust_scale: -1\n"), 1, "'robust_scale' = -1"));
-  EXPECT_TRUE(exits_with(with_config("max_iterations: 5\nmax_iterations: 6\n"), 1,
-                         "c.yaml:2: duplicate key 'max_iterations'"));
+  EXPECT_TRUE(
+      exits_with(with_config("max_iterations: 5\nmax_iterations: 6\n"), 1, "c.yaml:2: duplicate key 'max_iterations'"));
   EXPECT_TRUE(exits_with(with_config(""), 0, "chi2"));  // an empty config: every default
 }
 

@@ -18,7 +18,8 @@ std::string tiny_config() { return std::string(NB_SOURCE_DIR) + "/configs/tiny.y
 TEST(BadInputTrain, ASetWithoutAValueIsRefused) {
   if (!fs::exists(app("train/nb_train"))) GTEST_SKIP() << "nb_train not built";
   const std::string dir = temp_dir("badinput_train_set_empty");
-  const CommandResult r = run_command(app("train/nb_train") + " " + tiny_config() + " --threads 1 --set optim.lr= --set out_dir=" + dir + "/run");
+  const CommandResult r = run_command(app("train/nb_train") + " " + tiny_config() +
+                                      " --threads 1 --set optim.lr= --set out_dir=" + dir + "/run");
   EXPECT_TRUE(exits_with(r, 1, "--set optim.lr: no value"));
   EXPECT_FALSE(fs::exists(dir + "/run"));
 }
@@ -44,14 +45,19 @@ TEST(BadInputTrain, AConfigInsideItsOwnOutDirIsNotOverwritten) {
 TEST(BadInputTrain, AValidationSequenceMissingAFrameOrPosesIsRefusedBeforeTraining) {
   if (!fs::exists(app("train/nb_train"))) GTEST_SKIP() << "nb_train not built";
   const std::string dir = temp_dir("badinput_train_val_sequence"), data = dir + "/data";
-  ASSERT_EQ(run_command(app("nb/nb_synth") + " --out " + data + " --seq 00 --frames 40 --seed 1 --width 128 --height 64").exit_code, 0);
+  ASSERT_EQ(
+      run_command(app("nb/nb_synth") + " --out " + data + " --seq 00 --frames 40 --seed 1 --width 128 --height 64")
+          .exit_code,
+      0);
   fs::copy(data + "/sequences/00", data + "/sequences/01", fs::copy_options::recursive);
   fs::copy_file(data + "/poses/00.txt", data + "/poses/01.txt");
   fs::remove(data + "/sequences/01/image_2/000017.png");
   const std::string train = app("train/nb_train") + " " + tiny_config() + " --threads 1 --set data.root=" + data +
-                            " --set 'data.val_sequences=[\"01\"]' --set optim.max_steps=100000 --set out_dir=" + dir + "/run";
-  EXPECT_TRUE(exits_with(run_command(train), 1,
-                         data + "/sequences/01/image_2/000017.png: image not found (frame 17 of validation sequence 01)"));
+                            " --set 'data.val_sequences=[\"01\"]' --set optim.max_steps=100000 --set out_dir=" + dir +
+                            "/run";
+  EXPECT_TRUE(
+      exits_with(run_command(train), 1,
+                 data + "/sequences/01/image_2/000017.png: image not found (frame 17 of validation sequence 01)"));
   EXPECT_FALSE(fs::exists(dir + "/run/checkpoint.pt"));
   fs::copy_file(data + "/sequences/00/image_2/000017.png", data + "/sequences/01/image_2/000017.png");
   fs::remove(data + "/poses/01.txt");
@@ -63,12 +69,16 @@ TEST(BadInputTrain, AValidationSequenceMissingAFrameOrPosesIsRefusedBeforeTraini
 TEST(BadInputTrain, ALinkedFileInOutDirIsRefused) {
   if (!fs::exists(app("train/nb_train"))) GTEST_SKIP() << "nb_train not built";
   const std::string dir = temp_dir("badinput_train_linked_log"), data = dir + "/data", run = dir + "/run";
-  ASSERT_EQ(run_command(app("nb/nb_synth") + " --out " + data + " --seq 00 --frames 20 --seed 1 --width 128 --height 64").exit_code, 0);
+  ASSERT_EQ(
+      run_command(app("nb/nb_synth") + " --out " + data + " --seq 00 --frames 20 --seed 1 --width 128 --height 64")
+          .exit_code,
+      0);
   const std::string poses = data + "/poses/00.txt", before = read_text(poses);
   fs::create_directories(run);
   fs::create_symlink(poses, run + "/log.jsonl");
-  const CommandResult r = run_command(app("train/nb_train") + " " + tiny_config() + " --threads 1 --set data.root=" + data +
-                                      " --set optim.max_steps=2 --set out_dir=" + run);
+  const CommandResult r =
+      run_command(app("train/nb_train") + " " + tiny_config() + " --threads 1 --set data.root=" + data +
+                  " --set optim.max_steps=2 --set out_dir=" + run);
   EXPECT_TRUE(exits_with(r, 1, "out_dir " + run + "/log.jsonl: a link (to " + poses + ")"));
   EXPECT_EQ(read_text(poses), before);
   EXPECT_FALSE(fs::exists(run + "/checkpoint.pt"));
@@ -79,14 +89,16 @@ TEST(BadInputPrepare, ALinkedCopyOfTheSourceIsRefused) {
   const std::string dir = temp_dir("badinput_prepare_linked_copy"), data = make_dataset(dir, 4);
   const std::string calib = data + "/sequences/00/calib.txt", before = read_text(calib);
   ASSERT_EQ(run_command("cp -rs " + data + " " + dir + "/cache").exit_code, 0);
-  const CommandResult r = run_command(app("nb/nb_prepare") + " --data " + data + " --out " + dir + "/cache --width 32 --height 32 --quiet");
+  const CommandResult r =
+      run_command(app("nb/nb_prepare") + " --data " + data + " --out " + dir + "/cache --width 32 --height 32 --quiet");
   EXPECT_TRUE(exits_with(r, 1, ": a link (to " + data + "/"));
   EXPECT_EQ(read_text(calib), before);
 }
 
 TEST(BadInputSynth, ASequenceNameThatLeavesOutIsRefused) {
   const std::string dir = temp_dir("badinput_synth_escape");
-  const CommandResult r = run_command(app("nb/nb_synth") + " --threads 1 --out " + dir + "/data --seq ../../escape --frames 3");
+  const CommandResult r =
+      run_command(app("nb/nb_synth") + " --threads 1 --out " + dir + "/data --seq ../../escape --frames 3");
   EXPECT_TRUE(exits_with(r, kCliValidationError, "is not a sequence name"));
   EXPECT_FALSE(fs::exists(dir + "/escape"));
   EXPECT_FALSE(fs::exists(dir + "/data"));

@@ -47,17 +47,24 @@ TEST(ConfigReader, ReadsValuesAndKeepsDefaults) {
 
 TEST(ConfigReader, UnknownKeyWrongTypeAndMissingKeyAreErrors) {
   std::string path = write_yaml("b.yaml", "optim:\n  epochs: 5\n  lrr: 0.1\n");
-  EXPECT_NE(nb::test::error_message([&] { read_optim(nb::load_yaml_file(path), path); }).find("b.yaml:3: unknown key 'optim.lrr'"),
+  EXPECT_NE(nb::test::error_message([&] {
+              read_optim(nb::load_yaml_file(path), path);
+            }).find("b.yaml:3: unknown key 'optim.lrr'"),
             std::string::npos);
   path = write_yaml("c.yaml", "optim:\n  epochs: five\n");
-  EXPECT_NE(nb::test::error_message([&] { read_optim(nb::load_yaml_file(path), path); }).find("c.yaml:2: 'optim.epochs' has the wrong type"),
+  EXPECT_NE(nb::test::error_message([&] {
+              read_optim(nb::load_yaml_file(path), path);
+            }).find("c.yaml:2: 'optim.epochs' has the wrong type"),
             std::string::npos);
   path = write_yaml("d.yaml", "optim:\n  lr: 0.1\n");
-  EXPECT_NE(nb::test::error_message([&] { read_optim(nb::load_yaml_file(path), path); }).find("missing required key 'optim.epochs'"),
+  EXPECT_NE(nb::test::error_message([&] {
+              read_optim(nb::load_yaml_file(path), path);
+            }).find("missing required key 'optim.epochs'"),
             std::string::npos);
   path = write_yaml("e.yaml", "optim: [1, 2\n");
   EXPECT_NE(nb::test::error_message([&] { nb::load_yaml_file(path); }).find("e.yaml:"), std::string::npos);
-  EXPECT_NE(nb::test::error_message([&] { nb::load_yaml_file("/nonexistent.yaml"); }).find("config file not found"), std::string::npos);
+  EXPECT_NE(nb::test::error_message([&] { nb::load_yaml_file("/nonexistent.yaml"); }).find("config file not found"),
+            std::string::npos);
 }
 
 TEST(ConfigReader, SetOverridesExistingKeysOnly) {
@@ -65,10 +72,13 @@ TEST(ConfigReader, SetOverridesExistingKeysOnly) {
   YAML::Node root = nb::load_yaml_file(path);
   nb::apply_yaml_override(root, "optim.lr=2e-4");
   EXPECT_DOUBLE_EQ(read_optim(root, path).lr, 2e-4);
-  EXPECT_NE(nb::test::error_message([&] { nb::apply_yaml_override(root, "optim.lrr=1"); }).find("unknown key 'lrr'"), std::string::npos);
-  EXPECT_NE(nb::test::error_message([&] { nb::apply_yaml_override(root, "optim"); }).find("expects key.path=value"), std::string::npos);
-  EXPECT_NE(nb::test::error_message([&] { nb::apply_yaml_override(root, "optim.lr.x=1"); }).find("'lr' is not a mapping"),
+  EXPECT_NE(nb::test::error_message([&] { nb::apply_yaml_override(root, "optim.lrr=1"); }).find("unknown key 'lrr'"),
             std::string::npos);
+  EXPECT_NE(nb::test::error_message([&] { nb::apply_yaml_override(root, "optim"); }).find("expects key.path=value"),
+            std::string::npos);
+  EXPECT_NE(
+      nb::test::error_message([&] { nb::apply_yaml_override(root, "optim.lr.x=1"); }).find("'lr' is not a mapping"),
+      std::string::npos);
 }
 
 TEST(ConfigReader, RangeChecksNameTheKeyAndApplyToDefaults) {
@@ -77,7 +87,9 @@ TEST(ConfigReader, RangeChecksNameTheKeyAndApplyToDefaults) {
   nb::ConfigReader top(root, path);
   nb::ConfigReader r = top.child("optim");
   int epochs = 30;
-  EXPECT_NE(nb::test::error_message([&] { r.get("epochs", epochs, 1, 100); }).find("'optim.epochs' = 500 is outside [1, 100]"),
+  EXPECT_NE(nb::test::error_message([&] {
+              r.get("epochs", epochs, 1, 100);
+            }).find("'optim.epochs' = 500 is outside [1, 100]"),
             std::string::npos);
   double lr = -1;  // a bad default is caught too
   EXPECT_NE(nb::test::error_message([&] { r.get("lr", lr, 0.0, 1.0); }).find("'optim.lr' = -1"), std::string::npos);
@@ -102,26 +114,30 @@ TEST(ConfigReader, BaseChainsMergeMappingsAndTheFileWins) {
   // top.yaml -> sub/mid.yaml -> sub/root.yaml: each base path relative to the file naming it.
   f.write("sub/root.yaml", "optim:\n  lr: 0.1\n  epochs: 3\n  betas: [0.9, 0.99]\nseed: 7\ndevice: cpu\n");
   f.write("sub/mid.yaml", "base: root.yaml\noptim:\n  epochs: 4\nseed: 8\n");
-  const std::string top = f.write("top.yaml", "# a preset\nbase: sub/mid.yaml\noptim:\n  lr: 0.2\n  betas: [0.5]\nout: x\n");
+  const std::string top =
+      f.write("top.yaml", "# a preset\nbase: sub/mid.yaml\noptim:\n  lr: 0.2\n  betas: [0.5]\nout: x\n");
   const YAML::Node root = nb::load_yaml_file(top);
   EXPECT_FALSE(root["base"]) << "'base' is resolved, not a setting";
-  EXPECT_DOUBLE_EQ(root["optim"]["lr"].as<double>(), 0.2);   // the file's own
-  EXPECT_EQ(root["optim"]["epochs"].as<int>(), 4);           // the nearer base's
+  EXPECT_DOUBLE_EQ(root["optim"]["lr"].as<double>(), 0.2);                                // the file's own
+  EXPECT_EQ(root["optim"]["epochs"].as<int>(), 4);                                        // the nearer base's
   EXPECT_EQ(root["optim"]["betas"].as<std::vector<double>>(), std::vector<double>{0.5});  // a list is replaced
   EXPECT_EQ(root["seed"].as<int>(), 8);
-  EXPECT_EQ(root["device"].as<std::string>(), "cpu");        // the farthest base's
+  EXPECT_EQ(root["device"].as<std::string>(), "cpu");  // the farthest base's
   EXPECT_EQ(root["out"].as<std::string>(), "x");
-  EXPECT_EQ(root.size(), 4u);                                // optim, seed, device, out
+  EXPECT_EQ(root.size(), 4u);  // optim, seed, device, out
   EXPECT_EQ(root["optim"].size(), 3u);
 
   // The file's own keys keep their lines; inherited ones have none (their lines are another file's).
   const std::string typo = f.write("typo.yaml", "base: sub/root.yaml\noptim:\n  lrr: 1\n");
-  EXPECT_NE(nb::test::error_message([&] { read_optim(nb::load_yaml_file(typo), typo); }).find("typo.yaml:3: unknown key 'optim.lrr'"),
+  EXPECT_NE(nb::test::error_message([&] {
+              read_optim(nb::load_yaml_file(typo), typo);
+            }).find("typo.yaml:3: unknown key 'optim.lrr'"),
             std::string::npos);
   f.write("sub/bad.yaml", "optim:\n  epochs: five\n");
   const std::string inherits = f.write("inherits.yaml", "base: sub/bad.yaml\n");
-  EXPECT_NE(nb::test::error_message([&] { read_optim(nb::load_yaml_file(inherits), inherits); })
-                .find("inherits.yaml: 'optim.epochs' has the wrong type"),
+  EXPECT_NE(nb::test::error_message([&] {
+              read_optim(nb::load_yaml_file(inherits), inherits);
+            }).find("inherits.yaml: 'optim.epochs' has the wrong type"),
             std::string::npos);
   // An empty mapping in the file keeps the base's ("key:" with no value keeps the default).
   f.write("plain.yaml", "optim:\n  epochs: 3\n");
@@ -140,9 +156,12 @@ TEST(ConfigReader, MissingOrCyclicBaseNamesTheFile) {
   EXPECT_NE(cycle.find("a.yaml:1: base cycle: "), std::string::npos) << cycle;
   EXPECT_NE(cycle.find("b.yaml -> "), std::string::npos) << cycle;
   const std::string self = f.write("self.yaml", "base: ./self.yaml\n");
-  EXPECT_NE(nb::test::error_message([&] { nb::load_yaml_file(self); }).find("self.yaml:1: base cycle"), std::string::npos);
+  EXPECT_NE(nb::test::error_message([&] { nb::load_yaml_file(self); }).find("self.yaml:1: base cycle"),
+            std::string::npos);
   const std::string not_a_name = f.write("list.yaml", "base: [a.yaml]\n");
-  EXPECT_NE(nb::test::error_message([&] { nb::load_yaml_file(not_a_name); }).find("list.yaml:1: 'base' must name a YAML file"),
+  EXPECT_NE(nb::test::error_message([&] {
+              nb::load_yaml_file(not_a_name);
+            }).find("list.yaml:1: 'base' must name a YAML file"),
             std::string::npos);
 }
 
@@ -154,7 +173,8 @@ TEST(ConfigReader, RepeatedKeysAreErrorsNamingKeyAndLine) {
   EXPECT_NE(nb::test::error_message([&] { nb::load_yaml_file(path); }).find("dup_top.yaml:3: duplicate key 'seed'"),
             std::string::npos);
   path = write_yaml("dup_list.yaml", "windows:\n  - {a: 1, a: 2}\n");
-  EXPECT_NE(nb::test::error_message([&] { nb::load_yaml_file(path); }).find("duplicate key 'windows.a'"), std::string::npos);
+  EXPECT_NE(nb::test::error_message([&] { nb::load_yaml_file(path); }).find("duplicate key 'windows.a'"),
+            std::string::npos);
   path = write_yaml("same_name.yaml", "a: {x: 1}\nb: {x: 2}\n");  // one name in two mappings is fine
   EXPECT_EQ(nb::test::error_message([&] { nb::load_yaml_file(path); }), "");
   YAML::Node root = nb::load_yaml_file(path);
@@ -165,7 +185,9 @@ TEST(ConfigReader, RepeatedKeysAreErrorsNamingKeyAndLine) {
 TEST(ConfigReader, NanAndInfAreRejectedNamingTheKey) {
   for (const char* value : {".nan", ".NaN", ".inf", "-.inf"}) {
     const std::string path = write_yaml("nan.yaml", std::string("optim:\n  epochs: 5\n  lr: ") + value + "\n");
-    EXPECT_NE(nb::test::error_message([&] { read_optim(nb::load_yaml_file(path), path); }).find("nan.yaml:3: 'optim.lr' must be finite"),
+    EXPECT_NE(nb::test::error_message([&] {
+                read_optim(nb::load_yaml_file(path), path);
+              }).find("nan.yaml:3: 'optim.lr' must be finite"),
               std::string::npos)
         << value;
   }
@@ -174,7 +196,9 @@ TEST(ConfigReader, NanAndInfAreRejectedNamingTheKey) {
   std::vector<double> ends;
   EXPECT_NE(nb::test::error_message([&] { top.get("ends", ends); }).find("'ends' must be finite"), std::string::npos);
   // Range checks catch NaN and inf however they arise (comparisons with NaN are all false).
-  EXPECT_NE(nb::test::error_message([&] { nb::check_range(top, "lr", std::nan(""), 0.0, 1.0); }).find("'lr' = nan is outside"),
+  EXPECT_NE(nb::test::error_message([&] {
+              nb::check_range(top, "lr", std::nan(""), 0.0, 1.0);
+            }).find("'lr' = nan is outside"),
             std::string::npos);
   EXPECT_NE(nb::test::error_message([&] { nb::check_range(top, "lr", HUGE_VAL, 0.0, HUGE_VAL); }).find("'lr' = inf"),
             std::string::npos);
@@ -184,8 +208,9 @@ TEST(ConfigReader, NanAndInfAreRejectedNamingTheKey) {
 TEST(ConfigReader, SetOnAnEmptyFileNamesTheKey) {
   const std::string path = write_yaml("empty.yaml", "");
   YAML::Node root = nb::load_yaml_file(path);
-  EXPECT_NE(nb::test::error_message([&] { nb::apply_yaml_override(root, "optim.lr=1"); })
-                .find("--set optim.lr: unknown key 'optim' (the config is empty)"),
+  EXPECT_NE(nb::test::error_message([&] {
+              nb::apply_yaml_override(root, "optim.lr=1");
+            }).find("--set optim.lr: unknown key 'optim' (the config is empty)"),
             std::string::npos);
   YAML::Node list = YAML::Load("[1, 2]");
   EXPECT_NE(nb::test::error_message([&] { nb::apply_yaml_override(list, "a=1"); }).find("the config is not a mapping"),
@@ -193,7 +218,9 @@ TEST(ConfigReader, SetOnAnEmptyFileNamesTheKey) {
   // A wrong --set value is named by key, without the line 1 of the value's own text.
   root = nb::load_yaml_file(write_yaml("set.yaml", "\n\noptim:\n  epochs: 5\n"));
   nb::apply_yaml_override(root, "optim.epochs=five");
-  EXPECT_NE(nb::test::error_message([&] { read_optim(root, "set.yaml"); }).find("set.yaml: 'optim.epochs' has the wrong type"),
+  EXPECT_NE(nb::test::error_message([&] {
+              read_optim(root, "set.yaml");
+            }).find("set.yaml: 'optim.epochs' has the wrong type"),
             std::string::npos);
 }
 

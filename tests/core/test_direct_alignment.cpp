@@ -143,7 +143,8 @@ TEST(DirectAlignment, AlignsRealKittiFramesUnderStereoDepth) {
     return f;
   };
   const cv::Mat left = seq.image(0, 0, false), right = seq.image(1, 0, false);
-  const auto sgbm = cv::StereoSGBM::create(0, 128, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
+  const auto sgbm =
+      cv::StereoSGBM::create(0, 128, 5, 8 * 25, 32 * 25, 1, 0, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
   cv::Mat disparity16;
   sgbm->compute(left, right, disparity16);
   const Eigen::Matrix3d K = seq.camera(0).K();
@@ -194,15 +195,17 @@ TEST(DirectAlignment, AlignsRealKittiFramesUnderStereoDepth) {
   std::vector<nb::Pose> T_k_0{nb::Pose::Identity()};
   for (size_t k = 1; k <= 5; ++k) {
     const nb::Pose step = k == 1 ? nb::Pose::Identity() : T_k_0[k - 1] * T_k_0[k - 2].inverse();
-    T_k_0.push_back(nb::align_frames(ref, ref_depth, nb::image_pyramid(grey(k), 5), K, step * T_k_0[k - 1], o).T_target_ref);
+    T_k_0.push_back(
+        nb::align_frames(ref, ref_depth, nb::image_pyramid(grey(k), 5), K, step * T_k_0[k - 1], o).T_target_ref);
     const nb::Pose truth = seq.poses()[k].inverse() * seq.poses()[0];
     const nb::Pose feature_based = pnp(k);
     const nb::Pose e_pnp = T_k_0[k].inverse() * feature_based, e_gt = T_k_0[k].inverse() * truth;
     const double deg = 180 / M_PI;
-    std::cout << "frame " << k << ": direct " << T_k_0[k].translation().norm() << " m, PnP " << feature_based.translation().norm()
-              << " m, ground truth " << truth.translation().norm() << " m; against PnP " << e_pnp.translation().norm()
-              << " m " << nb::so3::angle(e_pnp.linear()) * deg << " deg, against the ground truth "
-              << e_gt.translation().norm() << " m " << nb::so3::angle(e_gt.linear()) * deg << " deg\n";
+    std::cout << "frame " << k << ": direct " << T_k_0[k].translation().norm() << " m, PnP "
+              << feature_based.translation().norm() << " m, ground truth " << truth.translation().norm()
+              << " m; against PnP " << e_pnp.translation().norm() << " m " << nb::so3::angle(e_pnp.linear()) * deg
+              << " deg, against the ground truth " << e_gt.translation().norm() << " m "
+              << nb::so3::angle(e_gt.linear()) * deg << " deg\n";
     // Measured 0.5-4.3 cm (2.3 % of frame 1's 0.67 m, 1.2 % of frame 5's 3.5 m) and 0.01-0.11 deg.
     EXPECT_LT(e_pnp.translation().norm(), 0.03 + 0.01 * feature_based.translation().norm()) << "frame " << k;
     EXPECT_LT(nb::so3::angle(e_pnp.linear()) * deg, 0.2) << "frame " << k;

@@ -103,7 +103,7 @@ TEST(KittiSequence, GroundTruthDepthInKittiConvention) {
   fs::create_directories(dir / "depth_2");
   std::ofstream(dir / "times.txt") << "0.0\n0.1\n";
   std::ofstream(dir / "calib.txt") << "P0: 100 0 32 0 0 100 16 0 0 0 1 0\nP1: 100 0 32 -54 0 100 16 0 0 0 1 0\n"
-                                       "P2: 100 0 32 0 0 100 16 0 0 0 1 0\nP3: 100 0 32 -54 0 100 16 0 0 0 1 0\n";
+                                      "P2: 100 0 32 0 0 100 16 0 0 0 1 0\nP3: 100 0 32 -54 0 100 16 0 0 0 1 0\n";
   cv::imwrite((dir / "image_2" / "000000.png").string(), cv::Mat(32, 64, CV_8UC3, cv::Scalar(1, 2, 3)));
   cv::Mat raw(32, 64, CV_16U, cv::Scalar(0));
   raw.at<uint16_t>(5, 7) = 2560;   // 10 m

@@ -26,7 +26,8 @@ class ParallelFor : public testing::Test {
 TEST_F(ParallelFor, VisitsEveryIndexOnce) {
   for (int threads : {0, 1, 2}) {
     std::vector<std::atomic<int>> hits(1000);
-    nb::parallel_for(hits.size(), [&](size_t i) { ++hits[i]; }, threads);
+    nb::parallel_for(
+        hits.size(), [&](size_t i) { ++hits[i]; }, threads);
     for (size_t i = 0; i < hits.size(); ++i) ASSERT_EQ(hits[i].load(), 1) << "index " << i << ", threads " << threads;
   }
   nb::parallel_for(0, [](size_t) { FAIL() << "no items"; });
@@ -41,14 +42,18 @@ TEST_F(ParallelFor, NestedLoopsRunEveryItem) {
 TEST_F(ParallelFor, RunsAtMostThreadsItemsAtOnce) {
   for (int threads : {1, 2}) {
     std::atomic<int> running{0}, most{0};
-    nb::parallel_for(64, [&](size_t) {
-      const int now = ++running;
-      int seen = most;
-      while (now > seen && !most.compare_exchange_weak(seen, now)) {}
-      volatile double sink = 0;
-      for (int k = 0; k < 20000; ++k) sink = sink + k;  // long enough for the workers to overlap
-      --running;
-    }, threads);
+    nb::parallel_for(
+        64,
+        [&](size_t) {
+          const int now = ++running;
+          int seen = most;
+          while (now > seen && !most.compare_exchange_weak(seen, now)) {
+          }
+          volatile double sink = 0;
+          for (int k = 0; k < 20000; ++k) sink = sink + k;  // long enough for the workers to overlap
+          --running;
+        },
+        threads);
     EXPECT_LE(most.load(), threads);
   }
 }
@@ -56,9 +61,12 @@ TEST_F(ParallelFor, RunsAtMostThreadsItemsAtOnce) {
 TEST_F(ParallelFor, BodyExceptionReachesTheCaller) {
   for (int threads : {1, 2}) {
     try {
-      nb::parallel_for(100, [](size_t i) {
-        if (i == 37) nb::fail("item ", i, " failed");
-      }, threads);
+      nb::parallel_for(
+          100,
+          [](size_t i) {
+            if (i == 37) nb::fail("item ", i, " failed");
+          },
+          threads);
       FAIL() << "no exception with " << threads << " threads";
     } catch (const nb::Error& e) {  // the body's own type, not a wrapper
       EXPECT_STREQ(e.what(), "item 37 failed");
@@ -69,12 +77,15 @@ TEST_F(ParallelFor, BodyExceptionReachesTheCaller) {
 // Each item draws from its own seed into its own slot, as the renderer and the writers do.
 std::vector<double> draws(int threads) {
   std::vector<double> out(500);
-  nb::parallel_for(out.size(), [&](size_t i) {
-    std::mt19937_64 rng(i);
-    double sum = 0;
-    for (int k = 0; k < 100; ++k) sum += std::uniform_real_distribution<double>(0, 1)(rng);
-    out[i] = sum;
-  }, threads);
+  nb::parallel_for(
+      out.size(),
+      [&](size_t i) {
+        std::mt19937_64 rng(i);
+        double sum = 0;
+        for (int k = 0; k < 100; ++k) sum += std::uniform_real_distribution<double>(0, 1)(rng);
+        out[i] = sum;
+      },
+      threads);
   return out;
 }
 

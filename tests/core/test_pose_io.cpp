@@ -60,21 +60,31 @@ TEST(PoseIo, MalformedLinesNameFileAndLine) {
   const std::string dir = nb::test::temp_dir("pose_io_bad");
   const std::string good = "1 0 0 0 0 1 0 0 0 0 1 0\n";
   write_text(dir + "/short.txt", good + "1 0 0 0 0 1 0 0 0 0 1\n");
-  EXPECT_NE(nb::test::error_message([&] { nb::read_trajectory(dir + "/short.txt"); }).find("short.txt:2: expected 12 numbers"),
+  EXPECT_NE(nb::test::error_message([&] {
+              nb::read_trajectory(dir + "/short.txt");
+            }).find("short.txt:2: expected 12 numbers"),
             std::string::npos);
   write_text(dir + "/nan.txt", good + good + "1 0 0 x 0 1 0 0 0 0 1 0\n");
-  EXPECT_NE(nb::test::error_message([&] { nb::read_trajectory(dir + "/nan.txt"); }).find("nan.txt:3: not a number: 'x'"),
-            std::string::npos);
+  EXPECT_NE(
+      nb::test::error_message([&] { nb::read_trajectory(dir + "/nan.txt"); }).find("nan.txt:3: not a number: 'x'"),
+      std::string::npos);
   write_text(dir + "/cols.txt", "1 2 3\n");
-  EXPECT_NE(nb::test::error_message([&] { nb::read_trajectory(dir + "/cols.txt"); }).find("cols.txt:1: cannot tell the pose format"),
+  EXPECT_NE(nb::test::error_message([&] {
+              nb::read_trajectory(dir + "/cols.txt");
+            }).find("cols.txt:1: cannot tell the pose format"),
             std::string::npos);
   write_text(dir + "/order.txt", "5 " + good + "3 " + good);
-  EXPECT_NE(nb::test::error_message([&] { nb::read_trajectory(dir + "/order.txt"); }).find("order.txt:2: frame indices must increase"),
+  EXPECT_NE(nb::test::error_message([&] {
+              nb::read_trajectory(dir + "/order.txt");
+            }).find("order.txt:2: frame indices must increase"),
             std::string::npos);
   write_text(dir + "/q.txt", "0.0 1 2 3 0 0 0 0\n");
-  EXPECT_NE(nb::test::error_message([&] { nb::read_trajectory(dir + "/q.txt"); }).find("q.txt:1: frame 0: quaternion has zero norm"),
+  EXPECT_NE(nb::test::error_message([&] {
+              nb::read_trajectory(dir + "/q.txt");
+            }).find("q.txt:1: frame 0: quaternion has zero norm"),
             std::string::npos);
-  EXPECT_NE(nb::test::error_message([&] { nb::read_trajectory(dir + "/missing.txt"); }).find("cannot open"), std::string::npos);
+  EXPECT_NE(nb::test::error_message([&] { nb::read_trajectory(dir + "/missing.txt"); }).find("cannot open"),
+            std::string::npos);
 }
 
 TEST(PoseIo, WritesAtomicallyWithoutLeftovers) {

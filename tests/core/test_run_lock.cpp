@@ -2,10 +2,10 @@
 // is free again once its holder is gone; a link in the lock file's place is never written through.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <unistd.h>
 
 #include "nb/base/error.h"
 #include "nb/io/run_lock.h"

@@ -22,8 +22,8 @@
 #include "nb/config/config_reader.h"
 #include "nb/losses/window_loss.h"
 #include "nb/models/depth_net.h"
-#include "nb/models/pose_net.h"
 #include "nb/models/eval_mode.h"
+#include "nb/models/pose_net.h"
 #include "nb/torch/window_loader.h"
 #include "support/test_data.h"
 #include "support/tiny_world.h"
@@ -35,7 +35,8 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-const std::string kTinyConfig = (fs::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml").string();
+const std::string kTinyConfig =
+    (fs::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml").string();
 const std::string kTrain = std::string(NB_BINARY_DIR) + "/train/nb_train";
 
 // A port that was free a moment ago (the kernel's choice for port 0).
@@ -79,7 +80,8 @@ int wait_exit(pid_t pid, double seconds) {
   const auto deadline = Clock::now() + std::chrono::duration<double>(seconds);
   for (;;) {
     int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (::waitpid(pid, &status, WNOHANG) == pid)
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     if (Clock::now() > deadline) {
       ::kill(pid, SIGKILL);
       ::waitpid(pid, &status, 0);
@@ -122,9 +124,15 @@ std::vector<std::string> rank_env(int rank, int world, int port) {
 }
 
 std::vector<std::string> train_args(const std::string& out, long long steps, double timeout_s) {
-  return {kTrain, kTinyConfig, "--set", "data.root=" + tiny_data(), "--set", "out_dir=" + out, "--set",
-          "optim.max_steps=" + std::to_string(steps), "--set", "data.val_sequences=[]", "--threads", "1",
-          "--set", "log_every=2", "--set", "checkpoint_every=1000", "--dist-timeout", std::to_string(timeout_s)};
+  return {kTrain,           kTinyConfig,
+          "--set",          "data.root=" + tiny_data(),
+          "--set",          "out_dir=" + out,
+          "--set",          "optim.max_steps=" + std::to_string(steps),
+          "--set",          "data.val_sequences=[]",
+          "--threads",      "1",
+          "--set",          "log_every=2",
+          "--set",          "checkpoint_every=1000",
+          "--dist-timeout", std::to_string(timeout_s)};
 }
 
 std::string checksum_in(const std::string& log) {
@@ -138,15 +146,21 @@ TEST(Distributed, TwoRanksTrainToIdenticalParameters) {
   const int port = free_port();
   std::vector<pid_t> pids;
   for (int r = 0; r < 2; ++r)
-    pids.push_back(spawn(train_args(dir + "/run", 6, 60), rank_env(r, 2, port), dir + "/rank" + std::to_string(r) + ".log"));
-  for (int r = 0; r < 2; ++r) EXPECT_EQ(wait_exit(pids[r], 240), 0) << read_file(dir + "/rank" + std::to_string(r) + ".log");
+    pids.push_back(
+        spawn(train_args(dir + "/run", 6, 60), rank_env(r, 2, port), dir + "/rank" + std::to_string(r) + ".log"));
+  for (int r = 0; r < 2; ++r)
+    EXPECT_EQ(wait_exit(pids[r], 240), 0) << read_file(dir + "/rank" + std::to_string(r) + ".log");
 
   const std::string log0 = read_file(dir + "/rank0.log"), log1 = read_file(dir + "/rank1.log");
   // 40 frames give 38 windows of 3: 19 per rank, 9 batches of 2.
-  EXPECT_NE(log0.find("rank 0 of 2: device cpu (1 threads), gloo, 19 training windows (its shard of 38), 9 steps/epoch"),
-            std::string::npos) << log0;
-  EXPECT_NE(log1.find("rank 1 of 2: device cpu (1 threads), gloo, 19 training windows (its shard of 38), 9 steps/epoch"),
-            std::string::npos) << log1;
+  EXPECT_NE(
+      log0.find("rank 0 of 2: device cpu (1 threads), gloo, 19 training windows (its shard of 38), 9 steps/epoch"),
+      std::string::npos)
+      << log0;
+  EXPECT_NE(
+      log1.find("rank 1 of 2: device cpu (1 threads), gloo, 19 training windows (its shard of 38), 9 steps/epoch"),
+      std::string::npos)
+      << log1;
   const std::string sum0 = checksum_in(dir + "/rank0.log"), sum1 = checksum_in(dir + "/rank1.log");
   ASSERT_FALSE(sum0.empty()) << log0;
   EXPECT_EQ(sum0, sum1);
@@ -167,7 +181,8 @@ TEST(Distributed, TwoRanksTrainToIdenticalParameters) {
     args.push_back("--resume");
     pids.push_back(spawn(args, rank_env(r, 2, port2), dir + "/resume" + std::to_string(r) + ".log"));
   }
-  for (int r = 0; r < 2; ++r) EXPECT_EQ(wait_exit(pids[r], 240), 0) << read_file(dir + "/resume" + std::to_string(r) + ".log");
+  for (int r = 0; r < 2; ++r)
+    EXPECT_EQ(wait_exit(pids[r], 240), 0) << read_file(dir + "/resume" + std::to_string(r) + ".log");
   EXPECT_NE(read_file(dir + "/resume1.log").find("resuming at step 6"), std::string::npos);
   const std::string r0 = checksum_in(dir + "/resume0.log");
   EXPECT_FALSE(r0.empty());
@@ -231,7 +246,8 @@ TEST(Distributed, ShortSelectionRouteRefusedByEveryRank) {
   std::vector<pid_t> pids;
   for (int r = 0; r < 2; ++r) {
     auto args = train_args(dir + "/run", 4, timeout);
-    for (const std::string& a : std::vector<std::string>{"--set", "data.root=" + dir + "/data", "--set", "data.select_sequences=[\"01\"]"})
+    for (const std::string& a :
+         std::vector<std::string>{"--set", "data.root=" + dir + "/data", "--set", "data.select_sequences=[\"01\"]"})
       args.push_back(a);
     pids.push_back(spawn(args, rank_env(r, 2, port), dir + "/rank" + std::to_string(r) + ".log"));
   }
@@ -307,8 +323,8 @@ TEST(Distributed, MalformedEnvironmentIsNamed) {
       nb::distributed_options_from_env();
       ADD_FAILURE() << name << "=" << value << " accepted";
     } catch (const nb::Error& e) {
-      EXPECT_EQ(std::string(e.what()), std::string(name) + ": expected a whole number from " + lo + " to 2147483647, got '" +
-                                           value + "'");
+      EXPECT_EQ(std::string(e.what()),
+                std::string(name) + ": expected a whole number from " + lo + " to 2147483647, got '" + value + "'");
     }
     unsetenv(name);
   }
@@ -326,7 +342,8 @@ TEST(Distributed, AllReducedGradientIsTheCombinedBatchGradient) {
     pids.push_back(spawn({"/proc/self/exe", "--gtest_filter=DistributedWorker.GradientProbe"}, env,
                          dir + "/rank" + std::to_string(r) + ".log"));
   }
-  for (int r = 0; r < 2; ++r) ASSERT_EQ(wait_exit(pids[r], 240), 0) << read_file(dir + "/rank" + std::to_string(r) + ".log");
+  for (int r = 0; r < 2; ++r)
+    ASSERT_EQ(wait_exit(pids[r], 240), 0) << read_file(dir + "/rank" + std::to_string(r) + ".log");
 
   // The same nets on the combined batch of both ranks' windows, in this process.
   TinyNets nets;

@@ -56,8 +56,8 @@ TEST(CrossedWindows, PerfectEdgesOnKittiGroundTruthHaveZeroLoopError) {
   for (int N : {2, 3, 5}) {
     const auto windows = nb::crossed_windows(a, b, N);
     ASSERT_EQ(windows.size(), 2u);
-    const auto edges = nb::predict_window_edges(perfect_pose_net(gt, N), windows, index_images(gt.size()),
-                                                c10::Device(c10::kCPU));
+    const auto edges =
+        nb::predict_window_edges(perfect_pose_net(gt, N), windows, index_images(gt.size()), c10::Device(c10::kCPU));
     ASSERT_EQ(edges.size(), 2u * N * (N - 1));
     const auto loop = nb::crossed_loop_edges(edges, nb::Mat6::Identity());
     ASSERT_EQ(loop.size(), 2u * 2 * (N - 1)) << "N " << N;  // each window: its first frame with the others, both ways

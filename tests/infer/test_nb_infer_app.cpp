@@ -48,7 +48,8 @@ const Fixture& fixture() {
       const std::string synth = bin + "/nb/nb_synth --out " + data + " --threads 2 ";
       must(synth + "--seq 00 --frames 120 --width 128 --height 64 --seed 11 --route open");
       must(synth + "--seq 09 --frames 300 --seed 6 --route loop --min-speed 8");
-      must(bin + "/backend/nb_vocab --sequences " + data + "/sequences/09 --k 10 --L 4 --stride 3 --out " + d + "/vocab.bin");
+      must(bin + "/backend/nb_vocab --sequences " + data + "/sequences/09 --k 10 --L 4 --stride 3 --out " + d +
+           "/vocab.bin");
       must(bin + "/train/nb_train " + std::string(NB_SOURCE_DIR) + "/configs/tiny.yaml --set data.root=" + data +
            " --set out_dir=" + d + "/train --set optim.max_steps=80");
       must(bin + "/train/nb_export --checkpoint " + d + "/train --out " + d + "/model");
@@ -65,7 +66,10 @@ TEST(NbInferApp, LoopClosingOnAHeldOutLoopedRouteLowersTheAte) {
   // The paper's identity information: a net trained for 80 steps is far from the fixed default sigmas
   // (5 cm per window edge), against which the back-end rejects every loop as inconsistent.
   ASSERT_EQ(run(bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --vocab " + f.vocab +
-                    " --online --information identity --out " + out, log), 0) << slurp(log);
+                    " --online --information identity --out " + out,
+                log),
+            0)
+      << slurp(log);
   for (const char* file : {"odometry.txt", "optimised.txt", "loops.txt", "graph.g2o", "metrics.json", "top_view.png"})
     EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
   const auto m = nlohmann::json::parse(slurp(out + "/metrics.json"));
@@ -83,9 +87,12 @@ TEST(NbInferApp, LoopClosingOnAHeldOutLoopedRouteLowersTheAte) {
 // odometry it gives is another than the net alone's.
 TEST(NbInferApp, RefinementFromTheCommandLineChangesTheOdometry) {
   const Fixture& f = fixture();
-  const std::string common = bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --frames 30 ";
-  ASSERT_EQ(run(common + "--out " + f.dir + "/net_alone", f.dir + "/net_alone.log"), 0) << slurp(f.dir + "/net_alone.log");
-  ASSERT_EQ(run(common + "--refine-levels 1 0 --refine-iterations 5 --out " + f.dir + "/refined", f.dir + "/refined.log"), 0)
+  const std::string common =
+      bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --frames 30 ";
+  ASSERT_EQ(run(common + "--out " + f.dir + "/net_alone", f.dir + "/net_alone.log"), 0)
+      << slurp(f.dir + "/net_alone.log");
+  ASSERT_EQ(
+      run(common + "--refine-levels 1 0 --refine-iterations 5 --out " + f.dir + "/refined", f.dir + "/refined.log"), 0)
       << slurp(f.dir + "/refined.log");
   const auto alone = nlohmann::json::parse(slurp(f.dir + "/net_alone/metrics.json"));
   const auto refined = nlohmann::json::parse(slurp(f.dir + "/refined/metrics.json"));
@@ -96,14 +103,17 @@ TEST(NbInferApp, RefinementFromTheCommandLineChangesTheOdometry) {
   EXPECT_NE(alone.at("odometry").at("none").at("ate_m"), refined.at("odometry").at("none").at("ate_m"));
   // --keyframes 0: every window pair aligned instead, another odometry.
   ASSERT_EQ(run(common + "--refine-levels 1 0 --refine-iterations 5 --keyframes 0 --out " + f.dir + "/windows",
-                f.dir + "/windows.log"), 0) << slurp(f.dir + "/windows.log");
+                f.dir + "/windows.log"),
+            0)
+      << slurp(f.dir + "/windows.log");
   EXPECT_EQ(nlohmann::json::parse(slurp(f.dir + "/windows/metrics.json")).at("pose_refinement"),
             "direct, levels 1 0, 5 iterations each, affine brightness");
   EXPECT_NE(slurp(f.dir + "/windows/odometry.txt"), slurp(f.dir + "/refined/odometry.txt"));
   // A method without levels (the export has none) is refused by name, not run as off.
   ASSERT_EQ(run(common + "--refine adam --out " + f.dir + "/no_levels", f.dir + "/no_levels.log"), 1);
   EXPECT_NE(slurp(f.dir + "/no_levels.log").find("--refine adam: " + f.model + "'s export refines at no level"),
-            std::string::npos) << slurp(f.dir + "/no_levels.log");
+            std::string::npos)
+      << slurp(f.dir + "/no_levels.log");
 }
 
 // --paper: the paper's inference in one flag (the pose net's edges, identity information, plain LM, online,
@@ -111,7 +121,8 @@ TEST(NbInferApp, RefinementFromTheCommandLineChangesTheOdometry) {
 TEST(NbInferApp, PaperRunsThePapersInference) {
   const Fixture& f = fixture();
   const std::string common = bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --vocab " +
-                             f.vocab + " --paper ", log = f.dir + "/paper.log";
+                             f.vocab + " --paper ",
+                    log = f.dir + "/paper.log";
   ASSERT_EQ(run(common + "--out " + f.dir + "/paper", log), 0) << slurp(log);
   const auto m = nlohmann::json::parse(slurp(f.dir + "/paper/metrics.json"));
   EXPECT_EQ(m.at("pose_refinement"), "off");
@@ -130,14 +141,17 @@ TEST(NbInferApp, KeyframeGraphOptimisesTheKeyframesAndOutputsEveryFrame) {
                              f.vocab + " --information identity --refine-levels 1 0 --refine-iterations 5 ";
   const std::string log = f.dir + "/kfg.log";
   ASSERT_EQ(run(common + "--keyframe-graph --online --out " + f.dir + "/kfg", log), 0) << slurp(log);
-  EXPECT_NE(slurp(log).find("key-frame graph of 75 nodes and 74 edges (of 300 and 299)"), std::string::npos) << slurp(log);
+  EXPECT_NE(slurp(log).find("key-frame graph of 75 nodes and 74 edges (of 300 and 299)"), std::string::npos)
+      << slurp(log);
   std::ifstream optimised(f.dir + "/kfg/optimised.txt");
   std::string line;
   int lines = 0;
   while (std::getline(optimised, line)) ++lines;
   EXPECT_EQ(lines, 300);
   EXPECT_EQ(run(bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --keyframe-graph --out " +
-                    f.dir + "/kfg_off", log), 1);
+                    f.dir + "/kfg_off",
+                log),
+            1);
   EXPECT_NE(slurp(log).find("--keyframe-graph needs key-frame tracking"), std::string::npos) << slurp(log);
 }
 
@@ -147,7 +161,8 @@ TEST(NbInferApp, KeyframeGraphOptimisesTheKeyframesAndOutputsEveryFrame) {
 TEST(NbExportApp, AnExportLandsAsOneUnit) {
   const Fixture& f = fixture();
   namespace fs = std::filesystem;
-  const std::string exporter = bin + "/train/nb_export --checkpoint " + f.train + " --out ", log = f.dir + "/export.log";
+  const std::string exporter = bin + "/train/nb_export --checkpoint " + f.train + " --out ",
+                    log = f.dir + "/export.log";
   const std::string a = f.dir + "/export_a", b = f.dir + "/export_b";
   ASSERT_EQ(run(exporter + a, log), 0) << slurp(log);
   fs::create_directories(b);

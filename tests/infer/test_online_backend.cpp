@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "backend/pose_graph/online_backend.h"
-#include "nb/base/error.h"
 #include "infer/window_graph.h"
+#include "nb/base/error.h"
 #include "nb/eval/odometry_metrics.h"
 #include "nb/geometry/so3.h"
 #include "nb/io/pose_io.h"
@@ -31,7 +31,8 @@ Drive drifting_drive(size_t frames) {
   std::vector<nb::WindowEdge> edges;
   for (int t = 0; t + 3 <= static_cast<int>(frames); ++t)
     for (const auto& [a, b] : nb::pose_edges(3))
-      edges.push_back({t, t + a, t + b, drifting[static_cast<size_t>(t + b)].inverse() * drifting[static_cast<size_t>(t + a)]});
+      edges.push_back(
+          {t, t + a, t + b, drifting[static_cast<size_t>(t + b)].inverse() * drifting[static_cast<size_t>(t + a)]});
   d.odometry = nb::build_window_graph(edges, 3, nb::EdgeNoise{}.information());
   return d;
 }
@@ -89,7 +90,8 @@ TEST(OnlineBackend, ManySolvesStayRigid) {
   for (size_t k = 0; k < heard.size(); ++k) EXPECT_EQ(heard[k], online.solves[k].frame);
   for (const auto& [id, T] : online.graph.nodes) {
     ASSERT_TRUE(T.matrix().allFinite()) << id;
-    EXPECT_LT((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-6) << id;  // the chain's own
+    EXPECT_LT((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm(), 1e-6)
+        << id;  // the chain's own
   }
 }
 

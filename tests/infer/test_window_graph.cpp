@@ -63,7 +63,8 @@ TEST(WindowGraph, ChainedOdometryCoversEveryFrame) {
     const auto edges = perfect_window_edges(gt, N);
     const auto chain = nb::chain_window_odometry(edges, N);
     ASSERT_EQ(chain.size(), gt.size()) << "N " << N;
-    for (size_t k = 0; k < gt.size(); ++k) EXPECT_LT((chain[k].matrix() - gt[k].matrix()).norm(), 1e-6) << "N " << N << " frame " << k;
+    for (size_t k = 0; k < gt.size(); ++k)
+      EXPECT_LT((chain[k].matrix() - gt[k].matrix()).norm(), 1e-6) << "N " << N << " frame " << k;
     EXPECT_THROW(nb::chain_window_odometry({edges.begin(), edges.end() - 1}, N), nb::Error) << "N " << N;
   }
   EXPECT_THROW(nb::chain_window_odometry({}, 3), nb::Error);
@@ -105,7 +106,8 @@ TEST(WindowGraph, LoopEdgeCorrectsDriftedOdometry) {
   const nb::Pose bias = nb::se3::exp((nb::Vec6() << 0, 0, 0.01, 0, 2e-4, 0).finished());
   std::vector<nb::Pose> drifting{gt[0]};
   for (size_t k = 1; k < gt.size(); ++k) drifting.push_back(drifting.back() * gt[k - 1].inverse() * gt[k] * bias);
-  nb::posegraph::PoseGraph g = nb::build_window_graph(perfect_window_edges(drifting, 3), 3, nb::EdgeNoise{}.information());
+  nb::posegraph::PoseGraph g =
+      nb::build_window_graph(perfect_window_edges(drifting, 3), 3, nb::EdgeNoise{}.information());
   const auto drifted = nb::posegraph::poses_in_id_order(g);
   nb::place::Loop loop;
   loop.earlier = 0;
@@ -153,7 +155,8 @@ TEST(WindowGraph, KeyframeGraphSolvesLikeTheWholeTrackingGraph) {
     e.information = nb::EdgeNoise{0.05, 0.002}.information();
     return e;
   };
-  const std::vector<nb::AcceptedLoop> loops{{1093, {loop_edge(1, 1093)}}, {1095, {loop_edge(1, 1095)}},
+  const std::vector<nb::AcceptedLoop> loops{{1093, {loop_edge(1, 1093)}},
+                                            {1095, {loop_edge(1, 1095)}},
                                             {1099, {loop_edge(1097, 1099)}}};  // the last within one key-frame's frames
   const auto moved = nb::loops_on_keyframes(kg, loops);
   ASSERT_EQ(moved.size(), 1u);

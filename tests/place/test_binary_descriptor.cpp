@@ -5,8 +5,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "nb/base/error.h"
 #include "backend/place_recognition/binary_descriptor.h"
+#include "nb/base/error.h"
 
 namespace nb::place {
 namespace {

@@ -5,8 +5,8 @@
 #include <limits>
 #include <random>
 
-#include "nb/base/error.h"
 #include "backend/place_recognition/bow_vector.h"
+#include "nb/base/error.h"
 
 namespace nb::place {
 namespace {
@@ -28,26 +28,42 @@ double dense_score(const std::vector<double>& a, const std::vector<double>& b, S
   const double eps = std::numeric_limits<double>::epsilon();
   for (size_t i = 0; i < a.size(); ++i) {
     switch (s) {
-      case Scoring::l1: acc += std::abs(a[i] - b[i]); break;
-      case Scoring::l2: acc += (a[i] - b[i]) * (a[i] - b[i]); break;
-      case Scoring::chi_square: if (a[i] + b[i] > 0) acc += (a[i] - b[i]) * (a[i] - b[i]) / (a[i] + b[i]); break;
-      case Scoring::kl: if (a[i] > 0) acc += a[i] * std::log(a[i] / (b[i] > 0 ? b[i] : eps)); break;
-      case Scoring::bhattacharyya: acc += std::sqrt(a[i] * b[i]); break;
-      case Scoring::dot_product: acc += a[i] * b[i]; break;
+      case Scoring::l1:
+        acc += std::abs(a[i] - b[i]);
+        break;
+      case Scoring::l2:
+        acc += (a[i] - b[i]) * (a[i] - b[i]);
+        break;
+      case Scoring::chi_square:
+        if (a[i] + b[i] > 0) acc += (a[i] - b[i]) * (a[i] - b[i]) / (a[i] + b[i]);
+        break;
+      case Scoring::kl:
+        if (a[i] > 0) acc += a[i] * std::log(a[i] / (b[i] > 0 ? b[i] : eps));
+        break;
+      case Scoring::bhattacharyya:
+        acc += std::sqrt(a[i] * b[i]);
+        break;
+      case Scoring::dot_product:
+        acc += a[i] * b[i];
+        break;
     }
   }
   switch (s) {
-    case Scoring::l1: return 1 - acc / 2;
-    case Scoring::l2: return 1 - std::sqrt(acc) / 2;
-    case Scoring::chi_square: return 1 - acc / 2;
-    default: return acc;
+    case Scoring::l1:
+      return 1 - acc / 2;
+    case Scoring::l2:
+      return 1 - std::sqrt(acc) / 2;
+    case Scoring::chi_square:
+      return 1 - acc / 2;
+    default:
+      return acc;
   }
 }
 
 TEST(BowScoring, SparseScoresEqualDenseDefinitions) {
   std::mt19937 rng(5);
-  for (Scoring s : {Scoring::l1, Scoring::l2, Scoring::chi_square, Scoring::kl, Scoring::bhattacharyya,
-                    Scoring::dot_product}) {
+  for (Scoring s :
+       {Scoring::l1, Scoring::l2, Scoring::chi_square, Scoring::kl, Scoring::bhattacharyya, Scoring::dot_product}) {
     for (int trial = 0; trial < 20; ++trial) {
       std::vector<double> da, db;
       const BowVector a = random_bow(200, 0.2, s, rng, da), b = random_bow(200, 0.2, s, rng, db);
@@ -67,8 +83,8 @@ TEST(BowScoring, L1IsOneForEqualAndZeroForDisjointVectors) {
 }
 
 TEST(BowScoring, NamesRoundTripAndUnknownNamesFail) {
-  for (Scoring s : {Scoring::l1, Scoring::l2, Scoring::chi_square, Scoring::kl, Scoring::bhattacharyya,
-                    Scoring::dot_product})
+  for (Scoring s :
+       {Scoring::l1, Scoring::l2, Scoring::chi_square, Scoring::kl, Scoring::bhattacharyya, Scoring::dot_product})
     EXPECT_EQ(scoring_from_name(scoring_name(s)), s);
   for (Weighting w : {Weighting::tf_idf, Weighting::tf, Weighting::idf, Weighting::binary})
     EXPECT_EQ(weighting_from_name(weighting_name(w)), w);

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <random>
 
-#include "nb/base/error.h"
 #include "backend/place_recognition/database.h"
+#include "nb/base/error.h"
 #include "support/test_data.h"
 
 namespace nb::place {
@@ -32,8 +32,8 @@ Vocabulary train(Scoring scoring) {
 
 TEST(Database, QueriesEqualBruteForceForEveryScoring) {
   const auto images = random_images(60, 40, 2);
-  for (Scoring s : {Scoring::l1, Scoring::l2, Scoring::chi_square, Scoring::kl, Scoring::bhattacharyya,
-                    Scoring::dot_product}) {
+  for (Scoring s :
+       {Scoring::l1, Scoring::l2, Scoring::chi_square, Scoring::kl, Scoring::bhattacharyya, Scoring::dot_product}) {
     const Vocabulary v = train(s);
     Database db(v);
     for (const auto& im : images) db.add(im);

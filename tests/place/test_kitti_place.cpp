@@ -38,14 +38,15 @@ const KittiPlaceData& data() {
     dense.features = 8000, dense.min_fast_threshold = 5;
     const OrbExtractor training_orb(dense);
     std::vector<std::vector<Descriptor>> training;
-    for (const char* f : {"00/image_0/000000.png", "00/image_0/000005.png", "06/image_0/000012.png", "06/image_2/000017.png"})
+    for (const char* f :
+         {"00/image_0/000000.png", "00/image_0/000005.png", "06/image_0/000012.png", "06/image_2/000017.png"})
       training.push_back(training_orb.extract(grey(f)).descriptors);
     VocabularyParams p;
     p.k = 10, p.L = 5;
     k.vocabulary = Vocabulary::train(training, p);
-    for (const char* f : {"00/image_0/000001.png", "00/image_0/000002.png", "00/image_0/000003.png",
-                          "00/image_0/000004.png", "06/image_2/000013.png", "06/image_2/000014.png",
-                          "06/image_0/000435.png", "06/image_0/000436.png"})
+    for (const char* f :
+         {"00/image_0/000001.png", "00/image_0/000002.png", "00/image_0/000003.png", "00/image_0/000004.png",
+          "06/image_2/000013.png", "06/image_2/000014.png", "06/image_0/000435.png", "06/image_0/000436.png"})
       k.features[f] = k.orb.extract(grey(f));
     return k;
   }();
@@ -55,11 +56,13 @@ const KittiPlaceData& data() {
 TEST(KittiPlace, ConsecutiveFramesScoreFarAboveTheOtherSequence) {
   NB_REQUIRE_SHARED_DATA();
   const KittiPlaceData& d = data();
-  for (const auto& [name, f] : d.features) EXPECT_EQ(static_cast<int>(f.descriptors.size()), OrbConfig().features) << name;
-  const std::vector<std::pair<std::string, std::string>> same = {
-      {"00/image_0/000001.png", "00/image_0/000002.png"}, {"00/image_0/000002.png", "00/image_0/000003.png"},
-      {"00/image_0/000003.png", "00/image_0/000004.png"}, {"06/image_2/000013.png", "06/image_2/000014.png"},
-      {"06/image_0/000435.png", "06/image_0/000436.png"}};
+  for (const auto& [name, f] : d.features)
+    EXPECT_EQ(static_cast<int>(f.descriptors.size()), OrbConfig().features) << name;
+  const std::vector<std::pair<std::string, std::string>> same = {{"00/image_0/000001.png", "00/image_0/000002.png"},
+                                                                 {"00/image_0/000002.png", "00/image_0/000003.png"},
+                                                                 {"00/image_0/000003.png", "00/image_0/000004.png"},
+                                                                 {"06/image_2/000013.png", "06/image_2/000014.png"},
+                                                                 {"06/image_0/000435.png", "06/image_0/000436.png"}};
   double min_same = 1, max_cross = 0, mean_same = 0, mean_cross = 0;
   int n_cross = 0;
   for (const auto& [a, b] : same) {
@@ -99,8 +102,8 @@ TEST(KittiPlace, EssentialMatrixRecoversGroundTruthMotion) {
   ASSERT_TRUE(r.accepted) << r.inliers << " inliers of " << r.matches;
   const Pose T_1_4 = seq.poses()[1].inverse() * seq.poses()[4];
   const double rot_err = so3::angle(T_1_4.linear().transpose() * r.T_a_b.linear()) * 180 / M_PI;
-  const double dir_err = std::acos(std::clamp(T_1_4.translation().normalized().dot(r.T_a_b.translation()), -1.0, 1.0)) *
-                         180 / M_PI;
+  const double dir_err =
+      std::acos(std::clamp(T_1_4.translation().normalized().dot(r.T_a_b.translation()), -1.0, 1.0)) * 180 / M_PI;
   EXPECT_LT(rot_err, 0.5);
   EXPECT_LT(dir_err, 5.0);
   EXPECT_GT(r.inliers, r.matches / 3);

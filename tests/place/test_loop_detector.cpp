@@ -5,7 +5,6 @@
 
 #include <algorithm>
 
-
 #include "backend/place_recognition/loop_detector.h"
 #include "backend/place_recognition/loop_evaluation.h"
 #include "nb/eval/loop_truth.h"
@@ -21,7 +20,8 @@ namespace nb::place {
 namespace {
 
 TEST(LoopDetectorConfig, YamlFileIsTheBuiltInDefault) {
-  const std::string path = std::string(__FILE__).substr(0, std::string(__FILE__).rfind("/tests/")) + "/configs/loops.yaml";
+  const std::string path =
+      std::string(__FILE__).substr(0, std::string(__FILE__).rfind("/tests/")) + "/configs/loops.yaml";
   const LoopDetectorConfig file = load_loop_detector_config(path), built_in;
   EXPECT_EQ(file.orb.features, built_in.orb.features);
   EXPECT_EQ(file.orb.levels, built_in.orb.levels);
@@ -100,8 +100,8 @@ std::vector<Loop> detect(const SynthLoops& d, bool with_depth) {
   LoopDetector detector(d.vocabulary, config, d.camera);
   std::vector<Loop> loops;
   for (size_t f = 0; f < d.features.size(); ++f) {
-    const FrameDecision r = detector.process(static_cast<int>(f), 0.1 * f, d.features[f],
-                                             with_depth ? d.depth[f] : std::vector<float>());
+    const FrameDecision r =
+        detector.process(static_cast<int>(f), 0.1 * f, d.features[f], with_depth ? d.depth[f] : std::vector<float>());
     if (r.loop) loops.push_back(*r.loop);
   }
   return loops;
@@ -114,7 +114,8 @@ double rotation_error_deg(const SynthLoops& d, const Loop& l) {
 
 TEST(LoopDetector, FindsMostSyntheticRevisitsWithoutFalseLoops) {
   const SynthLoops& d = synth_loops();
-  ASSERT_GT(d.truth.size(), 100u) << "the synthetic loop drive (seed 6) no longer revisits its start: pick another seed";
+  ASSERT_GT(d.truth.size(), 100u)
+      << "the synthetic loop drive (seed 6) no longer revisits its start: pick another seed";
   const std::vector<Loop> loops = detect(d, false);
   const LoopScores s = evaluate_loops(loops, d.poses, d.truth, {});
   // A false loop is a different place: a loop must join cameras on the same street in the same direction

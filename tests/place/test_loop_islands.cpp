@@ -35,9 +35,9 @@ TEST(LoopIslands, ConsistencyCountsAgreeingConsecutiveQueries) {
   for (int k = 0; k < 8; ++k) EXPECT_EQ(tc.update(200 + k, island(20 + k, 22 + k)), k + 1);
   // A jump to an unrelated place restarts the run.
   EXPECT_EQ(tc.update(208, island(90, 91)), 1);
-  EXPECT_EQ(tc.update(209, island(93, 94)), 2);  // 2 frames after the last island: still agrees (<= 3)
-  EXPECT_EQ(tc.update(212, island(94, 95)), 1);  // 3 frames after the last query: too long a gap (> 2)
-  EXPECT_EQ(tc.update(213, island(99, 100)), 1); // 4 frames past the last island (> 3)
+  EXPECT_EQ(tc.update(209, island(93, 94)), 2);   // 2 frames after the last island: still agrees (<= 3)
+  EXPECT_EQ(tc.update(212, island(94, 95)), 1);   // 3 frames after the last query: too long a gap (> 2)
+  EXPECT_EQ(tc.update(213, island(99, 100)), 1);  // 4 frames past the last island (> 3)
 }
 
 }  // namespace

@@ -58,7 +58,7 @@ TEST(LoopWindow, CandidatesRespectTheFrameWindowAndNeedConsecutiveAgreement) {
       EXPECT_NEAR(d.loop->score, 1.0, 1e-9);  // the same image: normalised score 1
     }
   }
-  EXPECT_EQ(first_candidate, cfg.exclude_recent_frames);              // frame 0 becomes eligible at frame 20
+  EXPECT_EQ(first_candidate, cfg.exclude_recent_frames);  // frame 0 becomes eligible at frame 20
   // The candidate must be preceded by 6 agreeing queries: the 7th is checked (the paper's rule).
   EXPECT_EQ(first_loop, cfg.exclude_recent_frames + cfg.min_consecutive);
   // After an accepted loop the count starts over: one loop per min_consecutive + 1 frames of a revisit.
@@ -83,7 +83,7 @@ TEST(LoopWindow, SecondsWindowAppliesToo) {
   int first_loop = -1;
   for (int f = 0; f < 20 && first_loop < 0; ++f)
     if (detector.process(f, 1.0 * f, s.features).loop) first_loop = f;
-  EXPECT_EQ(first_loop, 11);  // frame 0 is 11 s old at frame 11
+  EXPECT_EQ(first_loop, 11);                                   // frame 0 is 11 s old at frame 11
   EXPECT_THROW(detector.process(5, 99.0, s.features), Error);  // frames must increase
 }
 

@@ -14,7 +14,8 @@ namespace {
 std::pair<double, int> spread(const std::vector<cv::KeyPoint>& kps, const cv::Size& size) {
   std::vector<int> count(32, 0);
   for (const cv::KeyPoint& kp : kps)
-    count[std::min(3, static_cast<int>(kp.pt.y * 4 / size.height)) * 8 + std::min(7, static_cast<int>(kp.pt.x * 8 / size.width))]++;
+    count[std::min(3, static_cast<int>(kp.pt.y * 4 / size.height)) * 8 +
+          std::min(7, static_cast<int>(kp.pt.x * 8 / size.width))]++;
   return {static_cast<double>(*std::max_element(count.begin(), count.end())) / kps.size(),
           static_cast<int>(std::count_if(count.begin(), count.end(), [](int c) { return c > 0; }))};
 }
@@ -29,7 +30,8 @@ TEST(OrbExtractor, SpreadsFeaturesOverTheImage) {
   EXPECT_EQ(static_cast<int>(f.keypoints.size()), cfg.features);
 
   std::vector<cv::KeyPoint> plain;
-  cv::ORB::create(cfg.features, static_cast<float>(cfg.scale_factor), cfg.levels, cfg.edge_threshold)->detect(image, plain);
+  cv::ORB::create(cfg.features, static_cast<float>(cfg.scale_factor), cfg.levels, cfg.edge_threshold)
+      ->detect(image, plain);
   const auto [ours_max, ours_cells] = spread(f.keypoints, image.size());
   const auto [plain_max, plain_cells] = spread(plain, image.size());
   EXPECT_LT(ours_max, 0.75 * plain_max) << "fullest cell: ours " << ours_max << ", plain ORB " << plain_max;
@@ -45,7 +47,8 @@ TEST(OrbExtractor, LowContrastFallsBackToTheLowerThreshold) {
   cfg.features = 1000;
   std::vector<cv::KeyPoint> plain;
   cv::ORB::create(cfg.features * 3, 1.2f, cfg.levels, cfg.edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, 31,
-                  cfg.fast_threshold)->detect(image, plain);
+                  cfg.fast_threshold)
+      ->detect(image, plain);
   ASSERT_LT(static_cast<int>(plain.size()), cfg.features) << "the hazy image should be below the normal threshold";
   const OrbFeatures f = OrbExtractor(cfg).extract(image);
   EXPECT_GT(f.keypoints.size(), plain.size() + 100);

@@ -7,8 +7,8 @@
 #include <random>
 #include <set>
 
-#include "nb/base/error.h"
 #include "backend/place_recognition/vocabulary.h"
+#include "nb/base/error.h"
 
 namespace nb::place {
 namespace {

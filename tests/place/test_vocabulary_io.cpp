@@ -6,8 +6,8 @@
 #include <random>
 #include <sstream>
 
-#include "nb/base/error.h"
 #include "backend/place_recognition/vocabulary_io.h"
+#include "nb/base/error.h"
 #include "support/test_data.h"
 
 namespace nb::place {
@@ -70,7 +70,8 @@ TEST(VocabularyIo, BothFormatsRoundTrip) {
   EXPECT_EQ(bin.fingerprint(), v.fingerprint());
   EXPECT_EQ(txt.fingerprint(), v.fingerprint());
   // The text written is line for line the numbers of the original file.
-  const auto original = read_numbers(test::shared_data("vocab/orb_small_voc.txt")), written = read_numbers(dir + "/v.txt");
+  const auto original = read_numbers(test::shared_data("vocab/orb_small_voc.txt")),
+             written = read_numbers(dir + "/v.txt");
   ASSERT_EQ(original.size(), written.size());
   for (size_t i = 0; i < original.size(); ++i) EXPECT_EQ(original[i], written[i]) << "line " << i + 1;
   expect_same_transform(v, bin);
@@ -102,8 +103,7 @@ TEST(VocabularyIo, MalformedFilesNameFileAndLine) {
   EXPECT_NE(message(write("header.txt", 1, "9 3 7 0")).find("header.txt:1:"), std::string::npos);
   std::string ones;  // the 32 descriptor bytes of a node line, each " 1"
   for (int k = 0; k < 32; ++k) ones += " 1";
-  EXPECT_NE(message(write("parent.txt", 4, "900 1" + ones + " 0.5")).find("parent.txt:4:"),
-            std::string::npos);
+  EXPECT_NE(message(write("parent.txt", 4, "900 1" + ones + " 0.5")).find("parent.txt:4:"), std::string::npos);
   // A truncated binary file.
   const Vocabulary v = load_vocabulary(test::shared_data("vocab/orb_small_voc.txt"));
   save_vocabulary(dir + "/v.bin", v);

@@ -36,8 +36,9 @@ TEST(G2oIo, ReadsTheTinyGridBenchmark) {
 
 TEST(G2oIo, InformationUpperTriangleInG2oOrder) {
   const std::string dir = nb::test::temp_dir("g2o_info");
-  const std::string path = write_text(dir, "g.g2o", std::string(kVertices) + "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0 1" +
-                                                        " 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21\n");
+  const std::string path = write_text(dir, "g.g2o",
+                                      std::string(kVertices) + "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0 1" +
+                                          " 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21\n");
   const Edge e = read_g2o(path).graph.edges.at(0);
   EXPECT_EQ(e.information(0, 0), 1);
   EXPECT_EQ(e.information(0, 5), 6);
@@ -49,9 +50,9 @@ TEST(G2oIo, InformationUpperTriangleInG2oOrder) {
 
 TEST(G2oIo, RoundTripKeepsPosesEdgesAndFix) {
   const std::string dir = nb::test::temp_dir("g2o_roundtrip");
-  const std::string in = write_text(dir, "in.g2o", std::string(kVertices) + "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0.1 0.995" +
-                                                      kInfo + "\nEDGE_SE3:QUAT 0 2 1 1 0 0 0 0 1" + kInfo +
-                                                      "\nFIX 1\n");
+  const std::string in = write_text(dir, "in.g2o",
+                                    std::string(kVertices) + "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0.1 0.995" + kInfo +
+                                        "\nEDGE_SE3:QUAT 0 2 1 1 0 0 0 0 1" + kInfo + "\nFIX 1\n");
   const G2oReadResult a = read_g2o(in);
   EXPECT_EQ(a.graph.fixed, std::set<int>{1});
   EXPECT_EQ(a.graph.edges[1].kind, EdgeKind::loop);  // |0 - 2| > 1
@@ -69,15 +70,17 @@ TEST(G2oIo, RoundTripKeepsPosesEdgesAndFix) {
 
 TEST(G2oIo, LocalWindowOverridesTheLoopRule) {
   const std::string dir = nb::test::temp_dir("g2o_window");
-  const std::string in = write_text(dir, "in.g2o", std::string(kVertices) + "EDGE_SE3:QUAT 0 2 1 1 0 0 0 0 1" + kInfo + "\n");
+  const std::string in =
+      write_text(dir, "in.g2o", std::string(kVertices) + "EDGE_SE3:QUAT 0 2 1 1 0 0 0 0 1" + kInfo + "\n");
   EXPECT_EQ(read_g2o(in, 1).graph.edges[0].kind, EdgeKind::loop);
   EXPECT_EQ(read_g2o(in, 2).graph.edges[0].kind, EdgeKind::local);
 }
 
 TEST(G2oIo, OtherTagsAreSkippedAndCounted) {
   const std::string dir = nb::test::temp_dir("g2o_skip");
-  const std::string in = write_text(dir, "in.g2o", std::string(kVertices) +
-                                                      "VERTEX_SE2 7 0 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nVERTEX_SE2 8 0 0 0\n");
+  const std::string in =
+      write_text(dir, "in.g2o",
+                 std::string(kVertices) + "VERTEX_SE2 7 0 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nVERTEX_SE2 8 0 0 0\n");
   const G2oReadResult r = read_g2o(in);
   EXPECT_EQ(r.skipped.at("VERTEX_SE2"), 2);
   EXPECT_EQ(r.skipped.at("EDGE_SE2"), 1);
@@ -99,12 +102,15 @@ TEST(G2oIo, MalformedLinesNameFileAndLine) {
   expect_error(write_text(dir, "short.g2o", std::string(kVertices) + "EDGE_SE3:QUAT 0 1 1 0 0 0 0 0 1 1 2\n"),
                "short.g2o:4: EDGE_SE3:QUAT needs 30 numbers");
   expect_error(write_text(dir, "nan.g2o", "VERTEX_SE3:QUAT 0 0 0 x 0 0 0 1\n"), "nan.g2o:1: not a number: 'x'");
-  expect_error(write_text(dir, "undeclared.g2o", std::string(kVertices) + "EDGE_SE3:QUAT 0 9 1 0 0 0 0 0 1" + kInfo + "\n"),
-               "undeclared.g2o:4:");
+  expect_error(
+      write_text(dir, "undeclared.g2o", std::string(kVertices) + "EDGE_SE3:QUAT 0 9 1 0 0 0 0 0 1" + kInfo + "\n"),
+      "undeclared.g2o:4:");
   expect_error(write_text(dir, "dup.g2o", std::string(kVertices) + "VERTEX_SE3:QUAT 2 0 0 0 0 0 0 1\n"),
                "dup.g2o:4: duplicate vertex 2");
-  expect_error(write_text(dir, "zeroq.g2o", "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 0\n"), "zeroq.g2o:1: vertex 0: quaternion has zero norm");
-  expect_error(write_text(dir, "fix.g2o", std::string(kVertices) + "FIX 5\n"), "fix.g2o:4: FIX names undeclared vertex 5");
+  expect_error(write_text(dir, "zeroq.g2o", "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 0\n"),
+               "zeroq.g2o:1: vertex 0: quaternion has zero norm");
+  expect_error(write_text(dir, "fix.g2o", std::string(kVertices) + "FIX 5\n"),
+               "fix.g2o:4: FIX names undeclared vertex 5");
   expect_error(write_text(dir, "empty.g2o", "# nothing\n"), "no VERTEX_SE3:QUAT");
 }
 

@@ -35,7 +35,7 @@ TEST(Optimiser, ParkingGarageReachesThePublishedOptimum) {
   EXPECT_EQ(r.nodes, 1661u);
   EXPECT_EQ(r.edges, 6275u);
   EXPECT_NEAR(r.final_chi2, graph_chi2(g), 1e-9 * r.final_chi2);  // report agrees with an independent sum
-  EXPECT_TRUE(g.nodes.begin()->second.isApprox(first, 1e-15));  // the gauge node did not move
+  EXPECT_TRUE(g.nodes.begin()->second.isApprox(first, 1e-15));    // the gauge node did not move
 }
 
 TEST(Optimiser, Sphere2500ReachesThePublishedOptimumFromOdometry) {

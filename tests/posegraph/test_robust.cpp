@@ -25,7 +25,7 @@ double rho(RobustKernel k, double scale, double s) {
 
 TEST(Robust, HuberIsQuadraticInsideTheScaleAndLinearOutside) {
   const double a = 3.5;
-  EXPECT_DOUBLE_EQ(rho(RobustKernel::huber, a, 4.0), 4.0);           // |r| = 2 < a
+  EXPECT_DOUBLE_EQ(rho(RobustKernel::huber, a, 4.0), 4.0);                     // |r| = 2 < a
   EXPECT_DOUBLE_EQ(rho(RobustKernel::huber, a, 100.0), 2 * a * 10.0 - a * a);  // |r| = 10
 }
 

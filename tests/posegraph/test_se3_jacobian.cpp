@@ -49,8 +49,12 @@ TEST(Se3Jacobian, InversesAreInverses) {
   std::mt19937 rng(5);
   for (double angle : {0.0, 1e-7, 1e-4, 0.5, 3.0}) {
     const Vec6 xi = random_twist(rng, angle);
-    EXPECT_LT((nb::posegraph::se3_left_jacobian(xi) * nb::posegraph::se3_left_jacobian_inverse(xi) - Mat6::Identity()).norm(), 1e-10);
-    EXPECT_LT((nb::posegraph::se3_right_jacobian(xi) * nb::posegraph::se3_right_jacobian_inverse(xi) - Mat6::Identity()).norm(), 1e-10);
+    EXPECT_LT(
+        (nb::posegraph::se3_left_jacobian(xi) * nb::posegraph::se3_left_jacobian_inverse(xi) - Mat6::Identity()).norm(),
+        1e-10);
+    EXPECT_LT((nb::posegraph::se3_right_jacobian(xi) * nb::posegraph::se3_right_jacobian_inverse(xi) - Mat6::Identity())
+                  .norm(),
+              1e-10);
   }
 }
 

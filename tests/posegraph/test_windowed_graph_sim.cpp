@@ -63,7 +63,7 @@ TEST(WindowedGraph, HasThePaperShape) {
     }
   }
   EXPECT_EQ(local, (gt.size() - w.window + 1) * w.window * (w.window - 1));  // N(N-1) per window
-  EXPECT_EQ(degree[1000], 12);                                                // interior node, N = 3
+  EXPECT_EQ(degree[1000], 12);                                               // interior node, N = 3
   EXPECT_GE(wg.true_loops.size(), 10u);
   for (size_t k : wg.true_loops) {
     const Edge& e = g.edges[k];

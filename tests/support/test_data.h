@@ -22,10 +22,10 @@ std::string shared_temp_dir(const std::string& name, const std::vector<std::stri
 }  // namespace nb::test
 
 // Skips the test (or fails it when CI=true) if ../shared/data is missing.
-#define NB_REQUIRE_SHARED_DATA()                                                                  \
-  do {                                                                                            \
-    if (nb::test::shared_data_dir().empty()) {                                                   \
-      if (std::getenv("CI")) FAIL() << "shared data folder missing (set NB_SHARED_DATA)";         \
-      GTEST_SKIP() << "shared data folder not found (../shared/data or NB_SHARED_DATA)";         \
-    }                                                                                             \
+#define NB_REQUIRE_SHARED_DATA()                                                          \
+  do {                                                                                    \
+    if (nb::test::shared_data_dir().empty()) {                                            \
+      if (std::getenv("CI")) FAIL() << "shared data folder missing (set NB_SHARED_DATA)"; \
+      GTEST_SKIP() << "shared data folder not found (../shared/data or NB_SHARED_DATA)";  \
+    }                                                                                     \
   } while (0)

@@ -13,7 +13,8 @@ namespace nb::test {
 // The tiny preset with its sequence written to dir/data, training into dir/run.
 inline nb::TrainConfig tiny_train_config(const std::string& dir) {
   write_tiny_sequence(dir + "/data");
-  const auto config_path = std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml";
+  const auto config_path =
+      std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml";
   YAML::Node root = nb::load_yaml_file(config_path.string());
   nb::apply_yaml_override(root, "data.root=" + dir + "/data");
   nb::apply_yaml_override(root, "out_dir=" + dir + "/run");

@@ -60,7 +60,8 @@ WindowedGraph make_windowed_graph(const std::vector<Pose>& gt, const WindowedGra
         Edge e;
         e.from = a;
         e.to = b;
-        e.T_from_to = se3::between(out.odometry[a], out.odometry[b]) * noise.sample(o.edge_trans_noise, o.edge_rot_noise);
+        e.T_from_to =
+            se3::between(out.odometry[a], out.odometry[b]) * noise.sample(o.edge_trans_noise, o.edge_rot_noise);
         e.information = isotropic_information(local_t, local_r);
         e.kind = EdgeKind::local;
         g.edges.push_back(e);

@@ -12,16 +12,16 @@ namespace nb::test {
 // with noise; loop edges between frames close in space but far apart in time, measured on the ground
 // truth; false loops between far-apart frames claimed to be at the same place.
 struct WindowedGraphOptions {
-  int window = 3;                 // N
-  double odom_trans_noise = 0.01; // m, per frame step, std of each component
-  double odom_rot_noise = 2e-4;   // rad
-  double drift_yaw = 1e-4;        // rad per frame: systematic rotation bias about the camera y axis
-  double drift_scale = 0.005;     // relative translation bias per frame step
-  double edge_trans_noise = 0.01; // extra noise of each window edge (different windows disagree)
+  int window = 3;                  // N
+  double odom_trans_noise = 0.01;  // m, per frame step, std of each component
+  double odom_rot_noise = 2e-4;    // rad
+  double drift_yaw = 1e-4;         // rad per frame: systematic rotation bias about the camera y axis
+  double drift_scale = 0.005;      // relative translation bias per frame step
+  double edge_trans_noise = 0.01;  // extra noise of each window edge (different windows disagree)
   double edge_rot_noise = 2e-4;
-  double loop_radius = 4.0;       // m: ground-truth distance below which two frames make a loop
-  int loop_min_gap = 300;         // frames
-  int loop_stride = 25;           // at most one loop per this many frames (the closest candidate)
+  double loop_radius = 4.0;  // m: ground-truth distance below which two frames make a loop
+  int loop_min_gap = 300;    // frames
+  int loop_stride = 25;      // at most one loop per this many frames (the closest candidate)
   double loop_trans_noise = 0.05;
   double loop_rot_noise = 2e-3;
   int false_loops = 0;

@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "nb/data/kitti_sequence.h"
 #include "nb/data/depth_png.h"
+#include "nb/data/kitti_sequence.h"
 #include "nb/synth/synth_scene.h"
 #include "nb/synth/synth_writer.h"
 #include "support/test_data.h"
@@ -20,7 +20,8 @@ double bilinear(const cv::Mat& grey, double x, double y) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
   const double ax = x - x0, ay = y - y0;
   auto at = [&](int r, int c) { return static_cast<double>(grey.at<float>(r, c)); };
-  return (1 - ay) * ((1 - ax) * at(y0, x0) + ax * at(y0, x0 + 1)) + ay * ((1 - ax) * at(y0 + 1, x0) + ax * at(y0 + 1, x0 + 1));
+  return (1 - ay) * ((1 - ax) * at(y0, x0) + ax * at(y0, x0 + 1)) +
+         ay * ((1 - ax) * at(y0 + 1, x0) + ax * at(y0 + 1, x0 + 1));
 }
 
 cv::Mat grey(const cv::Mat& bgr) {
@@ -55,14 +56,16 @@ WarpError warp_error(const cv::Mat& target, const cv::Mat& target_depth, const c
     for (int u = 0; u < target.cols; ++u) {
       const double z = target_depth.at<float>(v, u);
       if (z <= 0) continue;
-      const Eigen::Vector3d X = T_source_target * Eigen::Vector3d((u - cam.cx) / cam.fx * z, (v - cam.cy) / cam.fy * z, z);
+      const Eigen::Vector3d X =
+          T_source_target * Eigen::Vector3d((u - cam.cx) / cam.fx * z, (v - cam.cy) / cam.fy * z, z);
       if (X.z() <= 0.1) continue;
       const double x = cam.fx * X.x() / X.z() + cam.cx, y = cam.fy * X.y() / X.z() + cam.cy;
       if (x < 0 || y < 0 || x >= source.cols - 1 || y >= source.rows - 1) continue;
       const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
       bool visible = true;
       for (int dy = 0; dy < 2; ++dy)
-        for (int dx = 0; dx < 2; ++dx) visible &= std::abs(source_depth.at<float>(y0 + dy, x0 + dx) - X.z()) < 0.02 * X.z();
+        for (int dx = 0; dx < 2; ++dx)
+          visible &= std::abs(source_depth.at<float>(y0 + dy, x0 + dx) - X.z()) < 0.02 * X.z();
       if (!visible) continue;
       sum += std::abs(bilinear(gs, x, y) - gt.at<float>(v, u));
       ++valid;

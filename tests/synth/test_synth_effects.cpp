@@ -15,9 +15,9 @@ TEST(SynthEffects, VignettingFallsOffWithRadiusSquared) {
   CameraEffects e;
   e.vignetting = 0.3;
   apply_camera_effects(img, e, 1, 0, 2);
-  EXPECT_EQ(img.at<cv::Vec3b>(20, 30)[0], 200);                        // centre untouched
-  EXPECT_EQ(img.at<cv::Vec3b>(0, 0)[1], std::lround(200 * 0.7));       // corner: r = 1
-  const double r2 = (15.0 * 15.0) / (30.0 * 30.0 + 20.0 * 20.0);      // 15 px right of the centre
+  EXPECT_EQ(img.at<cv::Vec3b>(20, 30)[0], 200);                   // centre untouched
+  EXPECT_EQ(img.at<cv::Vec3b>(0, 0)[1], std::lround(200 * 0.7));  // corner: r = 1
+  const double r2 = (15.0 * 15.0) / (30.0 * 30.0 + 20.0 * 20.0);  // 15 px right of the centre
   EXPECT_EQ(img.at<cv::Vec3b>(20, 45)[2], std::lround(200 * (1 - 0.3 * r2)));
 }
 

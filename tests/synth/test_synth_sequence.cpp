@@ -10,11 +10,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "nb/data/depth_png.h"
 #include "nb/data/kitti_sequence.h"
+#include "nb/eval/loop_truth.h"
 #include "nb/eval/odometry_metrics.h"
 #include "nb/io/pose_io.h"
-#include "nb/data/depth_png.h"
-#include "nb/eval/loop_truth.h"
 #include "nb/synth/synth_scene.h"
 #include "nb/synth/synth_writer.h"
 #include "support/test_data.h"
@@ -94,7 +94,8 @@ TEST(SynthSequence, DepthPngFollowsKittiConvention) {
 }
 
 TEST(SynthSequence, SameSeedSameBytesOtherSeedOtherTown) {
-  const std::string a = test::temp_dir("synth_det_a"), b = test::temp_dir("synth_det_b"), c = test::temp_dir("synth_det_c");
+  const std::string a = test::temp_dir("synth_det_a"), b = test::temp_dir("synth_det_b"),
+                    c = test::temp_dir("synth_det_c");
   SynthOptions o = small(4, 9);
   o.noise = 2;
   o.exposure = 0.2;
@@ -137,7 +138,8 @@ TEST(SynthSequence, LoopPairsOfACircleAreTheClosedFormAnswer) {
   for (int j = 0; j < 200; ++j)
     for (int i = 0; i + 50 <= j; ++i) expected += laps_apart(i, j);
   EXPECT_EQ(pairs.size(), expected);
-  for (const LoopPair& p : pairs) EXPECT_TRUE(laps_apart(static_cast<int>(p.i), static_cast<int>(p.j))) << p.i << " " << p.j;
+  for (const LoopPair& p : pairs)
+    EXPECT_TRUE(laps_apart(static_cast<int>(p.i), static_cast<int>(p.j))) << p.i << " " << p.j;
   // Opposite-direction: none on a circle driven one way.
   EXPECT_TRUE(find_loop_pairs(poses, c, true).empty());
   // Round trip through the file format.

@@ -28,7 +28,8 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kBin = NB_BINARY_DIR;
-const std::string kTiny = (fs::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml").string();
+const std::string kTiny =
+    (fs::path(__FILE__).parent_path().parent_path().parent_path() / "configs" / "tiny.yaml").string();
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -71,7 +72,9 @@ std::string nb_train(const std::string& out, const std::string& args, const std:
 int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
 
 // Runs `cmd` to the end, output to `log`; returns its exit code.
-int run(const std::string& cmd, const std::string& log) { return exit_code(std::system((cmd + " > " + log + " 2>&1").c_str())); }
+int run(const std::string& cmd, const std::string& log) {
+  return exit_code(std::system((cmd + " > " + log + " 2>&1").c_str()));
+}
 
 // Starts `cmd` (output to `log`) as a child whose pid is the command's own. file_size_limit > 0 caps the
 // files it writes (RLIMIT_FSIZE with SIGXFSZ ignored: writes beyond fail with EFBIG, as on a full disk).
@@ -143,7 +146,8 @@ TEST(CheckpointFaults, KillDuringSaveKeepsTheLastCheckpointAndResumeCleansUp) {
   const std::string dir = nb::test::temp_dir("ckf_kill_save"), out = dir + "/run";
   const pid_t pid = spawn(nb_train(out, "--set optim.max_steps=1000 --set checkpoint_every=1"), dir + "/train.log");
   const std::string tmp = out + "/.tmp." + std::to_string(pid) + ".checkpoint.pt";
-  const bool caught = wait_for(pid, [&] { return fs::exists(out + "/checkpoint.pt") && fs::exists(tmp); }, 120);
+  const bool caught = wait_for(
+      pid, [&] { return fs::exists(out + "/checkpoint.pt") && fs::exists(tmp); }, 120);
   ::kill(pid, SIGKILL);
   EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);
   ASSERT_TRUE(caught) << slurp(dir + "/train.log");
@@ -225,7 +229,8 @@ TEST(CheckpointFaults, FullDiskStopsWithTheCauseAndKeepsTheLastCheckpoint) {
 TEST(CheckpointFaults, SigtermSavesAtTheStepReachedAndExits143) {
   const std::string dir = nb::test::temp_dir("ckf_sigterm"), out = dir + "/run", log = dir + "/log.txt";
   const pid_t pid = spawn(nb_train(out, "--set optim.max_steps=1000 --set checkpoint_every=1000"), log);
-  const bool started = wait_for(pid, [&] { return logged_steps(out).size() >= 2; }, 120);
+  const bool started = wait_for(
+      pid, [&] { return logged_steps(out).size() >= 2; }, 120);
   ::kill(pid, SIGTERM);
   EXPECT_EQ(wait_exit(pid), 143) << slurp(log);
   ASSERT_TRUE(started) << slurp(log);
@@ -246,7 +251,8 @@ TEST(CheckpointFaults, ResumeWithChangedNetworksIsRefusedBeforeWriting) {
   const std::string dir = nb::test::temp_dir("ckf_changed_nets"), out = dir + "/run", log = dir + "/log.txt";
   ASSERT_EQ(run(nb_train(out, "--set optim.max_steps=1"), log), 0) << slurp(log);
   const auto before = snapshot(out);
-  EXPECT_EQ(run(nb_train(out, "--resume --set optim.max_steps=2 --set data.window=4 --set model.encoder_depth=34"), log), 1);
+  EXPECT_EQ(
+      run(nb_train(out, "--resume --set optim.max_steps=2 --set data.window=4 --set model.encoder_depth=34"), log), 1);
   const std::string text = slurp(log);
   EXPECT_TRUE(contains(text, "cannot resume from " + out + "/checkpoint.pt")) << text;
   EXPECT_TRUE(contains(text, "data.window 4 (checkpoint: 3)")) << text;

@@ -22,6 +22,7 @@ TEST(EdgeCalibration, TrainingSequencesWithoutRevisitsAreRefused) {
     return nb::PoseFunction([](const torch::Tensor& x) { return torch::zeros({x.size(0), 6, 6}); });
   };
   const std::string error = nb::test::error_message([&] { nb::calibrate_edge_sigmas(at_rest, {&seq}, in); });
-  EXPECT_NE(error.find("calibration: the training sequences have no ground-truth revisits"), std::string::npos) << error;
+  EXPECT_NE(error.find("calibration: the training sequences have no ground-truth revisits"), std::string::npos)
+      << error;
   EXPECT_EQ(asked, 1);  // one pose function per sequence
 }

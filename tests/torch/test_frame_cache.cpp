@@ -36,7 +36,8 @@ void expect_same_samples(const nb::WindowDataset& source, const nb::WindowDatase
     EXPECT_TRUE(torch::equal(a.frames, b.frames)) << "window " << i;
     EXPECT_TRUE(torch::equal(a.right, b.right)) << "window " << i;
     EXPECT_TRUE(torch::allclose(a.K, b.K, 1e-6, 1e-6)) << a.K << "\n" << b.K;
-    EXPECT_TRUE(torch::allclose(a.T_right_left, b.T_right_left, 1e-6, 1e-7)) << a.T_right_left << "\n" << b.T_right_left;
+    EXPECT_TRUE(torch::allclose(a.T_right_left, b.T_right_left, 1e-6, 1e-7)) << a.T_right_left << "\n"
+                                                                             << b.T_right_left;
   }
 }
 

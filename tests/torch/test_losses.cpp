@@ -40,7 +40,8 @@ TEST(Ssim, MatchesTheAvgPoolFormulationWithGradientsAtEverySize) {
   // gradient of both inputs, down to 2 pixels in either dimension (the smallest reflection allows).
   namespace F = torch::nn::functional;
   const auto pool = [](const torch::Tensor& t) {
-    return F::avg_pool2d(F::pad(t, F::PadFuncOptions({1, 1, 1, 1}).mode(torch::kReflect)), F::AvgPool2dFuncOptions(3).stride(1));
+    return F::avg_pool2d(F::pad(t, F::PadFuncOptions({1, 1, 1, 1}).mode(torch::kReflect)),
+                         F::AvgPool2dFuncOptions(3).stride(1));
   };
   const auto reference = [&](const torch::Tensor& x, const torch::Tensor& y) {
     const double C1 = 1e-4, C2 = 9e-4;
@@ -50,7 +51,8 @@ TEST(Ssim, MatchesTheAvgPoolFormulationWithGradientsAtEverySize) {
   };
   torch::manual_seed(3);
   for (const auto& [h, w] : std::vector<std::pair<int64_t, int64_t>>{{2, 2}, {2, 7}, {5, 3}, {16, 21}}) {
-    const auto x = torch::rand({2, 3, h, w}, kF64).requires_grad_(), y = torch::rand({2, 3, h, w}, kF64).requires_grad_();
+    const auto x = torch::rand({2, 3, h, w}, kF64).requires_grad_(),
+               y = torch::rand({2, 3, h, w}, kF64).requires_grad_();
     const auto weights = torch::rand({2, 3, h, w}, kF64);
     const auto got = nb::ssim(x, y), want = reference(x, y);
     EXPECT_LT((got - want).abs().max().item<double>(), 1e-12) << h << "x" << w;
@@ -127,7 +129,8 @@ TEST(Cycle, PullsMotionsShorterByItsTranslationShare) {
     const double rotation_share = scaled(0.0), translation_share = scaled(1.0) - rotation_share;
     EXPECT_GT(translation_share, 0.1 * scaled(1.0)) << trial;
     for (double s : {0.5, 1.0, 1.5}) {
-      EXPECT_NEAR(cycle_scale_slope(T, n, s, nb::CycleForm::paper), translation_share, 1e-9) << "trial " << trial << " scale " << s;
+      EXPECT_NEAR(cycle_scale_slope(T, n, s, nb::CycleForm::paper), translation_share, 1e-9)
+          << "trial " << trial << " scale " << s;
       EXPECT_NEAR(scaled(s), rotation_share + s * translation_share, 1e-12) << "trial " << trial << " scale " << s;
     }
   }
@@ -148,15 +151,17 @@ TEST(Cycle, ScaleFreeFormIsNeutralToAUniformScaleAndZeroWhenConsistent) {
       EXPECT_LT(std::abs(cycle_scale_slope(T, n, s, nb::CycleForm::scale_free)), 1e-5 * scaled(1.0))
           << "trial " << trial << " scale " << s;
     }
-    EXPECT_LT(nb::cycle_consistency_loss(forward_window_edges(n, trial, 0.0), n, nb::CycleForm::scale_free).item<double>(),
-              1e-12);
+    EXPECT_LT(
+        nb::cycle_consistency_loss(forward_window_edges(n, trial, 0.0), n, nb::CycleForm::scale_free).item<double>(),
+        1e-12);
   }
   // Two views, T_01 = translation a, T_10 = identity: the cycle's column is a, the mean length (|a| + 0) / 2.
   auto T2 = torch::eye(4, kF64).repeat({1, 2, 1, 1});
   T2[0][0][0][3] = 0.3;
   T2[0][0][1][3] = -0.6;
   const double mean_length = (std::sqrt(0.45 + 1e-6) + std::sqrt(1e-6)) / 2;
-  EXPECT_NEAR(nb::cycle_consistency_loss(T2, 2, nb::CycleForm::scale_free).item<double>(), 0.9 / mean_length / 12, 1e-12);
+  EXPECT_NEAR(nb::cycle_consistency_loss(T2, 2, nb::CycleForm::scale_free).item<double>(), 0.9 / mean_length / 12,
+              1e-12);
 }
 
 // The mean over edges of the summed |pose - target| entries; the targets get no gradient.
@@ -177,7 +182,8 @@ TEST(Smoothness, ZeroForConstantDisparityAndScaleInvariant) {
   const auto img = torch::rand({2, 3, 6, 7}, kF64);
   EXPECT_LT(nb::edge_aware_smoothness(torch::full({2, 1, 6, 7}, 0.4, kF64), img).item<double>(), 1e-12);
   const auto d = torch::rand({2, 1, 6, 7}, kF64) + 0.1;
-  EXPECT_NEAR(nb::edge_aware_smoothness(d, img).item<double>(), nb::edge_aware_smoothness(3 * d, img).item<double>(), 1e-6);
+  EXPECT_NEAR(nb::edge_aware_smoothness(d, img).item<double>(), nb::edge_aware_smoothness(3 * d, img).item<double>(),
+              1e-6);
 }
 
 // Raw float64 tensors + manifest for the Python side.
@@ -210,7 +216,8 @@ TEST(CrossCheck, MatchesIndependentPythonImplementation) {
   const int64_t B = 2, N = 3, H = 16, W = 24;
   const auto img_a = torch::rand({B, 3, H, W}, kF64), img_b = torch::rand({B, 3, H, W}, kF64);
   const auto depth = 2.0 + 8.0 * torch::rand({B, 1, H, W}, kF64);
-  const auto pose_vec = torch::tensor({0.1, -0.05, 0.3, 0.02, -0.04, 0.03, -0.2, 0.1, 0.5, -0.03, 0.05, 0.01}, kF64).view({B, 6});
+  const auto pose_vec =
+      torch::tensor({0.1, -0.05, 0.3, 0.02, -0.04, 0.03, -0.2, 0.1, 0.5, -0.03, 0.05, 0.01}, kF64).view({B, 6});
   auto K = torch::tensor({20.0, 0.0, 11.5, 0.0, 18.0, 7.5, 0.0, 0.0, 1.0}, kF64).view({1, 3, 3}).repeat({B, 1, 1});
   const auto euler = torch::randn({5, 3}, kF64);
   const double a = 0.25;
@@ -238,7 +245,8 @@ TEST(CrossCheck, MatchesIndependentPythonImplementation) {
   batch.K_inv = torch::linalg_inv(batch.K);
   batch.T_right_left = torch::eye(4, kF64).repeat({B, 1, 1});
   batch.T_right_left.select(1, 0).select(1, 3).fill_(-0.5);
-  const std::vector<torch::Tensor> disps = {torch::rand({B * N, 1, H * 2, W * 2}, kF64), torch::rand({B * N, 1, H, W}, kF64)};
+  const std::vector<torch::Tensor> disps = {torch::rand({B * N, 1, H * 2, W * 2}, kF64),
+                                            torch::rand({B * N, 1, H, W}, kF64)};
   const auto poses = torch::randn({B, N * (N - 1), 6}, kF64) * 0.05;
   nb::WindowLossOptions o;
   o.ssim_weight = a;

@@ -13,9 +13,9 @@
 #include "infer/exported_models.h"
 #include "nb/base/error.h"
 #include "support/error_message.h"
-#include "train/train_config.h"
 #include "support/test_data.h"
 #include "train/model_export.h"
+#include "train/train_config.h"
 
 namespace {
 
@@ -45,8 +45,9 @@ Nets trained_looking_nets() {
 
 void write_raw(const std::string& path, const torch::Tensor& t) {
   const auto c = t.to(torch::kFloat32).contiguous();
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(c.data_ptr<float>()),
-                                              static_cast<std::streamsize>(c.numel() * sizeof(float)));
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(c.data_ptr<float>()),
+             static_cast<std::streamsize>(c.numel() * sizeof(float)));
 }
 
 TEST(ModelExport, TorchScriptGivesTheTrainingModulesOutputsInCppAndPython) {
@@ -98,8 +99,8 @@ TEST(ModelExport, TorchScriptGivesTheTrainingModulesOutputsInCppAndPython) {
     write_raw(cases + "/pose.f32", pose_ref);
     write_raw(cases + "/depth.f32", depth_ref);
     const auto script = std::filesystem::path(__FILE__).parent_path().parent_path() / "python" / "export_roundtrip.py";
-    const std::string cmd = "/usr/bin/python3 " + script.string() + " --model " + dir + " --cases " + cases + " --batch " +
-                            std::to_string(B);
+    const std::string cmd = "/usr/bin/python3 " + script.string() + " --model " + dir + " --cases " + cases +
+                            " --batch " + std::to_string(B);
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   }
 }
@@ -128,13 +129,15 @@ TEST(ModelExport, InferLoaderRefusesMissingAndForeignFiles) {
     nb::load_exported_models(dir, c10::Device(c10::kCPU));
     FAIL() << "no error";
   } catch (const nb::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("not a NeuralBundler export (no attribute 'height')"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not a NeuralBundler export (no attribute 'height')"), std::string::npos)
+        << e.what();
   }
   // Every attribute there, but metadata that is not JSON, or another format's.
   for (const std::string metadata : {"not json {", R"({"format": "neuralbundler-model-0"})", R"(["format"])"}) {
     torch::jit::Module other("__torch__.Other");
     other.define("def forward(self, x):\n  return x\n");
-    for (const char* attr : {"height", "width", "window"}) other.register_attribute(attr, c10::IntType::get(), int64_t{64});
+    for (const char* attr : {"height", "width", "window"})
+      other.register_attribute(attr, c10::IntType::get(), int64_t{64});
     for (const char* attr : {"min_depth", "max_depth"}) other.register_attribute(attr, c10::FloatType::get(), 1.0);
     other.register_attribute("metadata", c10::StringType::get(), metadata);
     other.save(dir + "/pose_net.pt");
@@ -154,8 +157,9 @@ TEST(ModelExport, InferLoaderReadsTheTrainingConfigsRefinement) {
   const auto save = [&](const std::string& training_config) {
     for (const char* file : {"pose_net.pt", "depth_net.pt"}) {
       torch::jit::Module m("__torch__.Stand");
-      m.define(std::string(file) == "depth_net.pt" ? "def forward(self, x):\n  return x[:, 0:1]\n"
-                                                   : "def forward(self, x):\n  return torch.zeros([x.size(0), 6, 6])\n");
+      m.define(std::string(file) == "depth_net.pt"
+                   ? "def forward(self, x):\n  return x[:, 0:1]\n"
+                   : "def forward(self, x):\n  return torch.zeros([x.size(0), 6, 6])\n");
       for (const char* attr : {"height", "width"}) m.register_attribute(attr, c10::IntType::get(), int64_t{64});
       m.register_attribute("window", c10::IntType::get(), int64_t{3});
       for (const char* attr : {"min_depth", "max_depth"}) m.register_attribute(attr, c10::FloatType::get(), 1.0);

@@ -37,7 +37,8 @@ TEST(TorchGeometry, EulerMatchesEigenConvention) {
 
 TEST(TorchGeometry, PoseMatrixInverse) {
   const auto T = tg::pose_vec_to_matrix(torch::randn({4, 6}, kF64));
-  EXPECT_TRUE(torch::allclose(torch::bmm(T, tg::inverse_rigid(T)), torch::eye(4, kF64).expand({4, 4, 4}), 1e-12, 1e-12));
+  EXPECT_TRUE(
+      torch::allclose(torch::bmm(T, tg::inverse_rigid(T)), torch::eye(4, kF64).expand({4, 4, 4}), 1e-12, 1e-12));
 }
 
 // Central-difference gradient of scalar f at x, compared with autograd.
@@ -80,7 +81,8 @@ TEST(TorchGeometry, IdentityPoseReproducesTheImage) {
   const int64_t H = 20, W = 30;
   const auto img = torch::rand({2, 3, H, W}, kF64);
   const auto depth = 1.0 + 10 * torch::rand({2, 1, H, W}, kF64);
-  const auto K = torch::tensor({25.0, 0.0, 14.5, 0.0, 22.0, 9.5, 0.0, 0.0, 1.0}, kF64).view({1, 3, 3}).repeat({2, 1, 1});
+  const auto K =
+      torch::tensor({25.0, 0.0, 14.5, 0.0, 22.0, 9.5, 0.0, 0.0, 1.0}, kF64).view({1, 3, 3}).repeat({2, 1, 1});
   const auto s = tg::synthesise_view(img, depth, torch::eye(4, kF64).repeat({2, 1, 1}), K, torch::linalg_inv(K));
   EXPECT_LT((s.image - img).abs().max().item<double>(), 1e-9);
   EXPECT_EQ(s.valid.min().item<double>(), 1.0);
@@ -172,10 +174,12 @@ TEST(TorchGeometry, RenderedTurnIsThePhotometricMinimum) {
   const nb::WindowSample m = nb::mirrored(pair);
   const auto K_m = m.K.unsqueeze(0), depth_m = depth.flip({-1});
   const auto loss_m = [&](const torch::Tensor& v) {
-    const auto s = tg::synthesise_view(m.frames[1].unsqueeze(0), depth_m, tg::pose_vec_to_matrix(v), K_m, torch::linalg_inv(K_m));
+    const auto s =
+        tg::synthesise_view(m.frames[1].unsqueeze(0), depth_m, tg::pose_vec_to_matrix(v), K_m, torch::linalg_inv(K_m));
     return nb::masked_mean(nb::photometric_error(s.image, m.frames[0].unsqueeze(0), 0.25), s.valid).item<double>();
   };
-  const auto mirrored_motion = torch::tensor({-t.x(), t.y(), t.z(), e.x(), -e.y(), -e.z()}, torch::kFloat32).view({1, 6});
+  const auto mirrored_motion =
+      torch::tensor({-t.x(), t.y(), t.z(), e.x(), -e.y(), -e.z()}, torch::kFloat32).view({1, 6});
   EXPECT_NEAR(loss_m(mirrored_motion), best, 0.2 * best);
   EXPECT_LT(loss_m(mirrored_motion), 0.3 * loss_m(with_yaw(e.y())));
   const auto stereo_error = [&](const nb::WindowSample& w, const torch::Tensor& d, const torch::Tensor& T_right_left) {
@@ -227,7 +231,8 @@ TEST(TorchGeometry, CoarseLevelLetsTurnsOutweighStraights) {
     const auto disp = torch::stack(disps);
     return [=](const torch::Tensor& yaw) {
       auto first = torch::tensor(v01).index_put_({4}, 0.0f);
-      const auto poses = torch::stack({first + yaw * torch::tensor({0.f, 0.f, 0.f, 0.f, 1.f, 0.f}), torch::tensor(v10)}).unsqueeze(0);
+      const auto poses =
+          torch::stack({first + yaw * torch::tensor({0.f, 0.f, 0.f, 0.f, 1.f, 0.f}), torch::tensor(v10)}).unsqueeze(0);
       return nb::window_loss(b, {disp}, poses, lo).total;
     };
   };
@@ -235,8 +240,10 @@ TEST(TorchGeometry, CoarseLevelLetsTurnsOutweighStraights) {
   std::vector<double> true_yaw;
   for (size_t i = 0; i + 1 < T_map_cam.size(); ++i) {
     const double yaw = nb::rotation_to_euler((T_map_cam[i + 1].inverse() * T_map_cam[i]).linear()).y();
-    if (std::abs(yaw) > 0.05 && turns.size() < 3 && (turns.empty() || i > turns.back() + 3)) turns.push_back(i), true_yaw.push_back(yaw);
-    if (std::abs(yaw) < 0.002 && straights.size() < 3 && (straights.empty() || i > straights.back() + 20)) straights.push_back(i);
+    if (std::abs(yaw) > 0.05 && turns.size() < 3 && (turns.empty() || i > turns.back() + 3))
+      turns.push_back(i), true_yaw.push_back(yaw);
+    if (std::abs(yaw) < 0.002 && straights.size() < 3 && (straights.empty() || i > straights.back() + 20))
+      straights.push_back(i);
   }
   ASSERT_EQ(turns.size(), 3u);
   ASSERT_EQ(straights.size(), 3u);
@@ -249,8 +256,11 @@ TEST(TorchGeometry, CoarseLevelLetsTurnsOutweighStraights) {
       turn(yaw).backward();
       toward_turn += -yaw.grad().item<double>() * (true_yaw[k] > 0 ? 1 : -1) / 3;
       const auto straight = objective(straights[k], level);
-      const double yaw_true = nb::rotation_to_euler((T_map_cam[straights[k] + 1].inverse() * T_map_cam[straights[k]]).linear()).y();
-      back_to_straight += (straight(torch::tensor(yaw_true + 0.01)).item<double>() - straight(torch::tensor(yaw_true)).item<double>()) / 0.01 / 3;
+      const double yaw_true =
+          nb::rotation_to_euler((T_map_cam[straights[k] + 1].inverse() * T_map_cam[straights[k]]).linear()).y();
+      back_to_straight +=
+          (straight(torch::tensor(yaw_true + 0.01)).item<double>() - straight(torch::tensor(yaw_true)).item<double>()) /
+          0.01 / 3;
     }
     EXPECT_GT(toward_turn, 0) << "level " << level;
     ratio[level ? 1 : 0] = toward_turn / back_to_straight;
@@ -349,8 +359,18 @@ TEST(WindowDataset, StridedAndReversedWindowsAreTheConsecutiveOnesFrames) {
   ASSERT_EQ(all.size(), 12u);
   std::set<std::vector<size_t>> listed;
   for (size_t i = 0; i < all.size(); ++i) listed.insert(all.frames_of(i));
-  EXPECT_EQ(listed, (std::set<std::vector<size_t>>{{0, 1, 2}, {1, 2, 3}, {2, 3, 4}, {3, 4, 5}, {0, 2, 4}, {1, 3, 5},
-                                                   {2, 1, 0}, {3, 2, 1}, {4, 3, 2}, {5, 4, 3}, {4, 2, 0}, {5, 3, 1}}));
+  EXPECT_EQ(listed, (std::set<std::vector<size_t>>{{0, 1, 2},
+                                                   {1, 2, 3},
+                                                   {2, 3, 4},
+                                                   {3, 4, 5},
+                                                   {0, 2, 4},
+                                                   {1, 3, 5},
+                                                   {2, 1, 0},
+                                                   {3, 2, 1},
+                                                   {4, 3, 2},
+                                                   {5, 4, 3},
+                                                   {4, 2, 0},
+                                                   {5, 3, 1}}));
   const nb::KittiSequence& seq = all.sequence_of(0);
   const auto image = [&](int camera, size_t f) { return nb::image_to_tensor(seq.image(camera, f, true, 64, 32)); };
   for (size_t i = 0; i < all.size(); ++i) {
@@ -358,13 +378,15 @@ TEST(WindowDataset, StridedAndReversedWindowsAreTheConsecutiveOnesFrames) {
     EXPECT_EQ(all.first_frame(i), frames[0]);
     const nb::WindowSample s = all.get(i);
     for (size_t k = 0; k < 3; ++k)
-      EXPECT_TRUE(torch::equal(s.frames[static_cast<int64_t>(k)], image(2, frames[k]))) << "window " << i << " frame " << k;
+      EXPECT_TRUE(torch::equal(s.frames[static_cast<int64_t>(k)], image(2, frames[k])))
+          << "window " << i << " frame " << k;
     // The right image is the first frame's, so the stereo term stays on the frame the window starts with.
     EXPECT_TRUE(torch::equal(s.right, image(3, frames[0]))) << "window " << i;
     EXPECT_TRUE(torch::equal(s.K, consecutive.get(0).K));
   }
   // The consecutive windows are the ones listed before the options existed.
-  for (size_t t = 0; t < consecutive.size(); ++t) EXPECT_EQ(consecutive.frames_of(t), (std::vector<size_t>{t, t + 1, t + 2}));
+  for (size_t t = 0; t < consecutive.size(); ++t)
+    EXPECT_EQ(consecutive.frames_of(t), (std::vector<size_t>{t, t + 1, t + 2}));
   o.strides = {3};  // a stride-3 window of 3 frames needs 7
   o.reverse = false;
   EXPECT_THROW(nb::WindowDataset{o}, nb::Error);

@@ -75,8 +75,10 @@ TEST(TrainConfig, UserPresetsNameEverySetting) {
         [&](const YAML::Node& all, const YAML::Node& named, const std::string& prefix) {
           for (const auto& kv : all) {
             const std::string key = kv.first.as<std::string>();
-            if (!named.IsMap() || !named[key]) missing.push_back(prefix + key);
-            else if (kv.second.IsMap()) walk(kv.second, named[key], prefix + key + ".");
+            if (!named.IsMap() || !named[key])
+              missing.push_back(prefix + key);
+            else if (kv.second.IsMap())
+              walk(kv.second, named[key], prefix + key + ".");
           }
         };
     walk(nb::train_config_to_yaml(read_preset(name)), file, "");
@@ -129,11 +131,14 @@ TEST(TrainConfig, NanInfAndNegativeCountsAreRejectedNamingTheKey) {
             std::string::npos);
   EXPECT_NE(error_with("refine", "iterations", "-3").find("'refine.iterations' = -3"), std::string::npos);
   EXPECT_NE(error_with("refine", "translation_step", "0").find("'refine.translation_step' = 0"), std::string::npos);
-  EXPECT_NE(error_with("refine", "rotation_step", ".nan").find("'refine.rotation_step' must be finite"), std::string::npos);
+  EXPECT_NE(error_with("refine", "rotation_step", ".nan").find("'refine.rotation_step' must be finite"),
+            std::string::npos);
   // 0 means "off" or "all" for these, and stays valid.
-  for (const auto& [section, key] : std::vector<std::pair<std::string, std::string>>{
-           {"optim", "max_steps"}, {"", "validate_every"}, {"", "max_minutes"}, {"data", "depth_eval_frames"},
-           {"loss", "cycle"}})
+  for (const auto& [section, key] : std::vector<std::pair<std::string, std::string>>{{"optim", "max_steps"},
+                                                                                     {"", "validate_every"},
+                                                                                     {"", "max_minutes"},
+                                                                                     {"data", "depth_eval_frames"},
+                                                                                     {"loss", "cycle"}})
     EXPECT_EQ(error_with(section, key, "0"), "") << section << "." << key;
 }
 
@@ -147,8 +152,9 @@ TEST(TrainConfig, SelectionSplitApartFromTheOthers) {
   YAML::Node root = YAML::Load(R"(
 data: {root: /nonexistent, train_sequences: ["00"], val_sequences: ["10"], select_sequences: ["10"], width: 128, height: 64}
 )");
-  EXPECT_NE(nb::test::error_message([&] { nb::read_train_config(root, "tiny.yaml"); })
-                .find("'data.select_sequences' and 'data.val_sequences' both list '10'"),
+  EXPECT_NE(nb::test::error_message([&] {
+              nb::read_train_config(root, "tiny.yaml");
+            }).find("'data.select_sequences' and 'data.val_sequences' both list '10'"),
             std::string::npos);
 }
 
@@ -161,7 +167,8 @@ TEST(TrainConfig, SettingsReferenceIsDocsSettingsMd) {
   std::ifstream in(preset_path("../docs/settings.md"));
   ASSERT_TRUE(in) << "docs/settings.md is missing";
   const std::string docs((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(docs, nb::settings_markdown()) << "docs/settings.md is out of date: build/train/nb_train --help-settings > docs/settings.md";
+  EXPECT_EQ(docs, nb::settings_markdown())
+      << "docs/settings.md is out of date: build/train/nb_train --help-settings > docs/settings.md";
   const auto reference = nb::settings_reference();
   const YAML::Node written = nb::train_config_to_yaml(nb::TrainConfig{});
   size_t keys = 0;
@@ -171,7 +178,8 @@ TEST(TrainConfig, SettingsReferenceIsDocsSettingsMd) {
     EXPECT_FALSE(d.help.empty()) << d.key;
     EXPECT_EQ(d.help.find('|'), std::string::npos) << d.key << ": a '|' breaks the table";
   }
-  const auto window = std::find_if(reference.begin(), reference.end(), [](const auto& d) { return d.key == "data.window"; });
+  const auto window =
+      std::find_if(reference.begin(), reference.end(), [](const auto& d) { return d.key == "data.window"; });
   ASSERT_NE(window, reference.end());
   EXPECT_EQ(window->range, "2 to 10");
   EXPECT_EQ(window->default_value, "3");

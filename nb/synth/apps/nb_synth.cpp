@@ -15,8 +15,9 @@ int main(int argc, char** argv) {
   // A name, not a path: the sequence is written to OUT/sequences/SEQ and nowhere else.
   const CLI::Validator sequence_name(
       [](const std::string& name) {
-        const bool ok = !name.empty() && name.size() <= 64 && name.find_first_not_of(
-            "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") == std::string::npos;
+        const bool ok = !name.empty() && name.size() <= 64 &&
+                        name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") ==
+                            std::string::npos;
         return ok ? std::string() : "'" + name + "' is not a sequence name (letters, digits, _ and -)";
       },
       "NAME");
@@ -33,7 +34,8 @@ int main(int argc, char** argv) {
   cli.add_flag("--no-antialias", no_aa, "One ray per pixel instead of five (faster, aliased)");
   cli.add_option("--exposure", o.exposure, "Slow gain drift amplitude, 0.2 = +-20 %")->check(CLI::Range(0.0, 0.9));
   cli.add_option("--noise", o.noise, "Gaussian sensor noise std (8-bit levels)")->check(CLI::Range(0.0, 50.0));
-  cli.add_option("--vignetting", o.vignetting, "Brightness loss in the corners, 0.3 = 30 %")->check(CLI::Range(0.0, 0.9));
+  cli.add_option("--vignetting", o.vignetting, "Brightness loss in the corners, 0.3 = 30 %")
+      ->check(CLI::Range(0.0, 0.9));
   cli.add_option("--moving", o.moving_objects, "Cars driving through the town")->check(CLI::NonNegativeNumber);
   cli.add_flag("--no-right", no_right, "Do not write image_3");
   cli.add_flag("--no-depth", no_depth, "Do not write depth_2");
