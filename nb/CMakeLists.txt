@@ -24,6 +24,7 @@ if(NB_WITH_TORCH)
   target_link_libraries(nb_torch PUBLIC nb_core ${TORCH_LIBRARIES})
   target_compile_options(nb_torch PUBLIC ${NB_TORCH_CXX_FLAGS})
   nb_warnings(nb_torch)
+  nb_torch_pch(nb_torch)
 endif()
 
 nb_add_app(nb_eval apps/nb_eval.cpp nb_core)
