@@ -7,22 +7,18 @@
 #include <string>
 
 #include "infer/depth_map.h"
-#include "nb/refine/pose_refinement.h"
+#include "infer/export_metadata.h"
 #include "nb/models/pose_windows.h"
+#include "nb/refine/pose_refinement.h"
 
 namespace nb {
 
-struct ExportedModels {
+// The settings (camera, refinement, photometric term, export id) are the pose file's metadata.
+struct ExportedModels : ExportSettings {
   torch::jit::Module pose, depth;
   int width = 0, height = 0, window = 0;  // the input size and window both nets were exported with
   double min_depth = 0, max_depth = 0;
-  int left_camera = 2;                    // the camera the nets were trained on (data.left_camera; 2 if unnamed)
-  std::string metadata;                   // JSON (train/model_export.h)
-  std::string export_id;                  // both files' (nb_export); "" for exports older than the id
-  // The training config's test-time pose refinement (its `refine` section; off in exports without one)
-  // and the photometric term it minimises (`loss.ssim_weight`, `min_reprojection`, `automask`).
-  PoseRefinementOptions refine;
-  WindowLossOptions photometric;
+  std::string metadata;  // JSON (train/model_export.h)
 
   // The depth net's convolutions in bfloat16 on the CPU (nb_infer --depth-precision): ~25 % faster where the
   // CPU has native bfloat16, depth within ~0.4 % (docs/results/refinement.md).
@@ -30,6 +26,10 @@ struct ExportedModels {
 
   PoseFunction pose_function();    // [B, 3N, H, W] -> [B, N(N-1), 6]
   DepthFunction depth_function();  // [B, 3, H, W] -> metres [B, 1, H, W], float32
+  // One forward of each net the run uses on a batch of the size it runs at, in its precision: the first call
+  // builds the kernels (oneDNN's, TorchScript's specialisations, ~0.4 s for the depth net in bfloat16), which
+  // then belongs to the model load and not to the first frames. Returns the seconds it took.
+  double warm_up(bool depth_net, const c10::Device& device);
 };
 
 // Loads <dir>/pose_net.pt and <dir>/depth_net.pt and runs each once on a zero input of its declared size. A

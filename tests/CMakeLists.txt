@@ -41,17 +41,20 @@ if(NB_WITH_TORCH)
   nb_test_group(infer LIBS nb_infer_lib SOURCES
     test_crossed_windows.cpp test_nb_infer_app.cpp test_online_backend.cpp test_window_graph.cpp)
   target_compile_definitions(nb_tests_infer PRIVATE NB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  foreach(group torch dist infer)
+    nb_torch_pch(nb_tests_${group})
+  endforeach()
 endif()
 
 # Bad input fed to the built apps (message and exit code) and seeded fuzzing of the readers; the apps
 # are dependencies so that the tests never run stale binaries. nb_infer / nb_train only with torch.
-set(badinput_sources fixtures.cpp test_eval_inputs.cpp test_fuzz_parsers.cpp test_place_inputs.cpp
+set(badinput_sources fixtures.cpp fuzz.cpp test_eval_inputs.cpp test_fuzz_parsers.cpp test_place_inputs.cpp
   test_posegraph_inputs.cpp test_train_synth_inputs.cpp)
 set(badinput_libs nb_posegraph nb_place)
 set(badinput_apps nb_eval nb_plot_log nb_posegraph_app nb_vocab nb_loops nb_synth nb_prepare)
 if(NB_WITH_TORCH)
-  list(APPEND badinput_sources test_infer_inputs.cpp)
-  list(APPEND badinput_libs nb_torch)
+  list(APPEND badinput_sources test_fuzz_export.cpp test_infer_inputs.cpp)
+  list(APPEND badinput_libs nb_infer_lib)
   list(APPEND badinput_apps nb_infer nb_train)
 endif()
 nb_test_group(badinput LIBS ${badinput_libs} SOURCES ${badinput_sources})

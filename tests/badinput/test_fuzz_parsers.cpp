@@ -1,101 +1,24 @@
-// Seeded fuzzing of the readers of g2o graphs, KITTI trajectories, calib.txt and YAML configs: byte
-// flips, numbers replaced by nan/inf/1e300, truncation, duplicated and dropped lines. Every mutation
-// must either raise nb::Error or give a result that is finite, and so must what is computed from it (the
-// graph's chi2 and optimisation, the trajectory's metrics, the calibration's baseline). A crash ends the
-// test binary; the input that caused it is the file named last in the test's folder.
-#include <cctype>
+// Seeded fuzzing (badinput/fuzz.h) of the readers of g2o graphs, KITTI trajectories, calib.txt, YAML configs
+// and edge_sigmas.json: every mutation must either raise nb::Error or give a result that is finite, and so
+// must what is computed from it (the graph's chi2 and optimisation, the trajectory's metrics, the
+// calibration's baseline, the edges' information).
 #include <cmath>
-#include <cstring>
-#include <functional>
-#include <iostream>
-#include <random>
 
 #include "backend/pose_graph/g2o_io.h"
 #include "backend/pose_graph/optimiser.h"
 #include "backend/pose_graph/optimiser_config.h"
 #include "backend/pose_graph/relative_pose_error.h"
 #include "badinput/fixtures.h"
+#include "badinput/fuzz.h"
 #include "nb/config/config_reader.h"
 #include "nb/data/kitti_calib.h"
+#include "nb/eval/edge_sigmas.h"
 #include "nb/eval/odometry_metrics.h"
 #include "nb/io/pose_io.h"
 #include "support/test_data.h"
 
 namespace nb::test {
 namespace {
-
-constexpr int kMutations = 300;  // per format
-
-// One random edit of `text`.
-std::string mutate(std::string text, std::mt19937& rng) {
-  const auto pick = [&](size_t n) { return std::uniform_int_distribution<size_t>(0, n - 1)(rng); };
-  if (text.empty()) return text;
-  switch (pick(5)) {
-    case 0:  // a byte set to any value
-      text[pick(text.size())] = static_cast<char>(pick(256));
-      break;
-    case 1: {  // a number replaced by a non-finite or absurd one
-      std::vector<std::pair<size_t, size_t>> numbers;
-      for (size_t i = 0; i < text.size();) {
-        if (std::isdigit(static_cast<unsigned char>(text[i]))) {
-          size_t j = i;
-          while (j < text.size() && (std::isdigit(static_cast<unsigned char>(text[j])) || std::strchr(".eE+-", text[j]))) ++j;
-          numbers.emplace_back(i, j - i);
-          i = j;
-        } else {
-          ++i;
-        }
-      }
-      if (numbers.empty()) break;
-      static const char* const kValues[] = {"nan", "inf", "-inf", "1e300", "-1e300", "1e-300", "0", "-0", "1e12", "-1"};
-      const auto [at, length] = numbers[pick(numbers.size())];
-      text.replace(at, length, kValues[pick(std::size(kValues))]);
-      break;
-    }
-    case 2:  // truncated
-      text.resize(pick(text.size()));
-      break;
-    default: {  // a line duplicated (3) or dropped (4)
-      std::vector<size_t> starts{0};
-      for (size_t i = 0; i + 1 < text.size(); ++i)
-        if (text[i] == '\n') starts.push_back(i + 1);
-      const size_t k = pick(starts.size()), begin = starts[k];
-      const size_t end = k + 1 < starts.size() ? starts[k + 1] : text.size();
-      const std::string line = text.substr(begin, end - begin);
-      if (pick(2)) text.insert(end, line.back() == '\n' ? line : "\n" + line);
-      else text.erase(begin, end - begin);
-    }
-  }
-  return text;
-}
-
-// Feeds kMutations mutations of `valid` (1-3 edits each) to `parse`, which checks what it read. Only
-// nb::Error may escape it; returns how many inputs were accepted.
-int fuzz(const std::string& name, const std::string& valid, const std::function<void(const std::string&)>& parse) {
-  const std::string path = temp_dir("badinput_fuzz_" + name) + "/input";
-  write_text(path, valid);
-  parse(path);  // the unmutated input is accepted
-  std::mt19937 rng(2024);
-  int accepted = 0;
-  for (int i = 0; i < kMutations; ++i) {
-    std::string text = valid;
-    for (int e = std::uniform_int_distribution<int>(1, 3)(rng); e > 0; --e) text = mutate(text, rng);
-    write_text(path, text);
-    try {
-      parse(path);
-      ++accepted;
-    } catch (const Error&) {
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << typeid(e).name() << ": " << e.what();
-    }
-    if (::testing::Test::HasFailure()) {
-      ADD_FAILURE() << name << " mutation " << i << " failed on this input:\n" << text;
-      break;
-    }
-  }
-  std::cout << name << ": " << accepted << " of " << kMutations << " mutations accepted\n";
-  return accepted;
-}
 
 bool finite(const Pose& T) { return T.matrix().allFinite(); }
 
@@ -155,6 +78,25 @@ TEST(BadInputFuzz, YamlConfigs) {
     const posegraph::OptimiserOptions o = posegraph::read_optimiser_options(ConfigReader(root, path));
     for (const double v : {o.function_tolerance, o.robust_scale, o.anneal_factor, o.reject_chi2})
       ASSERT_TRUE(std::isfinite(v));
+  });
+  EXPECT_GT(accepted, 0);
+}
+
+TEST(BadInputFuzz, EdgeSigmas) {
+  const std::string dir = temp_dir("badinput_fuzz_sigmas_valid");
+  EdgeSigmas valid;
+  valid.local << 0.02, 0.01, 0.05, 0.001, 0.002, 0.001;
+  valid.loop << 0.2, 0.1, 0.3, 0.01, 0.02, 0.01;
+  valid.local_edges = 4000;
+  valid.loop_edges = 120;
+  valid.export_id = "20261222-1";
+  write_edge_sigmas(dir + "/edge_sigmas.json", valid);
+  const int accepted = fuzz("edge_sigmas", read_text(dir + "/edge_sigmas.json"), [](const std::string& path) {
+    const EdgeSigmas s = read_edge_sigmas(path);
+    for (const Mat6& info : {s.local_information(), s.loop_information()}) {
+      ASSERT_TRUE(info.allFinite());
+      ASSERT_GT(info.diagonal().minCoeff(), 0.0);  // every axis holds some information
+    }
   });
   EXPECT_GT(accepted, 0);
 }
