@@ -10,7 +10,9 @@
 
 namespace nb {
 
-std::string best_checkpoint_dir(const std::string& out_dir) { return (std::filesystem::path(out_dir) / "best").string(); }
+std::string best_checkpoint_dir(const std::string& out_dir) {
+  return (std::filesystem::path(out_dir) / "best").string();
+}
 
 void remove_earlier_best(const std::string& out_dir) {
   const std::string dir = best_checkpoint_dir(out_dir);
@@ -34,7 +36,8 @@ void CheckpointSelection::restore(long long resumed_step) {
     return replaced("was chosen on '" + kept.selection_sequences + "', this run selects on '" + names() + "'");
   if (!std::isfinite(kept.selection_t_err_pct)) return replaced("has no finite selection figure");
   if (kept.step > resumed_step)
-    return replaced("is of step " + std::to_string(kept.step) + ", after the resumed step " + std::to_string(resumed_step));
+    return replaced("is of step " + std::to_string(kept.step) + ", after the resumed step " +
+                    std::to_string(resumed_step));
   best_step_ = kept.step;
   best_score_ = kept.selection_t_err_pct;
 }
@@ -50,9 +53,10 @@ void CheckpointSelection::check_route(const KittiSequence& seq, size_t max_frame
 double CheckpointSelection::score(const std::vector<SequenceValidation>& validation) const {
   double sum = 0;
   for (const auto& name : sequences_) {
-    const auto it = std::find_if(validation.begin(), validation.end(), [&](const auto& v) { return v.sequence == name; });
+    const auto it =
+        std::find_if(validation.begin(), validation.end(), [&](const auto& v) { return v.sequence == name; });
     if (it == validation.end()) fail("checkpoint selection: sequence ", name, " was not validated");
-    sum += it->raw.t_err_pct;
+    sum += it->none.t_err_pct;
   }
   return sum / static_cast<double>(sequences_.size());
 }

@@ -10,13 +10,14 @@
 #include <cmath>
 #include <csignal>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 
+#include "nb/app/progress_bar.h"
 #include "nb/base/error.h"
 #include "nb/base/seconds_since.h"
 #include "nb/io/atomic_file.h"
@@ -31,7 +32,6 @@
 #include "train/checkpoint_selection.h"
 #include "train/communicator.h"
 #include "train/gradient_buckets.h"
-#include "nb/app/progress_bar.h"
 #include "train/validation.h"
 
 namespace nb {
@@ -44,7 +44,9 @@ extern "C" void on_stop_signal(int signal) { g_stop_signal = signal; }
 // the previous handlers come back on every exit path.
 class StopSignals {
  public:
-  StopSignals() : int_(std::signal(SIGINT, on_stop_signal)), term_(std::signal(SIGTERM, on_stop_signal)) { g_stop_signal = 0; }
+  StopSignals() : int_(std::signal(SIGINT, on_stop_signal)), term_(std::signal(SIGTERM, on_stop_signal)) {
+    g_stop_signal = 0;
+  }
   ~StopSignals() {
     std::signal(SIGINT, int_);
     std::signal(SIGTERM, term_);
@@ -83,14 +85,14 @@ nlohmann::ordered_json validation_json(long long step, size_t epoch, const Seque
           {"epoch", epoch},
           {"sequence", v.sequence},
           {"refined", v.refined},
-          {"frames", v.raw.frames},
-          {"t_err_pct", v.raw.t_err_pct},
-          {"r_err_deg_per_100m", v.raw.r_err_deg_per_100m},
-          {"ate_m", v.raw.ate_m},
-          {"t_err_7dof_pct", v.sim3.t_err_pct},
-          {"r_err_7dof_deg_per_100m", v.sim3.r_err_deg_per_100m},
-          {"ate_7dof_m", v.sim3.ate_m},
-          {"scale_7dof", v.sim3.scale},
+          {"frames", v.none.frames},
+          {"t_err_pct", v.none.t_err_pct},
+          {"r_err_deg_per_100m", v.none.r_err_deg_per_100m},
+          {"ate_m", v.none.ate_m},
+          {"t_err_7dof_pct", v.seven_dof.t_err_pct},
+          {"r_err_7dof_deg_per_100m", v.seven_dof.r_err_deg_per_100m},
+          {"ate_7dof_m", v.seven_dof.ate_m},
+          {"scale_7dof", v.seven_dof.scale},
           {"zero_motion_t_err_pct", v.zero_motion.t_err_pct},
           {"constant_velocity_t_err_pct", v.constant_velocity.t_err_pct},
           {"zero_motion_ate_m", v.zero_motion.ate_m},
@@ -142,8 +144,9 @@ void print_validation(const SequenceValidation& v) {
   std::snprintf(buf, sizeof buf,
                 "val %s (%zu frames%s): t_err %.2f%% r_err %.2f deg/100m ATE %.2f m | 7-DoF: t_err %.2f%% ATE %.2f m "
                 "scale %.3f | zero-motion t_err %.2f%%, const-velocity t_err %.2f%%",
-                v.sequence.c_str(), v.raw.frames, v.refined ? ", refined" : "", v.raw.t_err_pct, v.raw.r_err_deg_per_100m, v.raw.ate_m,
-                v.sim3.t_err_pct, v.sim3.ate_m, v.sim3.scale, v.zero_motion.t_err_pct, v.constant_velocity.t_err_pct);
+                v.sequence.c_str(), v.none.frames, v.refined ? ", refined" : "", v.none.t_err_pct,
+                v.none.r_err_deg_per_100m, v.none.ate_m, v.seven_dof.t_err_pct, v.seven_dof.ate_m, v.seven_dof.scale,
+                v.zero_motion.t_err_pct, v.constant_velocity.t_err_pct);
   std::cerr << buf << '\n';
   std::snprintf(buf, sizeof buf,
                 "val %s motion per frame, predicted vs true: forward slope %.2f corr %.2f mean ratio %.2f | "
@@ -227,7 +230,9 @@ struct Model {
   std::optional<WeightAverage> average;  // optim.ema_decay > 0, on the rank that validates and saves
 
   Model(const TrainConfig& c, const c10::Device& device, bool resume, bool lead)
-      : depth(c.depth), pose(c.pose), optimiser(param_groups(depth, pose, device), torch::optim::AdamOptions(c.lr).betas({c.beta1, c.beta2})) {
+      : depth(c.depth),
+        pose(c.pose),
+        optimiser(param_groups(depth, pose, device), torch::optim::AdamOptions(c.lr).betas({c.beta1, c.beta2})) {
     if (lead && c.ema_decay > 0) average.emplace(depth, pose, device, c.ema_decay);
     if (resume) state = load_checkpoint(c.out_dir, depth, pose, optimiser, average ? &*average : nullptr);
   }
@@ -250,7 +255,8 @@ struct Model {
     for (const auto& t : pose->buffers()) b.push_back(t);
     return b;
   }
-  static std::vector<torch::optim::OptimizerParamGroup> param_groups(DepthNet& depth, PoseNet& pose, const c10::Device& device) {
+  static std::vector<torch::optim::OptimizerParamGroup> param_groups(DepthNet& depth, PoseNet& pose,
+                                                                     const c10::Device& device) {
     depth->to(device);
     pose->to(device);
     return optimiser_groups(depth, pose);
@@ -305,7 +311,8 @@ StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch, c
   const auto poses = m.pose->forward(input.view({B, N * 3, H, W}));
   WindowLossOptions loss_options = c.loss;
   loss_options.temporal_level = scheduled_temporal_level(c, m.state.step, total);
-  if (!temporal_started(c, m.state.step, total)) loss_options.temporal = loss_options.cycle = 0;  // the pose net gets no gradient
+  if (!temporal_started(c, m.state.step, total))
+    loss_options.temporal = loss_options.cycle = 0;  // the pose net gets no gradient
   WindowLoss loss = window_loss(data, disps, poses, loss_options);
   if (c.distill > 0 && temporal_started(c, m.state.step, total)) {
     const auto depth = disp_to_depth(disps[0].detach(), c.loss.min_depth, c.loss.max_depth).view({B, N, 1, H, W});
@@ -418,18 +425,20 @@ std::pair<double, bool> rank0_value_differs(Communicator& comm, double value, co
 // buckets onto the parameters.
 void start_data_parallel(DataParallel& dp, Model& m, size_t windows) {
   auto& comm = *dp.comm;
-  const auto [windows0, data_differs] = rank0_value_differs(comm, static_cast<double>(windows), "the start-up dataset check");
+  const auto [windows0, data_differs] =
+      rank0_value_differs(comm, static_cast<double>(windows), "the start-up dataset check");
   if (data_differs)
-    fail("the ranks read different training data (rank ", comm.rank(), ": ", windows, " windows, rank 0: ",
-         static_cast<size_t>(windows0), "): every rank needs the same sequences under data.root");
+    fail("the ranks read different training data (rank ", comm.rank(), ": ", windows,
+         " windows, rank 0: ", static_cast<size_t>(windows0), "): every rank needs the same sequences under data.root");
   auto params = m.parameters();
   auto all = params;
   for (const auto& b : m.buffers()) all.push_back(b);
   comm.broadcast(all, "the start-up parameter broadcast");
-  const auto [step0, step_differs] = rank0_value_differs(comm, static_cast<double>(m.state.step), "the start-up step check");
+  const auto [step0, step_differs] =
+      rank0_value_differs(comm, static_cast<double>(m.state.step), "the start-up step check");
   if (step_differs)
-    fail("the ranks resumed at different steps (rank ", comm.rank(), ": ", m.state.step, ", rank 0: ",
-         static_cast<long long>(step0), "): every rank needs the same checkpoint (a shared out_dir)");
+    fail("the ranks resumed at different steps (rank ", comm.rank(), ": ", m.state.step,
+         ", rank 0: ", static_cast<long long>(step0), "): every rank needs the same checkpoint (a shared out_dir)");
   dp.buckets = std::make_unique<GradientBuckets>(params, comm);
 }
 
@@ -451,8 +460,9 @@ void print_start(const TrainConfig& c, const Model& m, const DataParallel& dp, c
                  const std::string& who) {
   const int world = dp.comm ? dp.comm->world_size() : 1;
   std::cerr << who << "device " << describe_device(device) << (dp.comm ? ", " + dp.comm->backend() : "") << ", "
-            << loader.shard_size() << " training windows" << (dp.comm ? " (its shard of " + std::to_string(windows) + ")" : "")
-            << ", " << per_epoch << " steps/epoch, " << total << " steps" << (resume ? ", resuming at step " : "")
+            << loader.shard_size() << " training windows"
+            << (dp.comm ? " (its shard of " + std::to_string(windows) + ")" : "") << ", " << per_epoch
+            << " steps/epoch, " << total << " steps" << (resume ? ", resuming at step " : "")
             << (resume ? std::to_string(m.state.step) : std::string()) << "\n";
   if (dp.comm && dp.comm->rank() != 0) return;
   const auto [rss0, peak0] = process_memory_mib();
@@ -464,7 +474,8 @@ void print_start(const TrainConfig& c, const Model& m, const DataParallel& dp, c
                               std::to_string(world) + " ranks, " + std::to_string(dp.buckets->bucket_count()) +
                               " gradient buckets"
                         : std::string())
-            << (m.average ? "; validated, kept and saved: the weight average (optim.ema_decay " + std::to_string(c.ema_decay) + ")"
+            << (m.average ? "; validated, kept and saved: the weight average (optim.ema_decay " +
+                                std::to_string(c.ema_decay) + ")"
                           : std::string())
             << "\n";
 }
@@ -491,13 +502,22 @@ class RunOutputs {
  public:
   RunOutputs(const TrainConfig& c, const YAML::Node& resolved, Model& m, DataParallel& dp, const c10::Device& device,
              bool lead, bool resume, std::vector<std::unique_ptr<KittiSequence>> val_seqs)
-      : c_(c), resolved_(resolved), m_(m), dp_(dp), device_(device), lead_(lead), val_seqs_(std::move(val_seqs)),
-        earlier_best_(lead && !resume), saved_step_(resume ? m.state.step : -1) {
+      : c_(c),
+        resolved_(resolved),
+        m_(m),
+        dp_(dp),
+        device_(device),
+        lead_(lead),
+        val_seqs_(std::move(val_seqs)),
+        earlier_best_(lead && !resume),
+        saved_step_(resume ? m.state.step : -1) {
     if (!lead) return;
     const std::string log_path = (std::filesystem::path(c.out_dir) / "log.jsonl").string();
     create_output_dir(c.out_dir);
     lock_.emplace(c.out_dir);
-    const auto in_out_dir = [&](const char* file) { return NamedPath{"out_dir", (std::filesystem::path(c.out_dir) / file).string()}; };
+    const auto in_out_dir = [&](const char* file) {
+      return NamedPath{"out_dir", (std::filesystem::path(c.out_dir) / file).string()};
+    };
     refuse_linked_outputs({in_out_dir("checkpoint.pt"), in_out_dir("config.yaml"), in_out_dir("log.jsonl")});
     refuse_links_below(best_checkpoint_dir(c.out_dir), "out_dir");
     remove_stale_temporaries(c.out_dir);
@@ -516,7 +536,8 @@ class RunOutputs {
     if (!lead_ || saved_step_ == m_.state.step) return;
     if (earlier_best_) remove_earlier_best(c_.out_dir);
     earlier_best_ = false;
-    save_checkpoint(c_.out_dir, m_.depth, m_.pose, m_.optimiser, m_.state, resolved_, m_.average ? &*m_.average : nullptr);
+    save_checkpoint(c_.out_dir, m_.depth, m_.pose, m_.optimiser, m_.state, resolved_,
+                    m_.average ? &*m_.average : nullptr);
     saved_step_ = m_.state.step;
   }
 
@@ -550,14 +571,21 @@ class RunOutputs {
       kept.selection_t_err_pct = score;
       kept.selection_sequences = selection_->names();
       create_output_dir(selection_->dir());
-      save_checkpoint(selection_->dir(), m_.depth, m_.pose, m_.optimiser, kept, resolved_, m_.average ? &*m_.average : nullptr);
+      save_checkpoint(selection_->dir(), m_.depth, m_.pose, m_.optimiser, kept, resolved_,
+                      m_.average ? &*m_.average : nullptr);
     }
     char line[256];
     std::snprintf(line, sizeof line, "select: mean t_err %.2f%% on %s; kept: step %lld (%.2f%%)%s", score,
-                  selection_->names().c_str(), selection_->best_step(), selection_->best_score(), best ? ", this one" : "");
+                  selection_->names().c_str(), selection_->best_step(), selection_->best_score(),
+                  best ? ", this one" : "");
     std::cerr << line << '\n';
-    log_->line({{"type", "select"}, {"step", m_.state.step}, {"epoch", epoch}, {"sequences", selection_->names()},
-                {"t_err_pct", score}, {"best_step", selection_->best_step()}, {"best_t_err_pct", selection_->best_score()}});
+    log_->line({{"type", "select"},
+                {"step", m_.state.step},
+                {"epoch", epoch},
+                {"sequences", selection_->names()},
+                {"t_err_pct", score},
+                {"best_step", selection_->best_step()},
+                {"best_t_err_pct", selection_->best_score()}});
   }
 
   const TrainConfig& c_;
@@ -611,7 +639,8 @@ LoopEnd run_steps(const TrainConfig& c, Model& m, WindowLoader& loader, DataPara
         result.losses.push_back(means.at("loss"));
         if (bar) {
           bar->update(state.step, means);
-          outputs.log_line(train_json(state.step, epoch, step.lr, step.lr * c.pose_lr_scale, means, bar->rate_per_second(), minutes()));
+          outputs.log_line(train_json(state.step, epoch, step.lr, step.lr * c.pose_lr_scale, means,
+                                      bar->rate_per_second(), minutes()));
         }
       }
       if (c.validate_every > 0 && state.step % c.validate_every == 0 && validating) {
@@ -619,7 +648,8 @@ LoopEnd run_steps(const TrainConfig& c, Model& m, WindowLoader& loader, DataPara
         outputs.validate(epoch, result);
         end.validated_last = true;
       }
-      if (state.step % c.checkpoint_every == 0) outputs.save();  // after the validation: a kill during it loses no candidate
+      if (state.step % c.checkpoint_every == 0)
+        outputs.save();  // after the validation: a kill during it loses no candidate
       end.stopping = any_rank(dp.comm.get(), stop.received() != 0, "the stop-signal check");
       if (end.stopping) break;
       if (any_rank(dp.comm.get(), c.max_minutes > 0 && minutes() >= c.max_minutes, "the time-budget check")) {
@@ -641,12 +671,17 @@ LoopEnd run_steps(const TrainConfig& c, Model& m, WindowLoader& loader, DataPara
 void print_end(const std::string& who, int signal, bool budget_spent, const TrainConfig& c, const Model& m,
                const DataParallel& dp, const std::optional<CheckpointSelection>& selection, double minutes, bool lead) {
   const auto [rss, peak] = process_memory_mib();
-  std::cerr << who << (signal == SIGTERM ? "terminated" : signal ? "interrupted" : budget_spent ? "time budget spent" : "done")
+  std::cerr << who
+            << (signal == SIGTERM ? "terminated"
+                : signal          ? "interrupted"
+                : budget_spent    ? "time budget spent"
+                                  : "done")
             << " at step " << m.state.step << " after " << minutes << " min"
             << (lead ? "; checkpoint " + checkpoint_path(c.out_dir) : std::string())
-            << (selection && selection->best_step() >= 0 ? "; kept (best on " + selection->names() + "): " +
-                    checkpoint_path(selection->dir()) + ", step " + std::to_string(selection->best_step())
-                                                         : std::string())
+            << (selection && selection->best_step() >= 0
+                    ? "; kept (best on " + selection->names() + "): " + checkpoint_path(selection->dir()) + ", step " +
+                          std::to_string(selection->best_step())
+                    : std::string())
             << "; peak memory " << peak << " MiB"
             << (dp.comm ? "; parameter checksum " + parameter_checksum(m) : std::string()) << "\n";
 }
@@ -662,7 +697,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   DataParallel dp;
   if (dist.enabled()) dp.comm = Communicator::connect(dist, device, config_fingerprint(resolved));
   const int rank = dp.comm ? dp.comm->rank() : 0, world = dp.comm ? dp.comm->world_size() : 1;
-  const bool lead = rank == 0;  // checkpoints, logs and validation come from rank 0 only
+  const bool lead = rank == 0;                          // checkpoints, logs and validation come from rank 0 only
   if (resume) check_resume(c.out_dir, resolved, lead);  // a changed net is refused before anything is written
 
   WindowDatasetOptions data = c.data;
@@ -680,20 +715,21 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   Model m(c, device, resume, lead);
   if (dp.comm) start_data_parallel(dp, m, dataset.size());
   RunOutputs outputs(c, resolved, m, dp, device, lead, resume, std::move(val_seqs));
-  const std::string who = dp.comm ? "nb_train: rank " + std::to_string(rank) + " of " + std::to_string(world) + ": " : "nb_train: ";
+  const std::string who =
+      dp.comm ? "nb_train: rank " + std::to_string(rank) + " of " + std::to_string(world) + ": " : "nb_train: ";
   print_start(c, m, dp, loader, dataset.size(), device, per_epoch, total, resume, who);
 
   const StopSignals stop;
   const auto start_time = std::chrono::steady_clock::now();
-  const std::function<double()> minutes = [&] {
-    return seconds_since(start_time) / 60.0;
-  };
+  const std::function<double()> minutes = [&] { return seconds_since(start_time) / 60.0; };
   std::optional<ProgressBar> bar;
   if (lead) bar.emplace("train", total, m.state.step);
   TrainResult result;
-  const LoopEnd end = run_steps(c, m, loader, dp, outputs, device, per_epoch, total, validating, result, stop, minutes, bar);
+  const LoopEnd end =
+      run_steps(c, m, loader, dp, outputs, device, per_epoch, total, validating, result, stop, minutes, bar);
   outputs.save();
-  if (!end.validated_last && !end.stopping && validating) outputs.validate(static_cast<size_t>(m.state.step / per_epoch), result);
+  if (!end.validated_last && !end.stopping && validating)
+    outputs.validate(static_cast<size_t>(m.state.step / per_epoch), result);
   // A rank stopped by a peer's signal reports SIGTERM: it was told to stop.
   const int signal = end.stopping ? (stop.received() ? stop.received() : SIGTERM) : 0;
   print_end(who, signal, end.budget_spent, c, m, dp, outputs.selection(), minutes(), lead);

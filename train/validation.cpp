@@ -25,7 +25,8 @@ size_t frames_scored(const KittiSequence& seq, const ValidationInput& in) {
 
 void check_validation_sequence(const KittiSequence& seq, const ValidationInput& in) {
   if (!seq.has_poses())
-    fail("sequence ", seq.dir(), ": no ground truth (poses/", seq.name(), ".txt beside sequences/); validating it needs "
+    fail("sequence ", seq.dir(), ": no ground truth (poses/", seq.name(),
+         ".txt beside sequences/); validating it needs "
          "it (data.val_sequences / data.select_sequences)");
   for (size_t t = 0; t < frames_scored(seq, in); ++t) {
     const std::string image = seq.image_path(in.left_camera, t);
@@ -37,13 +38,15 @@ void check_validation_sequence(const KittiSequence& seq, const ValidationInput& 
 PoseFunction nets_pose_function(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, int camera, int width,
                                 int height, const WindowLossOptions& loss, const PoseRefinementOptions& refine) {
   const auto& o = depth->options();
-  return refined_pose_function(
-      [pose](const torch::Tensor& x) mutable { return pose->forward(x); },
-      [depth, o](const torch::Tensor& x) mutable { return disp_to_depth(depth->forward(x)[0], o.min_depth, o.max_depth); },
-      intrinsics_tensor(seq.camera(camera, width, height).K()), loss, refine);
+  return refined_pose_function([pose](const torch::Tensor& x) mutable { return pose->forward(x); },
+                               [depth, o](const torch::Tensor& x) mutable {
+                                 return disp_to_depth(depth->forward(x)[0], o.min_depth, o.max_depth);
+                               },
+                               intrinsics_tensor(seq.camera(camera, width, height).K()), loss, refine);
 }
 
-std::vector<Pose> pose_net_trajectory(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, const ValidationInput& in) {
+std::vector<Pose> pose_net_trajectory(DepthNet& depth, PoseNet& pose, const KittiSequence& seq,
+                                      const ValidationInput& in) {
   const size_t n = frames_scored(seq, in);
   if (n < static_cast<size_t>(in.window))
     fail("sequence ", seq.name(), " has ", n, " frames, fewer than one window of ", in.window);
@@ -84,7 +87,8 @@ DepthErrors depth_errors(DepthNet& depth, const KittiSequence& seq, const Valida
     if (!seq.has_depth(in.left_camera, t)) continue;
     const cv::Mat gt_m = seq.depth(in.left_camera, t);  // CV_32F metres, 0 = none
     const auto gt = torch::from_blob(gt_m.data, {gt_m.rows, gt_m.cols}, torch::kFloat32).clone();
-    const auto img = image_to_tensor(seq.image(in.left_camera, t, true, in.width, in.height)).unsqueeze(0).to(in.device);
+    const auto img =
+        image_to_tensor(seq.image(in.left_camera, t, true, in.width, in.height)).unsqueeze(0).to(in.device);
     const auto disp = depth->forward(img)[0];
     const auto pred_small = disp_to_depth(disp, o.min_depth, o.max_depth);
     const auto pred = F::interpolate(pred_small, F::InterpolateFuncOptions()
@@ -112,9 +116,11 @@ DepthErrors depth_errors(DepthNet& depth, const KittiSequence& seq, const Valida
   return out;
 }
 
-SequenceValidation validate_sequence(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, const ValidationInput& in) {
-  if (!seq.has_poses()) fail("validation sequence ", seq.name(), " has no ground-truth poses (",
-                             kitti_pose_path("<root>", seq.name()), ")");
+SequenceValidation validate_sequence(DepthNet& depth, PoseNet& pose, const KittiSequence& seq,
+                                     const ValidationInput& in) {
+  if (!seq.has_poses())
+    fail("validation sequence ", seq.name(), " has no ground-truth poses (", kitti_pose_path("<root>", seq.name()),
+         ")");
   SequenceValidation v;
   v.sequence = seq.name();
   v.refined = in.refine.enabled();
@@ -122,10 +128,10 @@ SequenceValidation validate_sequence(DepthNet& depth, PoseNet& pose, const Kitti
   // The ground truth relative to its first frame, as the estimate starts at identity.
   const std::vector<Pose> gt =
       se3::relative_to_first({seq.poses().begin(), seq.poses().begin() + static_cast<std::ptrdiff_t>(est.size())});
-  v.raw = evaluate_odometry(gt, est);
-  MetricOptions sim3;
-  sim3.align = Alignment::seven_dof;
-  v.sim3 = evaluate_odometry(gt, est, sim3);
+  v.none = evaluate_odometry(gt, est);
+  MetricOptions seven_dof;
+  seven_dof.align = Alignment::seven_dof;
+  v.seven_dof = evaluate_odometry(gt, est, seven_dof);
   v.zero_motion = evaluate_odometry(gt, zero_motion_trajectory(gt.size()));
   v.constant_velocity = evaluate_odometry(gt, constant_velocity_trajectory(gt));
   v.depth = depth_errors(depth, seq, in);

@@ -10,16 +10,16 @@
 #include "nb/data/kitti_sequence.h"
 #include "nb/eval/motion_probe.h"
 #include "nb/eval/odometry_metrics.h"
-#include "nb/refine/pose_refinement.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
+#include "nb/refine/pose_refinement.h"
 
 namespace nb {
 
 struct ValidationInput {
   int width = 416, height = 128, window = 3, left_camera = 2;
-  int max_frames = 0;         // 0 = all frames
-  int depth_frames = 20;      // frames spread over the sequence for the depth error (0 = off)
+  int max_frames = 0;     // 0 = all frames
+  int depth_frames = 20;  // frames spread over the sequence for the depth error (0 = off)
   c10::Device device = c10::Device(c10::kCPU);
   PoseRefinementOptions refine;  // off: the pose net's own edges
   WindowLossOptions loss;        // the photometric term the refinement minimises
@@ -37,12 +37,12 @@ struct DepthErrors {
 
 struct SequenceValidation {
   std::string sequence;
-  bool refined = false;                      // the pose net's edges refined (ValidationInput::refine)
-  OdometryMetrics raw, sim3;                 // no alignment (metric), and 7-DoF aligned
+  bool refined = false;                            // the pose net's edges refined (ValidationInput::refine)
+  OdometryMetrics none, seven_dof;                 // no alignment (metric), and 7-DoF aligned
   OdometryMetrics zero_motion, constant_velocity;  // baselines, no alignment
   DepthErrors depth;
-  MotionProbe motion;                        // predicted vs true forward motion and yaw per frame
-  std::vector<Pose> trajectory;              // the pose net's T_world_cam, first frame = identity
+  MotionProbe motion;            // predicted vs true forward motion and yaw per frame
+  std::vector<Pose> trajectory;  // the pose net's T_world_cam, first frame = identity
 };
 
 // The training module's nets as the pose function nb_infer runs from their export: the pose net, refined
@@ -53,13 +53,15 @@ PoseFunction nets_pose_function(DepthNet& depth, PoseNet& pose, const KittiSeque
 
 // Trajectory T_world_cam (first frame = identity) from the pose net over frames 0..n-1, n = frames scored;
 // with in.refine on, its edges refined under the depth net's depth first.
-std::vector<Pose> pose_net_trajectory(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, const ValidationInput& in);
+std::vector<Pose> pose_net_trajectory(DepthNet& depth, PoseNet& pose, const KittiSequence& seq,
+                                      const ValidationInput& in);
 // Every frame at rest (identity).
 std::vector<Pose> zero_motion_trajectory(size_t frames);
 // Every step the mean ground-truth motion of the sequence (se(3) mean): knows the true average speed.
 std::vector<Pose> constant_velocity_trajectory(const std::vector<Pose>& gt);
 DepthErrors depth_errors(DepthNet& depth, const KittiSequence& seq, const ValidationInput& in);
 // Scores one sequence (needs ground-truth poses: nb::Error otherwise). Sets the nets to eval mode and back.
-SequenceValidation validate_sequence(DepthNet& depth, PoseNet& pose, const KittiSequence& seq, const ValidationInput& in);
+SequenceValidation validate_sequence(DepthNet& depth, PoseNet& pose, const KittiSequence& seq,
+                                     const ValidationInput& in);
 
 }  // namespace nb

@@ -28,8 +28,10 @@ std::vector<Pose> chain_window_odometry(const std::vector<WindowEdge>& edges, in
   if (window < 2 || edges.empty() || edges.size() % per_window != 0)
     fail("window edges do not form whole windows of ", window, " frames");
   std::vector<Pose> traj{Pose::Identity()};
-  // Edge (p, 0) is index p (N - 1) in pose_edges order: T_t_{t+p}, points of t+p into t.
-  const auto edge_p0 = [&](size_t first, int p) { return edges[first + static_cast<size_t>(p) * (window - 1)].T_to_from; };
+  // Edge (p, 0): T_t_{t+p}, points of t+p into t.
+  const auto edge_p0 = [&](size_t first, int p) {
+    return edges[first + static_cast<size_t>(pose_edge_index(p, 0, window))].T_to_from;
+  };
   for (size_t first = 0; first < edges.size(); first += per_window) traj.push_back(traj.back() * edge_p0(first, 1));
   const size_t last = edges.size() - per_window;
   const Pose T_world_t0 = traj[traj.size() - 2];

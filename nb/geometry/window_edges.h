@@ -11,11 +11,13 @@ namespace nb {
 // The ordered pairs (from, to) of a window of n frames, in the pose net's output order: from = 0..n-1,
 // then to = 0..n-1 skipping to == from (for n = 3: 01, 02, 10, 12, 20, 21).
 std::vector<std::pair<int, int>> pose_edges(int n);
+// The index of edge (from, to) in pose_edges(n) order: from (n - 1) + to, less one where to > from.
+inline int pose_edge_index(int from, int to, int n) { return from * (n - 1) + (to < from ? to : to - 1); }
 
 struct WindowEdge {
-  int window = 0;          // first frame of the window
-  int from = 0, to = 0;    // frame indices (not window positions)
-  Pose T_to_from;          // points of frame `from` into frame `to`
+  int window = 0;        // first frame of the window
+  int from = 0, to = 0;  // frame indices (not window positions)
+  Pose T_to_from;        // points of frame `from` into frame `to`
 };
 
 // The paper's two crossed windows of a loop between frames a and b (frame indices in the net's view order):

@@ -2,13 +2,15 @@
 
 #include <vector>
 
+#include "nb/geometry/window_edges.h"
+
 namespace nb {
 namespace {
 
 // Each term's edges in the order they are applied: (i, j), (j, i) for every pair i < j, then
 // (i, j), (j, k), (k, i) for every 3-cycle; edge (i, j) at its index in pose_edges(n) order.
 std::vector<std::vector<int64_t>> cycles(int n) {
-  const auto edge = [n](int i, int j) { return static_cast<int64_t>(i * (n - 1) + (j < i ? j : j - 1)); };
+  const auto edge = [n](int i, int j) { return static_cast<int64_t>(pose_edge_index(i, j, n)); };
   std::vector<std::vector<int64_t>> out;
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j) out.push_back({edge(i, j), edge(j, i)});
@@ -41,8 +43,8 @@ torch::Tensor cycle_consistency_loss(const torch::Tensor& T, int n, CycleForm fo
     for (size_t k = 1; k < c.size(); ++k) sum = sum + edge_length.select(1, c[k]);
     lengths.push_back(sum / static_cast<double>(c.size()));
   }
-  const auto rotation = error.slice(3, 0, 3).sum({2, 3});                           // [B, terms]
-  const auto translation = error.select(3, 3).sum(2) / torch::stack(lengths, 1);   // [B, terms]
+  const auto rotation = error.slice(3, 0, 3).sum({2, 3});                         // [B, terms]
+  const auto translation = error.select(3, 3).sum(2) / torch::stack(lengths, 1);  // [B, terms]
   return (rotation + translation).mean() / 12.0;
 }
 

@@ -8,6 +8,7 @@
 #include "nb/geometry/quaternion.h"
 #include "nb/geometry/se3.h"
 #include "nb/geometry/so3.h"
+#include "nb/geometry/window_edges.h"
 #include "support/numerical_jacobian.h"
 
 namespace {
@@ -20,8 +21,8 @@ Vector3d random_axis(std::mt19937& rng) {
 }
 
 // Angles that exercise the small-angle series, generic angles, and the near-pi branch.
-const double kAngles[] = {0.0, 1e-12, 1e-8, 1e-6, 1e-4, 1e-2, 0.5, 1.0, 2.0, 3.0, M_PI - 1e-2,
-                          M_PI - 1e-4, M_PI - 1e-6, M_PI - 1e-9, M_PI};
+const double kAngles[] = {0.0, 1e-12, 1e-8,        1e-6,        1e-4,        1e-2,        0.5, 1.0,
+                          2.0, 3.0,   M_PI - 1e-2, M_PI - 1e-4, M_PI - 1e-6, M_PI - 1e-9, M_PI};
 
 TEST(So3, ExpMatchesAngleAxis) {
   std::mt19937 rng(1);
@@ -117,6 +118,15 @@ TEST(Se3, PathLengthSumsTheCameraCentresSteps) {
   EXPECT_NEAR(nb::se3::path_length_m(T_world_cam, 3), 7.0, 1e-12);  // the first three poses: 3 + 4
   EXPECT_NEAR(nb::se3::path_length_m(T_world_cam, 99), 14.0, 1e-12);
   EXPECT_EQ(nb::se3::path_length_m({}), 0.0);
+}
+
+TEST(WindowEdges, TheEdgeIndexFindsEachEdgeOfTheNetsOrder) {
+  for (int n = 2; n <= 6; ++n) {
+    const auto edges = nb::pose_edges(n);
+    ASSERT_EQ(edges.size(), static_cast<size_t>(n * (n - 1)));
+    for (size_t k = 0; k < edges.size(); ++k)
+      EXPECT_EQ(nb::pose_edge_index(edges[k].first, edges[k].second, n), static_cast<int>(k)) << "n " << n;
+  }
 }
 
 TEST(Euler, ConventionIsRxRyRz) {

@@ -23,7 +23,7 @@ namespace {
 nb::SequenceValidation scored(const std::string& name, double t_err_pct) {
   nb::SequenceValidation v;
   v.sequence = name;
-  v.raw.t_err_pct = t_err_pct;
+  v.none.t_err_pct = t_err_pct;
   return v;
 }
 
@@ -33,7 +33,8 @@ std::map<long long, double> logged_t_err(const std::string& out_dir, const std::
   std::ifstream in(out_dir + "/log.jsonl");
   for (std::string line; std::getline(in, line);) {
     const auto j = nlohmann::json::parse(line);
-    if (j["type"] == "val" && j["sequence"] == sequence) t_err[j["step"].get<long long>()] = j["t_err_pct"].get<double>();
+    if (j["type"] == "val" && j["sequence"] == sequence)
+      t_err[j["step"].get<long long>()] = j["t_err_pct"].get<double>();
   }
   return t_err;
 }
@@ -70,7 +71,8 @@ TEST(CheckpointSelection, MeanOverTheSplitLowestKeptTiesKeepTheEarlierNamesSorte
   EXPECT_EQ(s.best_step(), -1);
   EXPECT_EQ(s.names(), "05,06");
   EXPECT_EQ(nb::CheckpointSelection({"05"}, dir, 200).names(), "05, first 200 frames");
-  EXPECT_DOUBLE_EQ(s.score({scored("10", 1.0), scored("05", 10.0), scored("06", 20.0)}), 15.0);  // 10 is not in the split
+  EXPECT_DOUBLE_EQ(s.score({scored("10", 1.0), scored("05", 10.0), scored("06", 20.0)}),
+                   15.0);  // 10 is not in the split
   EXPECT_THROW(s.score({scored("05", 10.0)}), nb::Error);
   EXPECT_TRUE(s.offer(100, 15.0));
   EXPECT_FALSE(s.offer(200, 15.0));
@@ -138,7 +140,7 @@ TEST(CheckpointSelection, KeptNetsAreTheBestValidationsThroughAResume) {
   again.out_dir = best;
   const auto v = nb::validate_checkpoint(again);
   ASSERT_EQ(v.size(), 1u);
-  EXPECT_NEAR(v[0].raw.t_err_pct, t_err.at(r.best_step), 1e-9 * t_err.at(r.best_step));
+  EXPECT_NEAR(v[0].none.t_err_pct, t_err.at(r.best_step), 1e-9 * t_err.at(r.best_step));
 
   // Resumed for two steps at 100x the lr, which makes the nets worse: the kept score is read back from
   // best/, so the validation at step 8 does not replace it and best/ still holds the nets of before.
@@ -152,7 +154,7 @@ TEST(CheckpointSelection, KeptNetsAreTheBestValidationsThroughAResume) {
   expect_running_minimum(c.out_dir, "01");
   EXPECT_EQ(r2.best_step, r.best_step);
   EXPECT_EQ(nb::read_checkpoint_state(best).step, r.best_step);
-  EXPECT_NEAR(nb::validate_checkpoint(again)[0].raw.t_err_pct, t_err.at(r.best_step), 1e-9 * t_err.at(r.best_step));
+  EXPECT_NEAR(nb::validate_checkpoint(again)[0].none.t_err_pct, t_err.at(r.best_step), 1e-9 * t_err.at(r.best_step));
 
   // A fresh run refused at start-up (a selection route of ~30 m, under the metric's 100 m) names the
   // route and keeps the earlier run's best/ and log; one that trains removes best/ when it first saves,
@@ -160,9 +162,9 @@ TEST(CheckpointSelection, KeptNetsAreTheBestValidationsThroughAResume) {
   nb::TrainConfig short_route = c;
   short_route.select_sequences = {"00"};
   short_route.train_sequences = {"01"};
-  EXPECT_NE(nb::test::error_message([&] { nb::train(short_route, false); })
-                .find("data.select_sequences: sequence 00 has"),
-            std::string::npos);
+  EXPECT_NE(
+      nb::test::error_message([&] { nb::train(short_route, false); }).find("data.select_sequences: sequence 00 has"),
+      std::string::npos);
   EXPECT_EQ(nb::read_checkpoint_state(best).step, r.best_step);
   EXPECT_EQ(logged_t_err(c.out_dir, "01").size(), 4u);
   c.select_sequences.clear();
@@ -172,6 +174,7 @@ TEST(CheckpointSelection, KeptNetsAreTheBestValidationsThroughAResume) {
   EXPECT_TRUE(logged_t_err(c.out_dir, "01").empty());
   std::ifstream log(c.out_dir + "/log.jsonl");
   int lines = 0;
-  for (std::string line; std::getline(log, line); ++lines) EXPECT_LE(nlohmann::json::parse(line)["step"].get<long long>(), 1);
+  for (std::string line; std::getline(log, line); ++lines)
+    EXPECT_LE(nlohmann::json::parse(line)["step"].get<long long>(), 1);
   EXPECT_GT(lines, 0);
 }

@@ -10,14 +10,14 @@
 #include "nb/config/config_reader.h"
 #include "nb/geometry/window_edges.h"
 #include "nb/io/run_lock.h"
+#include "nb/losses/window_loss.h"
 #include "nb/models/depth_net.h"
 #include "nb/models/pose_net.h"
+#include "nb/torch/window_loader.h"
 #include "support/test_data.h"
 #include "support/tiny_train_config.h"
 #include "train/checkpoint.h"
 #include "train/train_config.h"
-#include "nb/losses/window_loss.h"
-#include "nb/torch/window_loader.h"
 #include "train/trainer.h"
 
 namespace {
@@ -53,7 +53,8 @@ TEST(Nets, DepthNetScalesAndRange) {
   EXPECT_NEAR(nb::disp_to_depth(torch::zeros({1}), 0.1, 100)[0].item<float>(), 100.f, 1e-3);
   EXPECT_NEAR(nb::disp_to_depth(torch::ones({1}), 0.1, 100)[0].item<float>(), 0.1f, 1e-6);
   const auto depths = torch::tensor({0.05, 0.1, 3.0, 100.0, 500.0}, torch::kFloat64);
-  EXPECT_TRUE(torch::allclose(nb::disp_to_depth(nb::depth_to_disp(depths, 0.1, 100), 0.1, 100), depths.clamp(0.1, 100)));
+  EXPECT_TRUE(
+      torch::allclose(nb::disp_to_depth(nb::depth_to_disp(depths, 0.1, 100), 0.1, 100), depths.clamp(0.1, 100)));
   EXPECT_THROW(net->forward(torch::rand({1, 3, 60, 96})), nb::Error);
 }
 
@@ -73,7 +74,8 @@ TEST(Nets, PoseNetGraphOutput) {
 TEST(Nets, PaperSizePoseNetParameterCount) {
   const std::vector<int64_t> widths = {16, 32, 48, 64, 64, 64, 64}, kernels = {7, 5, 3, 3, 3, 3, 3};
   int64_t expected = 0, in = 9;
-  for (size_t l = 0; l < widths.size(); ++l) expected += kernels[l] * kernels[l] * in * widths[l] + widths[l], in = widths[l];
+  for (size_t l = 0; l < widths.size(); ++l)
+    expected += kernels[l] * kernels[l] * in * widths[l] + widths[l], in = widths[l];
   expected += in * in + in + in * 36 + 36;
   nb::PoseNetOptions o;
   o.window = 3;
@@ -104,8 +106,10 @@ TEST(Nets, MirrorSymmetricPoseNet) {
       nb::PoseNet net(o);
       const auto out = net->forward(frames), mirrored = net->forward(frames.flip({3}));
       const double gap = (mirrored - out * sign).abs().max().item<double>();
-      if (symmetric) EXPECT_LT(gap, 1e-6 * out.abs().max().item<double>() + 1e-7) << coordinates;
-      else EXPECT_GT(gap, 1e-3 * out.abs().max().item<double>()) << coordinates;
+      if (symmetric)
+        EXPECT_LT(gap, 1e-6 * out.abs().max().item<double>() + 1e-7) << coordinates;
+      else
+        EXPECT_GT(gap, 1e-3 * out.abs().max().item<double>()) << coordinates;
     }
   }
 }
@@ -329,9 +333,9 @@ TEST(Training, TinyRunReducesLossAndPoseError) {
   std::cerr << "objective on fixed windows before " << loss_before << ", after " << loss_after << "\n";
   EXPECT_LT(loss_after, 0.8 * loss_before);
   const auto& after = r.validation[0];
-  std::cerr << "rpe_trans before " << before.raw.rpe_trans_m << " m, after " << after.raw.rpe_trans_m
+  std::cerr << "rpe_trans before " << before.none.rpe_trans_m << " m, after " << after.none.rpe_trans_m
             << " m (zero motion " << after.zero_motion.rpe_trans_m << " m)\n";
-  EXPECT_LT(after.raw.rpe_trans_m, 0.7 * before.raw.rpe_trans_m);
+  EXPECT_LT(after.none.rpe_trans_m, 0.7 * before.none.rpe_trans_m);
 
   // --resume continues at the saved step: 6 more steps give one log interval, not 66 steps' worth.
   nb::TrainConfig more = c;
@@ -380,8 +384,10 @@ TEST(Training, TemporalStartsHoldsThePoseNetUntilItsStep) {
     nb::PoseNet pose1(c.pose);
     nb::load_checkpoint_nets(c.out_dir, depth1, pose1);
     EXPECT_GT(largest_move(*depth0, *depth1), 0.5 * c.lr) << steps;
-    if (steps == 1) EXPECT_EQ(largest_move(*pose0, *pose1), 0.0);
-    else EXPECT_NEAR(largest_move(*pose0, *pose1), c.lr, 0.01 * c.lr);
+    if (steps == 1)
+      EXPECT_EQ(largest_move(*pose0, *pose1), 0.0);
+    else
+      EXPECT_NEAR(largest_move(*pose0, *pose1), c.lr, 0.01 * c.lr);
     std::filesystem::remove_all(c.out_dir);
   }
 }

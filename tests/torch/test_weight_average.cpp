@@ -139,11 +139,11 @@ TEST(WeightAverage, TrainingWithItTrainsAsWithoutAndScoresTheAverage) {
   // The validation during training scored the averaged nets: scoring the checkpoint again gives its
   // figure (ATE: the tiny route is too short for t_err), which the trained nets do not.
   ASSERT_EQ(r.validation.size(), 1u);
-  const double ate = r.validation[0].raw.ate_m;
+  const double ate = r.validation[0].none.ate_m;
   const auto again = nb::validate_checkpoint(ema);
   ASSERT_EQ(again.size(), 1u);
-  EXPECT_NEAR(again[0].raw.ate_m, ate, 1e-9 * ate);
-  EXPECT_GT(std::abs(nb::validate_checkpoint(plain)[0].raw.ate_m - ate), 1e-4 * ate);
+  EXPECT_NEAR(again[0].none.ate_m, ate, 1e-9 * ate);
+  EXPECT_GT(std::abs(nb::validate_checkpoint(plain)[0].none.ate_m - ate), 1e-4 * ate);
 
   // Two steps, then a resume for two more: the same averaged nets as the four steps at once.
   nb::TrainConfig half = ema;
