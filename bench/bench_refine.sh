@@ -21,7 +21,9 @@ declare -A args=([off]="--refine off" [adam]="--refine adam --refine-levels 2 1 
                  [direct_nobrightness]="$direct --refine-brightness off --keyframes 0 --depth-precision float32"
                  [keyframes]="$direct --refine-brightness on --keyframes 4"
                  [keyframes_float32]="$direct --refine-brightness on --keyframes 4 --depth-precision float32"
-                 [keyframes_nobrightness]="$direct --refine-brightness off --keyframes 4")
+                 [keyframes_nobrightness]="$direct --refine-brightness off --keyframes 4"
+                 [keyframes_motion]="$direct --refine-brightness on --keyframe-distance 4.5 --keyframe-angle 15"
+                 [keyframes_motion_fine]="$direct --refine-brightness on --keyframe-distance 3.5 --keyframe-angle 10")
 rows=()
 for seq in ${seqs//,/ }; do
   for method in $methods; do

@@ -14,12 +14,12 @@
 #include "backend/place_recognition/vocabulary_io.h"
 #include "backend/pose_graph/g2o_io.h"
 #include "backend/pose_graph/keyframe_graph.h"
+#include "backend/pose_graph/online_backend.h"
 #include "backend/pose_graph/optimiser.h"
 #include "backend/pose_graph/optimiser_config.h"
 #include "infer/crossed_windows.h"
 #include "infer/exported_models.h"
 #include "infer/loop_closing.h"
-#include "backend/pose_graph/online_backend.h"
 #include "infer/window_graph.h"
 #include "nb/app/app.h"
 #include "nb/base/error.h"
@@ -46,8 +46,8 @@ struct Options {
   size_t frames = 0;
   int camera = -1;  // -1: the export's left camera
   bool online = false, keyframe_graph = false, paper = false;
-  std::vector<int> refine_levels;  // non-empty: these levels instead of the export's
-  int refine_iterations = 0;       // > 0: instead of the export's
+  std::vector<int> refine_levels;        // non-empty: these levels instead of the export's
+  int refine_iterations = 0;             // > 0: instead of the export's
   nb::KeyframeTrackingOptions tracking;  // every 0: the window refinement
   std::string depth_precision = "auto";
   std::string refine_brightness = "auto";
@@ -96,17 +96,16 @@ LoopEdgeErrors loop_edge_errors(const std::vector<nb::AcceptedLoop>& loops, cons
 
 // Odometry and optimised trajectory, without alignment and 7-DoF aligned.
 struct Evaluation {
-  nb::OdometryMetrics odometry, optimised, odometry_7dof, optimised_7dof;
+  nb::OdometryMetrics odometry, optimised, odometry_seven_dof, optimised_seven_dof;
 };
 
 void write_metrics(const std::string& path, const Evaluation& ev, size_t accepted, size_t rejected,
-                   const LoopEdgeErrors& loop_errors,
-                   const std::vector<std::pair<std::string, double>>& timing, double frames_per_s,
-                   const std::vector<nb::OnlineSolve>& solves, const std::string& refinement) {
+                   const LoopEdgeErrors& loop_errors, const std::vector<std::pair<std::string, double>>& timing,
+                   double frames_per_s, const std::vector<nb::OnlineSolve>& solves, const std::string& refinement) {
   nlohmann::ordered_json json;
   json["pose_refinement"] = refinement;
-  for (const auto& [name, none, seven] : {std::tuple{"odometry", &ev.odometry, &ev.odometry_7dof},
-                                          std::tuple{"optimised", &ev.optimised, &ev.optimised_7dof}})
+  for (const auto& [name, none, seven] : {std::tuple{"odometry", &ev.odometry, &ev.odometry_seven_dof},
+                                          std::tuple{"optimised", &ev.optimised, &ev.optimised_seven_dof}})
     json[name] = {{"none", nb::metrics_json(*none)}, {"7dof", nb::metrics_json(*seven)}};
   json["loops"] = {{"accepted", accepted},
                    {"rejected", rejected},
@@ -118,17 +117,23 @@ void write_metrics(const std::string& path, const Evaluation& ev, size_t accepte
   json["frames_per_s"] = frames_per_s;
   json["online_solves"] = nlohmann::ordered_json::array();
   for (const nb::OnlineSolve& s : solves)
-    json["online_solves"].push_back(nlohmann::ordered_json{
-        {"frame", s.frame}, {"nodes", s.nodes}, {"loop_edges", s.loop_edges}, {"time_s", s.time_s},
-        {"start_rotation_deg", s.start_rotation_deg}, {"warm", s.warm}, {"iterations", s.iterations},
-        {"loops_kept_off", s.loops_kept_off}, {"loops_off", s.loops_off}});
+    json["online_solves"].push_back(nlohmann::ordered_json{{"frame", s.frame},
+                                                           {"nodes", s.nodes},
+                                                           {"loop_edges", s.loop_edges},
+                                                           {"time_s", s.time_s},
+                                                           {"start_rotation_deg", s.start_rotation_deg},
+                                                           {"warm", s.warm},
+                                                           {"iterations", s.iterations},
+                                                           {"loops_kept_off", s.loops_kept_off},
+                                                           {"loops_off", s.loops_off}});
   nb::write_file_atomic(path, [&](std::ostream& os) { os << json.dump(2) << '\n'; });
 }
 
 // Each loop's crossed-window joining edges started from its PnP pose and aligned directly, all loops
 // together (each frame's depth once); they are measured as the window edges are and get their information.
-std::vector<nb::AcceptedLoop> refined_loops(const std::vector<nb::place::Loop>& loops, const std::vector<nb::Pose>& odometry,
-                                            int N, const std::vector<torch::Tensor>& frames, const nb::DepthFunction& depth,
+std::vector<nb::AcceptedLoop> refined_loops(const std::vector<nb::place::Loop>& loops,
+                                            const std::vector<nb::Pose>& odometry, int N,
+                                            const std::vector<torch::Tensor>& frames, const nb::DepthFunction& depth,
                                             const Eigen::Matrix3d& K, const nb::DirectAlignmentOptions& options,
                                             const nb::Mat6& information, const c10::Device& device) {
   std::vector<nb::WindowEdge> starts;
@@ -143,8 +148,9 @@ std::vector<nb::AcceptedLoop> refined_loops(const std::vector<nb::place::Loop>& 
   for (size_t k = 0; k < loops.size(); ++k) {
     nb::AcceptedLoop a;
     a.frame = loops[k].later;
-    a.edges = nb::crossed_loop_edges({refined.begin() + static_cast<long>(first[k]), refined.begin() + static_cast<long>(first[k + 1])},
-                                     information);
+    a.edges = nb::crossed_loop_edges(
+        {refined.begin() + static_cast<long>(first[k]), refined.begin() + static_cast<long>(first[k + 1])},
+        information);
     out.push_back(std::move(a));
   }
   return out;
@@ -152,18 +158,18 @@ std::vector<nb::AcceptedLoop> refined_loops(const std::vector<nb::place::Loop>& 
 
 // The front-end's edges: the pose net (with Adam's refinement inside `net` when that is the method) over the
 // consecutive windows, then, with the direct method, each frame pair aligned once with each frame's depth
-// once, or (tracking.every > 0) each frame aligned to its key-frame, the window edges only its start.
+// once, or (tracking.on()) each frame aligned to its key-frame, the window edges only its start.
 std::vector<nb::WindowEdge> odometry_edges(nb::ExportedModels& models, const nb::PoseFunction& net,
                                            const std::vector<torch::Tensor>& frames, const Eigen::Matrix3d& K,
-                                           const nb::PoseRefinementOptions& refine, const nb::KeyframeTrackingOptions& tracking,
-                                           const c10::Device& device, Stopwatch& watch,
-                                           std::vector<std::pair<std::string, double>>& timing) {
+                                           const nb::PoseRefinementOptions& refine,
+                                           const nb::KeyframeTrackingOptions& tracking, const c10::Device& device,
+                                           Stopwatch& watch, std::vector<std::pair<std::string, double>>& timing) {
   const auto windows = nb::consecutive_windows(static_cast<int>(frames.size()), models.window);
   std::vector<nb::WindowEdge> edges = nb::predict_window_edges(net, windows, frames, device);
   timing.emplace_back("pose_net", watch.lap());  // Adam's refinement included
   if (!refine.enabled() || refine.method != "direct") return edges;
   nb::RefinementTiming t;
-  edges = tracking.every > 0
+  edges = tracking.on()
               ? nb::track_keyframes(edges, frames, models.depth_function(), K, refine.direct(), tracking, device, &t)
               : nb::refine_window_edges(edges, frames, models.depth_function(), K, refine.direct(), device, &t);
   timing.emplace_back("refinement_depth_net", t.depth_s);
@@ -197,11 +203,13 @@ Checked checked_inputs(const Options& o, const c10::Device& device) {
     nb::fail(depth_path, ": window ", c.models.depth.attr("window").toInt(), " differs from ", pose_path, "'s ", c.N,
              " (the two files come from different exports)");
   if (c.models.width <= 0 || c.models.height <= 0 || c.models.width % 32 || c.models.height % 32)
-    nb::fail(pose_path, ": input size ", c.models.width, "x", c.models.height, " is not a positive multiple of 32 (nb_export)");
+    nb::fail(pose_path, ": input size ", c.models.width, "x", c.models.height,
+             " is not a positive multiple of 32 (nb_export)");
   if (o.frames > c.seq.size())
     nb::fail("--frames ", o.frames, ": sequence ", c.seq.dir(), " has only ", c.seq.size(), " frames (times.txt)");
   c.n = o.frames > 0 ? o.frames : c.seq.size();
-  if (c.n < static_cast<size_t>(c.N)) nb::fail(c.seq.dir(), ": ", c.n, " frames are fewer than the model's window of ", c.N);
+  if (c.n < static_cast<size_t>(c.N))
+    nb::fail(c.seq.dir(), ": ", c.n, " frames are fewer than the model's window of ", c.N);
   if (o.depth_precision == "bfloat16" && !device.is_cpu())
     nb::fail("--depth-precision bfloat16 runs on the CPU only (the device is ", nb::describe_device(device), ")");
   c.models.depth_bfloat16 = device.is_cpu() && (o.depth_precision == "bfloat16" ||
@@ -237,7 +245,8 @@ Information edge_information(const Options& o, const std::string& sigmas_path, c
     const nb::EdgeSigmas s = nb::read_edge_sigmas(sigmas_path);
     if (s.export_id != export_id)
       nb::fail(sigmas_path, ": calibrated the nets of export '", s.export_id, "', the folder's nets are of export '",
-               export_id, "' (left by an earlier export): run nb_export --calibrate again, or give --information sigmas");
+               export_id,
+               "' (left by an earlier export): run nb_export --calibrate again, or give --information sigmas");
     info.local = s.local_information(), info.loop = s.loop_information();
     info.name = "calibrated (" + sigmas_path + ")";
   }
@@ -272,7 +281,8 @@ nb::PoseRefinementOptions refinement_options(const Options& o, const nb::Exporte
   if (o.refine == "direct" || o.refine == "adam") {
     refine.method = o.refine;
     if (refine.levels.empty())
-      nb::fail("--refine ", o.refine, ": ", o.model, "'s export refines at no level (its training config's refine.levels "
+      nb::fail("--refine ", o.refine, ": ", o.model,
+               "'s export refines at no level (its training config's refine.levels "
                "is empty): give --refine-levels, e.g. 2 0");
   }
   if (o.refine_brightness != "auto") refine.brightness = o.refine_brightness == "on";
@@ -286,10 +296,10 @@ struct LoopClosing {
 
 // Detection over all frames, then each accepted loop's edges from `source`.
 LoopClosing close_loops(Checked& c, const nb::place::Vocabulary& vocabulary, const nb::place::LoopDetectorConfig& lc,
-                        nb::LoopEdgeSource source, const nb::PoseFunction& pose, const std::vector<torch::Tensor>& frames,
-                        const std::vector<nb::Pose>& odometry, const Eigen::Matrix3d& K,
-                        const nb::PoseRefinementOptions& refine, const Information& info, const c10::Device& device,
-                        Stopwatch& watch, Timing& timing) {
+                        nb::LoopEdgeSource source, const nb::PoseFunction& pose,
+                        const std::vector<torch::Tensor>& frames, const std::vector<nb::Pose>& odometry,
+                        const Eigen::Matrix3d& K, const nb::PoseRefinementOptions& refine, const Information& info,
+                        const c10::Device& device, Stopwatch& watch, Timing& timing) {
   nb::LoopClosingInput in;
   in.camera = c.cam;
   in.net_width = c.models.width;
@@ -386,12 +396,12 @@ void evaluate(const Checked& c, const fs::path& out, const std::vector<nb::Pose>
   const LoopEdgeErrors loop_errors = loop_edge_errors(accepted, gt);
   std::cout << "loop edges: " << loop_errors.edges << ", median error " << loop_errors.median_trans_m << " m, "
             << loop_errors.median_rot_deg << " deg against the ground truth\n";
-  write_metrics((out / "metrics.json").string(), ev, accepted.size(), rejected, loop_errors, timing, fps,
-                result.solves, refinement);
+  write_metrics((out / "metrics.json").string(), ev, accepted.size(), rejected, loop_errors, timing, fps, result.solves,
+                refinement);
   nb::print_metrics_table(std::cout, {{"odometry", ev.odometry},
                                       {"optimised", ev.optimised},
-                                      {"odometry+7dof", ev.odometry_7dof},
-                                      {"optimised+7dof", ev.optimised_7dof}});
+                                      {"odometry+7dof", ev.odometry_seven_dof},
+                                      {"optimised+7dof", ev.optimised_seven_dof}});
   std::vector<std::pair<int, int>> links;
   for (const auto& a : accepted)
     for (const auto& e : a.edges) links.emplace_back(e.from, e.to);
@@ -403,20 +413,21 @@ void evaluate(const Checked& c, const fs::path& out, const std::vector<nb::Pose>
   char caption[160];
   std::snprintf(caption, sizeof(caption), "t_err %.2f %% -> %.2f %%, ATE %.2f m -> %.2f m (no alignment)",
                 ev.odometry.t_err_pct, ev.optimised.t_err_pct, ev.odometry.ate_m, ev.optimised.ate_m);
-  nb::plot_top_view((out / "top_view.png").string(),
-                    {{"ground truth", positions(gt)}, {"odometry", positions(odometry)}, {"optimised", positions(optimised)}},
-                    links, "sequence " + c.seq.name() + ": " + std::to_string(accepted.size()) + " loops", caption);
+  nb::plot_top_view(
+      (out / "top_view.png").string(),
+      {{"ground truth", positions(gt)}, {"odometry", positions(odometry)}, {"optimised", positions(optimised)}}, links,
+      "sequence " + c.seq.name() + ": " + std::to_string(accepted.size()) + " loops", caption);
 }
 
 // --paper: the paper's inference, each choice one of the flags it excludes.
 Options paper_inference(Options o) {
   if (!o.paper) return o;
-  o.online = true;            // a solve at every accepted loop
-  o.information = "identity"; // no information matrices
-  o.robust = "none";          // plain Levenberg-Marquardt, no rejection
-  o.init = "odometry";        // from the chained odometry
-  o.loop_edges = "crossed";   // the two crossed windows
-  o.refine = "off";           // the pose net's edges
+  o.online = true;             // a solve at every accepted loop
+  o.information = "identity";  // no information matrices
+  o.robust = "none";           // plain Levenberg-Marquardt, no rejection
+  o.init = "odometry";         // from the chained odometry
+  o.loop_edges = "crossed";    // the two crossed windows
+  o.refine = "off";            // the pose net's edges
   return o;
 }
 
@@ -443,31 +454,35 @@ int run(const Options& options) {
   // Loop edges as good as the odometry where the direct refinement runs; the paper's crossed windows otherwise.
   const std::string loop_edges = o.loop_edges != "auto" ? o.loop_edges : direct ? "refined" : "crossed";
   const nb::LoopEdgeSource source = nb::parse_loop_edge_source(loop_edges);
-  const nb::KeyframeTrackingOptions tracking = direct ? o.tracking : nb::KeyframeTrackingOptions{0, 0};
-  if (o.keyframe_graph && tracking.every == 0)
-    nb::fail("--keyframe-graph needs key-frame tracking: the direct refinement (", refine.describe(), " here) and --keyframes > 0");
-  const std::string refinement = refine.describe() + (tracking.every > 0 ? ", key-frame tracking every " +
-                                                                              std::to_string(tracking.every) + " frames, " +
-                                                                              std::to_string(tracking.pixels) + " pixels"
-                                                                        : "");
+  const nb::KeyframeTrackingOptions tracking = direct ? o.tracking : nb::KeyframeTrackingOptions{0, 0, 0};
+  if (o.keyframe_graph && !tracking.on())
+    nb::fail("--keyframe-graph needs key-frame tracking: the direct refinement (", refine.describe(),
+             " here) and --keyframes > 0 or a key-frame motion rule");
+  const std::string refinement =
+      refine.describe() + (tracking.on() ? ", key-frame tracking " + tracking.describe() + ", " +
+                                               std::to_string(tracking.pixels) + " pixels"
+                                         : "");
   std::cout << "nb_infer: sequence " << c.seq.dir() << ", " << c.n << " frames, model " << o.model << " (window " << c.N
             << ", input " << c.models.width << "x" << c.models.height << "), " << nb::describe_device(device)
-            << ", edge information " << info.name << ", pose refinement " << refinement << ", depth net in " << (c.models.depth_bfloat16 ? "bfloat16" : "float32") << "\n";
+            << ", edge information " << info.name << ", pose refinement " << refinement << ", depth net in "
+            << (c.models.depth_bfloat16 ? "bfloat16" : "float32") << "\n";
+  std::cout << "nb_infer: nets warmed up in " << c.models.warm_up(refine.enabled(), device) << " s\n";
 
   Stopwatch watch;
   Timing timing;
   // Every frame at the net's size once: the windows overlap by N - 1 frames, crossed windows reuse them.
-  const std::vector<torch::Tensor> frames = nb::sequence_tensors(c.seq, c.cam, c.n, c.models.width, c.models.height, true);
+  const std::vector<torch::Tensor> frames =
+      nb::sequence_tensors(c.seq, c.cam, c.n, c.models.width, c.models.height, true);
   timing.emplace_back("load_frames", watch.lap());
   // Direct alignment refines the consecutive windows' edges pair by pair (each frame's depth once); the
   // crossed loop windows, and Adam, window by window through the refined pose function.
   const Eigen::Matrix3d K = c.seq.camera(c.cam, c.models.width, c.models.height).K();
   const nb::PoseFunction pose = nb::refined_pose_function(c.models.pose_function(), c.models.depth_function(),
                                                           nb::intrinsics_tensor(K), c.models.photometric, refine);
-  const std::vector<nb::WindowEdge> edges = odometry_edges(c.models, direct ? c.models.pose_function() : pose, frames, K,
-                                                          refine, tracking, device, watch, timing);
-  const nb::posegraph::PoseGraph odometry_graph = tracking.every > 0 ? nb::build_tracking_graph(edges, info.local)
-                                                                     : nb::build_window_graph(edges, c.N, info.local);
+  const std::vector<nb::WindowEdge> edges = odometry_edges(c.models, direct ? c.models.pose_function() : pose, frames,
+                                                           K, refine, tracking, device, watch, timing);
+  const nb::posegraph::PoseGraph odometry_graph =
+      tracking.on() ? nb::build_tracking_graph(edges, info.local) : nb::build_window_graph(edges, c.N, info.local);
   const std::vector<nb::Pose> odometry = nb::posegraph::poses_in_id_order(odometry_graph);
   std::cout << "front-end: " << edges.size() << " window edges\n";
 
@@ -475,7 +490,8 @@ int run(const Options& options) {
   if (vocabulary) {
     loops = close_loops(c, *vocabulary, lc, source, pose, frames, odometry, K, refine, info, device, watch, timing);
     std::cout << "loop closing: " << loops.found.loops.size() << " loops (" << loop_edges << " edges; depth net on "
-              << loops.found.depth_frames << " frames; " << loops.found.non_metric << " without metric pose left out)\n";
+              << loops.found.depth_frames << " frames; " << loops.found.non_metric
+              << " without metric pose left out)\n";
   }
   const Solved solved = solve_graph(o, odometry_graph, loops.accepted, oo);
   const nb::OnlineResult& result = solved.result;
@@ -494,10 +510,11 @@ int run(const Options& options) {
   timing.emplace_back("total", total_s);
   const double fps = static_cast<double>(c.n) / total_s;
   std::cout << "nb_infer: " << c.n << " frames in " << total_s << " s (" << fps << " frames/s; model load and input "
-            << "checks before that)\n";
-  if (c.seq.has_poses()) evaluate(c, out, odometry, optimised, loops.accepted, rejected, result, timing, fps, refinement);
-  std::cout << "wrote odometry.txt, optimised.txt, loops.txt, graph.g2o" << (c.seq.has_poses() ? ", metrics.json, top_view.png" : "")
-            << " to " << o.out << "\n";
+            << "checks and the nets' warm-up before that)\n";
+  if (c.seq.has_poses())
+    evaluate(c, out, odometry, optimised, loops.accepted, rejected, result, timing, fps, refinement);
+  std::cout << "wrote odometry.txt, optimised.txt, loops.txt, graph.g2o"
+            << (c.seq.has_poses() ? ", metrics.json, top_view.png" : "") << " to " << o.out << "\n";
   return 0;
 }
 
@@ -511,11 +528,14 @@ int main(int argc, char** argv) {
   cli.add_option("--seq", o.seq, "Sequence name, e.g. 09")->required();
   cli.add_option("--vocab", o.vocab, "ORB vocabulary (nb_vocab binary or DBoW2 text); without it no loop closing");
   cli.add_option("--loops-config", o.loops_config, "Loop detector YAML (configs/loops.yaml)");
-  auto* loop_edges = cli.add_option("--loop-edges", o.loop_edges,
-                 "Loop edges: crossed (the paper's crossed windows) | pnp | both | refined (the crossed windows aligned "
-                 "directly from the PnP pose) | auto (refined with the direct refinement on, else crossed)")
-      ->check(CLI::IsMember({"auto", "crossed", "pnp", "both", "refined"}));
-  auto* online = cli.add_flag("--online", o.online, "Optimise the graph of the frames so far at every accepted loop (the paper)");
+  auto* loop_edges =
+      cli.add_option(
+             "--loop-edges", o.loop_edges,
+             "Loop edges: crossed (the paper's crossed windows) | pnp | both | refined (the crossed windows aligned "
+             "directly from the PnP pose) | auto (refined with the direct refinement on, else crossed)")
+          ->check(CLI::IsMember({"auto", "crossed", "pnp", "both", "refined"}));
+  auto* online =
+      cli.add_flag("--online", o.online, "Optimise the graph of the frames so far at every accepted loop (the paper)");
   cli.add_flag("--keyframe-graph", o.keyframe_graph,
                "Optimise the key-frames only (with key-frame tracking): loop edges moved onto them, the other frames "
                "placed from their key-frame");
@@ -526,19 +546,25 @@ int main(int argc, char** argv) {
   cli.add_option("--device", o.device, "cpu | cuda | auto")->check(CLI::IsMember({"cpu", "cuda", "auto"}));
   cli.add_option("--posegraph-config", o.posegraph_config,
                  "Back-end YAML (configs/posegraph.yaml); default: its defaults with robust huber and loop rejection");
-  auto* robust = cli.add_option("--robust", o.robust, "Robust kernel on loop edges: none | huber | cauchy (rejection unless none)")
-      ->check(CLI::IsMember({"none", "huber", "cauchy"}));
-  auto* init = cli.add_option("--init", o.init, "Pose graph initialisation: auto | odometry | chordal (default: the --posegraph-config's)")
-      ->check(CLI::IsMember({"auto", "odometry", "chordal"}));
-  auto* information = cli.add_option("--information", o.information,
-                 "Edge information: calibrated (MODEL/edge_sigmas.json from nb_export --calibrate) | sigmas "
-                 "(diagonal from the --*-sigma-* options) | identity (the paper) | auto (calibrated when the file "
-                 "exists, else sigmas)")
-      ->check(CLI::IsMember({"auto", "calibrated", "sigmas", "identity"}));
-  auto* refine = cli.add_option("--refine", o.refine,
-                 "Pose refinement: auto (the export's training config, its refine section) | off (the pose net alone) | "
-                 "direct | adam (that method at the export's levels)")
-      ->check(CLI::IsMember({"auto", "off", "direct", "adam"}));
+  auto* robust =
+      cli.add_option("--robust", o.robust, "Robust kernel on loop edges: none | huber | cauchy (rejection unless none)")
+          ->check(CLI::IsMember({"none", "huber", "cauchy"}));
+  auto* init =
+      cli.add_option("--init", o.init,
+                     "Pose graph initialisation: auto | odometry | chordal (default: the --posegraph-config's)")
+          ->check(CLI::IsMember({"auto", "odometry", "chordal"}));
+  auto* information =
+      cli.add_option("--information", o.information,
+                     "Edge information: calibrated (MODEL/edge_sigmas.json from nb_export --calibrate) | sigmas "
+                     "(diagonal from the --*-sigma-* options) | identity (the paper) | auto (calibrated when the file "
+                     "exists, else sigmas)")
+          ->check(CLI::IsMember({"auto", "calibrated", "sigmas", "identity"}));
+  auto* refine =
+      cli.add_option(
+             "--refine", o.refine,
+             "Pose refinement: auto (the export's training config, its refine section) | off (the pose net alone) | "
+             "direct | adam (that method at the export's levels)")
+          ->check(CLI::IsMember({"auto", "off", "direct", "adam"}));
   cli.add_option("--refine-levels", o.refine_levels,
                  "Refine at these levels (images 2^level smaller) instead of the export's, e.g. 2 1 0")
       ->check(CLI::Range(0, 5));
@@ -552,15 +578,27 @@ int main(int argc, char** argv) {
                  "once to its key-frame (0: every frame pair of the windows aligned, each frame's depth)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
+  cli.add_option("--keyframe-distance", o.tracking.distance_m,
+                 "Key-frame tracking by motion: a new key-frame where the pose net's motion since the last one "
+                 "passes this many metres (or --keyframe-angle; either replaces --keyframes)")
+      ->check(CLI::Range(0.0, 1000.0));
+  cli.add_option(
+         "--keyframe-angle", o.tracking.angle_deg,
+         "Key-frame tracking by motion: a new key-frame where the pose net's rotation since the last one passes "
+         "this many degrees (or --keyframe-distance)")
+      ->check(CLI::Range(0.0, 180.0));
   cli.add_option("--keyframe-pixels", o.tracking.pixels, "Key-frame tracking: alignment pixels per level")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
-  cli.add_option("--depth-precision", o.depth_precision,
-                 "The depth net's convolutions: auto (bfloat16 on a CPU with native bfloat16, else float32) | float32 | "
-                 "bfloat16 (CPU only)")
+  cli.add_option(
+         "--depth-precision", o.depth_precision,
+         "The depth net's convolutions: auto (bfloat16 on a CPU with native bfloat16, else float32) | float32 | "
+         "bfloat16 (CPU only)")
       ->check(CLI::IsMember({"auto", "float32", "bfloat16"}));
-  cli.add_option("--local-sigma-t", o.local.trans_sigma_m, "Window edge translation sigma (m)")->check(CLI::PositiveNumber);
-  cli.add_option("--local-sigma-r", o.local.rot_sigma_rad, "Window edge rotation sigma (rad)")->check(CLI::PositiveNumber);
+  cli.add_option("--local-sigma-t", o.local.trans_sigma_m, "Window edge translation sigma (m)")
+      ->check(CLI::PositiveNumber);
+  cli.add_option("--local-sigma-r", o.local.rot_sigma_rad, "Window edge rotation sigma (rad)")
+      ->check(CLI::PositiveNumber);
   cli.add_option("--loop-sigma-t", o.loop.trans_sigma_m, "Loop edge translation sigma (m)")->check(CLI::PositiveNumber);
   cli.add_option("--loop-sigma-r", o.loop.rot_sigma_rad, "Loop edge rotation sigma (rad)")->check(CLI::PositiveNumber);
   cli.add_flag("--paper", o.paper,
@@ -572,5 +610,6 @@ int main(int argc, char** argv) {
       ->excludes(init)
       ->excludes(information)
       ->excludes(refine);
-  return nb::run_app(cli, argc, argv, [&] { return run(o); }, nb::set_torch_threads);
+  return nb::run_app(
+      cli, argc, argv, [&] { return run(o); }, nb::set_torch_threads);
 }

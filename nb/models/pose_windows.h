@@ -17,12 +17,14 @@ using PoseFunction = std::function<torch::Tensor(const torch::Tensor&)>;
 // image [B, 3, H, W] RGB in [0, 1] -> depth in metres [B, 1, H, W] (the depth net's, or an exported one).
 using DepthFunction = std::function<torch::Tensor(const torch::Tensor&)>;
 
+constexpr int kPoseBatch = 16;  // windows per pose-net batch in predict_window_edges
+
 // windows: the frame indices of each window (N each, the net's view order); images: per frame index
 // [3, H, W] in [0, 1]. Returns N(N-1) edges per window, windows in order and edges in pose_edges() order
 // within each, `window` = the window's first frame. Runs without gradients, `batch` windows at a time.
 std::vector<WindowEdge> predict_window_edges(const PoseFunction& net, const std::vector<std::vector<int>>& windows,
                                              const std::vector<torch::Tensor>& images, const c10::Device& device,
-                                             int batch = 16);
+                                             int batch = kPoseBatch);
 
 // Every window of N consecutive frames of n frames (stride 1): {t, t+1, ..., t+N-1}.
 std::vector<std::vector<int>> consecutive_windows(int n, int N);

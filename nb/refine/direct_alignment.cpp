@@ -13,15 +13,23 @@ namespace {
 using Vec8 = Eigen::Matrix<double, 8, 1>;
 using Mat8 = Eigen::Matrix<double, 8, 8>;
 
-// Bilinear sample of a CV_32F image; false unless all four neighbours are inside.
-bool sample(const cv::Mat& m, double u, double v, double& out) {
+// Bilinear samples of three CV_32F images of one size at (u, v), the weights computed once; false unless all
+// four neighbours are inside.
+bool sample(const cv::Mat& a, const cv::Mat& b, const cv::Mat& c, double u, double v, double& out_a, double& out_b,
+            double& out_c) {
   const double fu = std::floor(u), fv = std::floor(v);
   const int u0 = static_cast<int>(fu), v0 = static_cast<int>(fv);
-  if (u0 < 0 || v0 < 0 || u0 + 1 >= m.cols || v0 + 1 >= m.rows) return false;
+  if (u0 < 0 || v0 < 0 || u0 + 1 >= a.cols || v0 + 1 >= a.rows) return false;
   const double du = u - fu, dv = v - fv;
-  const float* r0 = m.ptr<float>(v0);
-  const float* r1 = m.ptr<float>(v0 + 1);
-  out = (1 - dv) * ((1 - du) * r0[u0] + du * r0[u0 + 1]) + dv * ((1 - du) * r1[u0] + du * r1[u0 + 1]);
+  const double w00 = (1 - dv) * (1 - du), w01 = (1 - dv) * du, w10 = dv * (1 - du), w11 = dv * du;
+  const auto at = [&](const cv::Mat& m) {
+    const float* r0 = m.ptr<float>(v0);
+    const float* r1 = m.ptr<float>(v0 + 1);
+    return w00 * r0[u0] + w01 * r0[u0 + 1] + w10 * r1[u0] + w11 * r1[u0 + 1];
+  };
+  out_a = at(a);
+  out_b = at(b);
+  out_c = at(c);
   return true;
 }
 
@@ -36,15 +44,10 @@ double huber_cost(double r, double k) {
   return a <= k ? 0.5 * r * r : k * (a - 0.5 * k);
 }
 
-struct RefPoint {
-  Eigen::Vector3d X;  // in the reference camera
-  double intensity;
-};
-
 // The reference's pixels used at one level: valid depth, inside a 1-pixel border, gradient above the
 // threshold, the `max_pixels` strongest.
-std::vector<RefPoint> select_points(const ImagePyramid& ref, const cv::Mat& depth, const Eigen::Matrix3d& K, int level,
-                                    const DirectAlignmentOptions& o) {
+std::vector<ReferencePoint> select_points(const ImagePyramid& ref, const cv::Mat& depth, const Eigen::Matrix3d& K,
+                                          int level, const DirectAlignmentOptions& o) {
   const cv::Mat &I = ref.intensity[level], &gx = ref.grad_x[level], &gy = ref.grad_y[level];
   std::vector<std::pair<float, cv::Point>> candidates;
   const float min_sq = static_cast<float>(o.min_gradient * o.min_gradient);
@@ -60,11 +63,32 @@ std::vector<RefPoint> select_points(const ImagePyramid& ref, const cv::Mat& dept
     candidates.resize(static_cast<size_t>(o.max_pixels));
   }
   const Eigen::Matrix3d K_inv = K.inverse();
-  std::vector<RefPoint> points;
+  std::vector<ReferencePoint> points;
   points.reserve(candidates.size());
   for (const auto& [g, p] : candidates)
     points.push_back({depth.at<float>(p) * (K_inv * Eigen::Vector3d(p.x, p.y, 1)), I.at<float>(p)});
   return points;
+}
+
+// photometric_residual at gain e^a, computed once per linearisation rather than once per pixel.
+bool residual_at_gain(const Eigen::Vector3d& X_ref, double I_ref, const Pose& T_target_ref, double gain, double offset,
+                      const cv::Mat& target, const cv::Mat& grad_x, const cv::Mat& grad_y, const Eigen::Matrix3d& K,
+                      PhotometricResidual& out) {
+  const Eigen::Vector3d q = T_target_ref * X_ref;
+  if (q.z() <= 1e-6) return false;
+  const double iz = 1.0 / q.z(), fx = K(0, 0), fy = K(1, 1);
+  const double u = fx * q.x() * iz + K(0, 2), v = fy * q.y() * iz + K(1, 2);
+  double I = 0, gx = 0, gy = 0;
+  if (!sample(target, grad_x, grad_y, u, v, I, gx, gy)) return false;
+  out.r = gain * I + offset - I_ref;
+  // d r / d q = gain * grad I * d pi / d q; q moves by delta_t + delta_w x q under exp(delta).
+  const Eigen::Vector3d G =
+      gain * Eigen::Vector3d(gx * fx * iz, gy * fy * iz, -(gx * fx * q.x() + gy * fy * q.y()) * iz * iz);
+  out.J.head<3>() = G;
+  out.J.segment<3>(3) = q.cross(G);
+  out.J[6] = gain * I;
+  out.J[7] = 1;
+  return true;
 }
 
 struct Linearisation {
@@ -81,13 +105,14 @@ struct Estimate {
 
 // Gauss-Newton system of the Huber cost at `x`; a point that leaves the image costs as much as a residual at
 // the threshold, so that inliers gain nothing by leaving the view (an outlier still costs less outside).
-Linearisation linearise(const std::vector<RefPoint>& points, const Estimate& x, const ImagePyramid& target, int level,
-                        const Eigen::Matrix3d& K, double k) {
+Linearisation linearise(const std::vector<ReferencePoint>& points, const Estimate& x, const ImagePyramid& target,
+                        int level, const Eigen::Matrix3d& K, double k) {
   Linearisation L;
   PhotometricResidual pr;
-  for (const RefPoint& p : points) {
-    if (!photometric_residual(p.X, p.intensity, x.T, x.log_gain, x.offset, target.intensity[level],
-                              target.grad_x[level], target.grad_y[level], K, pr)) {
+  const double gain = std::exp(x.log_gain);
+  for (const ReferencePoint& p : points) {
+    if (!residual_at_gain(p.X, p.intensity, x.T, gain, x.offset, target.intensity[level], target.grad_x[level],
+                          target.grad_y[level], K, pr)) {
       L.cost += 0.5 * k * k;
       continue;
     }
@@ -103,8 +128,8 @@ Linearisation linearise(const std::vector<RefPoint>& points, const Estimate& x, 
 }
 
 // Levenberg-Marquardt at one level; returns the steps taken.
-int align_level(const std::vector<RefPoint>& points, const ImagePyramid& target, int level, const Eigen::Matrix3d& K,
-                const DirectAlignmentOptions& o, Estimate& x, Linearisation& L) {
+int align_level(const std::vector<ReferencePoint>& points, const ImagePyramid& target, int level,
+                const Eigen::Matrix3d& K, const DirectAlignmentOptions& o, Estimate& x, Linearisation& L) {
   const int n = o.brightness ? 8 : 6;
   double lambda = 1e-4;
   L = linearise(points, x, target, level, K, o.huber);
@@ -138,7 +163,8 @@ int align_level(const std::vector<RefPoint>& points, const ImagePyramid& target,
 ImagePyramid image_pyramid(const cv::Mat& grey, int levels) {
   if (grey.type() != CV_32F) fail("image_pyramid: the image must be CV_32F");
   if ((grey.cols >> (levels - 1)) < 3 || (grey.rows >> (levels - 1)) < 3)
-    fail("image pyramid: ", levels, " levels of a ", grey.cols, "x", grey.rows, " image leave fewer than 3 pixels a side");
+    fail("image pyramid: ", levels, " levels of a ", grey.cols, "x", grey.rows,
+         " image leave fewer than 3 pixels a side");
   ImagePyramid p;
   for (int l = 0; l < levels; ++l) {
     p.intensity.push_back(l == 0 ? grey : halved(p.intensity.back()));
@@ -190,33 +216,39 @@ Eigen::Matrix3d intrinsics_at_level(const Eigen::Matrix3d& K, int level) {
 bool photometric_residual(const Eigen::Vector3d& X_ref, double I_ref, const Pose& T_target_ref, double log_gain,
                           double offset, const cv::Mat& target, const cv::Mat& grad_x, const cv::Mat& grad_y,
                           const Eigen::Matrix3d& K, PhotometricResidual& out) {
-  const Eigen::Vector3d q = T_target_ref * X_ref;
-  if (q.z() <= 1e-6) return false;
-  const double iz = 1.0 / q.z(), fx = K(0, 0), fy = K(1, 1);
-  const double u = fx * q.x() * iz + K(0, 2), v = fy * q.y() * iz + K(1, 2);
-  double I = 0, gx = 0, gy = 0;
-  if (!sample(target, u, v, I) || !sample(grad_x, u, v, gx) || !sample(grad_y, u, v, gy)) return false;
-  const double gain = std::exp(log_gain);
-  out.r = gain * I + offset - I_ref;
-  // d r / d q = gain * grad I * d pi / d q; q moves by delta_t + delta_w x q under exp(delta).
-  const Eigen::Vector3d G = gain * Eigen::Vector3d(gx * fx * iz, gy * fy * iz, -(gx * fx * q.x() + gy * fy * q.y()) * iz * iz);
-  out.J.head<3>() = G;
-  out.J.segment<3>(3) = q.cross(G);
-  out.J[6] = gain * I;
-  out.J[7] = 1;
-  return true;
+  return residual_at_gain(X_ref, I_ref, T_target_ref, std::exp(log_gain), offset, target, grad_x, grad_y, K, out);
+}
+
+AlignmentReference alignment_reference(const ImagePyramid& ref, const std::vector<cv::Mat>& ref_depth,
+                                       const Eigen::Matrix3d& K, const DirectAlignmentOptions& o) {
+  AlignmentReference out;
+  for (const int level : o.levels) {
+    const size_t l = static_cast<size_t>(level);
+    if (level < 0 || l >= ref.intensity.size() || l >= ref_depth.size())
+      fail("align_frames: level ", level, " is not in the reference's pyramids (", ref.intensity.size(), " levels)");
+    if (out.points.size() <= l) out.points.resize(l + 1);
+    out.points[l] = select_points(ref, ref_depth[l], intrinsics_at_level(K, level), level, o);
+  }
+  return out;
 }
 
 AlignmentResult align_frames(const ImagePyramid& ref, const std::vector<cv::Mat>& ref_depth, const ImagePyramid& target,
-                             const Eigen::Matrix3d& K, const Pose& T_target_ref_start, const DirectAlignmentOptions& o) {
+                             const Eigen::Matrix3d& K, const Pose& T_target_ref_start,
+                             const DirectAlignmentOptions& o) {
+  return align_frames(alignment_reference(ref, ref_depth, K, o), target, K, T_target_ref_start, o);
+}
+
+AlignmentResult align_frames(const AlignmentReference& ref, const ImagePyramid& target, const Eigen::Matrix3d& K,
+                             const Pose& T_target_ref_start, const DirectAlignmentOptions& o) {
   Estimate x{T_target_ref_start, 0.0, 0.0};
   AlignmentResult result;
   for (const int level : o.levels) {
     const size_t l = static_cast<size_t>(level);
-    if (level < 0 || l >= ref.intensity.size() || l >= ref_depth.size() || l >= target.intensity.size())
-      fail("align_frames: level ", level, " is not in the pyramids (", ref.intensity.size(), " levels)");
+    if (level < 0 || l >= ref.points.size() || l >= target.intensity.size())
+      fail("align_frames: level ", level, " is not in the reference or the target pyramid (", target.intensity.size(),
+           " levels)");
     const Eigen::Matrix3d Kl = intrinsics_at_level(K, level);
-    const std::vector<RefPoint> points = select_points(ref, ref_depth[l], Kl, level, o);
+    const std::vector<ReferencePoint>& points = ref.points[l];
     Linearisation L;
     result.iterations += align_level(points, target, level, Kl, o, x, L);
     result.pixels = static_cast<int>(points.size());

@@ -55,9 +55,26 @@ bool photometric_residual(const Eigen::Vector3d& X_ref, double I_ref, const Pose
                           double offset, const cv::Mat& target, const cv::Mat& grad_x, const cv::Mat& grad_y,
                           const Eigen::Matrix3d& K, PhotometricResidual& out);
 
-// Aligns `target` to `ref` (whose depth pyramid is `ref_depth`), K at level 0. The pyramids must hold every
-// level of options.levels.
+// The reference frame's side of its alignments: at each level of options.levels, its pixels with a valid depth
+// inside a 1-pixel border whose gradient passes min_gradient, the max_pixels strongest, as 3D points. Chosen
+// once per reference and reused by every target aligned to it (key-frame tracking).
+struct ReferencePoint {
+  Eigen::Vector3d X;  // in the reference camera
+  double intensity;
+};
+struct AlignmentReference {
+  std::vector<std::vector<ReferencePoint>> points;  // indexed by level (empty at levels not aligned at)
+};
+// K at level 0; the pyramids must hold every level of options.levels.
+AlignmentReference alignment_reference(const ImagePyramid& ref, const std::vector<cv::Mat>& ref_depth,
+                                       const Eigen::Matrix3d& K, const DirectAlignmentOptions& options);
+
+// Aligns `target` to the reference, K at level 0. The target pyramid must hold every level of options.levels.
+AlignmentResult align_frames(const AlignmentReference& ref, const ImagePyramid& target, const Eigen::Matrix3d& K,
+                             const Pose& T_target_ref_start, const DirectAlignmentOptions& options);
+// The same with the reference chosen for this one target.
 AlignmentResult align_frames(const ImagePyramid& ref, const std::vector<cv::Mat>& ref_depth, const ImagePyramid& target,
-                             const Eigen::Matrix3d& K, const Pose& T_target_ref_start, const DirectAlignmentOptions& options);
+                             const Eigen::Matrix3d& K, const Pose& T_target_ref_start,
+                             const DirectAlignmentOptions& options);
 
 }  // namespace nb

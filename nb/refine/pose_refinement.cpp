@@ -41,12 +41,13 @@ void add_depths(const std::vector<int>& frames, const std::vector<torch::Tensor>
 
 int pyramid_levels(const DirectAlignmentOptions& o) { return *std::max_element(o.levels.begin(), o.levels.end()) + 1; }
 
-std::vector<std::vector<cv::Mat>> depth_pyramids(const std::vector<int>& frames, const std::vector<torch::Tensor>& images,
-                                                 const DepthFunction& depth, const c10::Device& device, int levels) {
+std::vector<std::vector<cv::Mat>> depth_pyramids(const std::vector<int>& frames,
+                                                 const std::vector<torch::Tensor>& images, const DepthFunction& depth,
+                                                 const c10::Device& device, int levels) {
   torch::NoGradGuard no_grad;
   std::vector<std::vector<cv::Mat>> out;
-  for (size_t k0 = 0; k0 < frames.size(); k0 += 16) {
-    const size_t k1 = std::min(frames.size(), k0 + 16);
+  for (size_t k0 = 0; k0 < frames.size(); k0 += kDepthBatch) {
+    const size_t k1 = std::min(frames.size(), k0 + kDepthBatch);
     std::vector<torch::Tensor> batch;
     for (size_t k = k0; k < k1; ++k) batch.push_back(images.at(static_cast<size_t>(frames[k])));
     const auto d = depth(torch::stack(batch).to(device)).to(torch::kCPU, torch::kFloat32);
@@ -59,7 +60,8 @@ cv::Mat grey_image(const torch::Tensor& rgb) {
   if (rgb.dim() != 3 || rgb.size(0) != 3) fail("grey_image: expected [3, H, W], got ", rgb.sizes());
   const auto weights = torch::tensor({0.299f, 0.587f, 0.114f}).view({3, 1, 1});
   const auto grey = (rgb.to(torch::kCPU, torch::kFloat32) * weights).sum(0).contiguous();
-  return cv::Mat(static_cast<int>(grey.size(0)), static_cast<int>(grey.size(1)), CV_32F, grey.data_ptr<float>()).clone();
+  return cv::Mat(static_cast<int>(grey.size(0)), static_cast<int>(grey.size(1)), CV_32F, grey.data_ptr<float>())
+      .clone();
 }
 
 cv::Mat depth_image(const torch::Tensor& depth) {
@@ -67,10 +69,10 @@ cv::Mat depth_image(const torch::Tensor& depth) {
   return cv::Mat(static_cast<int>(d.size(0)), static_cast<int>(d.size(1)), CV_32F, d.data_ptr<float>()).clone();
 }
 
-std::vector<WindowEdge> refine_window_edges(const std::vector<WindowEdge>& edges, const std::vector<torch::Tensor>& images,
-                                            const DepthFunction& depth, const Eigen::Matrix3d& K,
-                                            const DirectAlignmentOptions& options, const c10::Device& device,
-                                            RefinementTiming* timing) {
+std::vector<WindowEdge> refine_window_edges(const std::vector<WindowEdge>& edges,
+                                            const std::vector<torch::Tensor>& images, const DepthFunction& depth,
+                                            const Eigen::Matrix3d& K, const DirectAlignmentOptions& options,
+                                            const c10::Device& device, RefinementTiming* timing) {
   if (options.levels.empty() || options.iterations <= 0) return edges;
   const int levels = pyramid_levels(options);
   std::map<std::pair<int, int>, size_t> index;
@@ -112,7 +114,8 @@ std::vector<WindowEdge> refine_window_edges(const std::vector<WindowEdge>& edges
     for (auto& [f, frame] : frames)
       if (frame.image.intensity.empty()) pyramid_todo.emplace_back(f, &frame);
     parallel_for(pyramid_todo.size(), [&](size_t k) {
-      pyramid_todo[k].second->image = image_pyramid(grey_image(images.at(static_cast<size_t>(pyramid_todo[k].first))), levels);
+      pyramid_todo[k].second->image =
+          image_pyramid(grey_image(images.at(static_cast<size_t>(pyramid_todo[k].first))), levels);
     });
     parallel_for(c1 - c0, [&](size_t k) {
       const auto [from, to] = pairs[c0 + k];
@@ -129,8 +132,8 @@ std::vector<WindowEdge> refine_window_edges(const std::vector<WindowEdge>& edges
   return out;
 }
 
-PoseFunction refined_pose_function(PoseFunction net, DepthFunction depth, torch::Tensor K, const WindowLossOptions& loss,
-                                   const PoseRefinementOptions& options) {
+PoseFunction refined_pose_function(PoseFunction net, DepthFunction depth, torch::Tensor K,
+                                   const WindowLossOptions& loss, const PoseRefinementOptions& options) {
   if (!options.enabled()) return net;
   check_refinement_method(options.method, "refined_pose_function");
   if (options.method == "adam")
@@ -142,12 +145,13 @@ PoseFunction refined_pose_function(PoseFunction net, DepthFunction depth, torch:
       const auto Kb = K.to(x.device(), x.scalar_type()).unsqueeze(0).expand({B, 3, 3}).contiguous();
       return adam_refined_poses(frames, Kb, d, poses, loss, options);
     };
-  return [net = std::move(net), depth = std::move(depth), K = std::move(K), o = options.direct()](const torch::Tensor& x) {
-    torch::NoGradGuard no_grad;
-    const int64_t B = x.size(0), C = x.size(1), H = x.size(2), W = x.size(3), N = C / 3;
-    const auto views = x.reshape({B * N, 3, H, W});
-    return direct_refined_poses(views.view({B, N, 3, H, W}), depth(views).view({B, N, 1, H, W}), net(x), K, o);
-  };
+  return
+      [net = std::move(net), depth = std::move(depth), K = std::move(K), o = options.direct()](const torch::Tensor& x) {
+        torch::NoGradGuard no_grad;
+        const int64_t B = x.size(0), C = x.size(1), H = x.size(2), W = x.size(3), N = C / 3;
+        const auto views = x.reshape({B * N, 3, H, W});
+        return direct_refined_poses(views.view({B, N, 3, H, W}), depth(views).view({B, N, 1, H, W}), net(x), K, o);
+      };
 }
 
 torch::Tensor direct_refined_poses(const torch::Tensor& frames, const torch::Tensor& depth, const torch::Tensor& poses,
@@ -176,7 +180,9 @@ torch::Tensor direct_refined_poses(const torch::Tensor& frames, const torch::Ten
     const size_t b = k / static_cast<size_t>(E);
     const auto [i, j] = edges[k % static_cast<size_t>(E)];
     const AlignmentFrame &ref = views_seen[b * N + i], &target = views_seen[b * N + j];
-    const Pose P = align_frames(ref.image, ref.depth, target.image, Ks[b], tensor_to_pose(T[static_cast<int64_t>(k)]), o).T_target_ref;
+    const Pose P =
+        align_frames(ref.image, ref.depth, target.image, Ks[b], tensor_to_pose(T[static_cast<int64_t>(k)]), o)
+            .T_target_ref;
     const Eigen::Vector3d t = P.translation(), e = rotation_to_euler(P.linear());
     double* row = out[static_cast<int64_t>(k)].data_ptr<double>();
     for (int c = 0; c < 3; ++c) row[c] = t[c], row[3 + c] = e[c];

@@ -39,14 +39,16 @@ struct RefinementTiming {
 // edge's pose: edge (from, to) aligns `to` to `from`'s pixels under `from`'s depth. Pairs go in chunks of 64
 // in order of first appearance; a frame is held from its first chunk to its last, so each frame's depth is
 // computed once. images: per frame [3, H, W] in [0, 1]; K at (W, H).
-std::vector<WindowEdge> refine_window_edges(const std::vector<WindowEdge>& edges, const std::vector<torch::Tensor>& images,
-                                            const DepthFunction& depth, const Eigen::Matrix3d& K,
-                                            const DirectAlignmentOptions& options, const c10::Device& device,
-                                            RefinementTiming* timing = nullptr);
+std::vector<WindowEdge> refine_window_edges(const std::vector<WindowEdge>& edges,
+                                            const std::vector<torch::Tensor>& images, const DepthFunction& depth,
+                                            const Eigen::Matrix3d& K, const DirectAlignmentOptions& options,
+                                            const c10::Device& device, RefinementTiming* timing = nullptr);
 
-// The depth net on images[frames[k]], 16 at a time: one depth pyramid of `levels` levels per frame, in order.
-std::vector<std::vector<cv::Mat>> depth_pyramids(const std::vector<int>& frames, const std::vector<torch::Tensor>& images,
-                                                 const DepthFunction& depth, const c10::Device& device, int levels);
+// The depth net on images[frames[k]], kDepthBatch at a time: one depth pyramid of `levels` levels per frame, in order.
+constexpr int kDepthBatch = 16;  // frames per depth-net batch in depth_pyramids
+std::vector<std::vector<cv::Mat>> depth_pyramids(const std::vector<int>& frames,
+                                                 const std::vector<torch::Tensor>& images, const DepthFunction& depth,
+                                                 const c10::Device& device, int levels);
 // The number of pyramid levels the options' levels need.
 int pyramid_levels(const DirectAlignmentOptions& options);
 

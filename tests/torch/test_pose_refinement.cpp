@@ -3,10 +3,10 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "nb/base/error.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/geometry/euler.h"
 #include "nb/geometry/window_edges.h"
-#include "nb/base/error.h"
 #include "nb/refine/keyframe_tracking.h"
 #include "nb/refine/pose_refinement.h"
 #include "nb/torch/geometry.h"
@@ -19,10 +19,10 @@ namespace {
 constexpr int kWidth = 128, kHeight = 64, kFirst = 10, kN = 3;
 
 struct Window {
-  torch::Tensor images;   // [1, 3N, H, W], the pose function's input
-  torch::Tensor depth;    // [N, 1, H, W] the renderer's, metres (sky: far)
-  torch::Tensor truth;    // [1, E, 6] T_j_i of every edge (i, j) as pose vectors
-  torch::Tensor K;        // [3, 3] at (W, H)
+  torch::Tensor images;  // [1, 3N, H, W], the pose function's input
+  torch::Tensor depth;   // [N, 1, H, W] the renderer's, metres (sky: far)
+  torch::Tensor truth;   // [1, E, 6] T_j_i of every edge (i, j) as pose vectors
+  torch::Tensor K;       // [3, 3] at (W, H)
   Eigen::Matrix3d K_matrix;
 };
 
@@ -37,7 +37,8 @@ const Window& tiny_window() {
     for (int i = 0; i < kN; ++i) {
       views.push_back(frames[kFirst + i]);
       const cv::Mat d = seq.depth(2, kFirst + i, kWidth, kHeight);
-      const auto t = torch::from_blob(const_cast<float*>(d.ptr<float>()), {1, 1, kHeight, kWidth}, torch::kFloat32).clone();
+      const auto t =
+          torch::from_blob(const_cast<float*>(d.ptr<float>()), {1, 1, kHeight, kWidth}, torch::kFloat32).clone();
       depths.push_back(t.masked_fill(t <= 0, 80.0f));
     }
     for (const auto& [i, j] : nb::pose_edges(kN)) {
@@ -87,7 +88,8 @@ nb::DepthFunction renderer_depth() {
 // Per edge: |t - t_true| / |t_true| and the largest Euler angle error (rad).
 std::pair<torch::Tensor, torch::Tensor> errors(const torch::Tensor& poses, const torch::Tensor& truth) {
   const auto t = poses.narrow(2, 0, 3), tt = truth.narrow(2, 0, 3);
-  return {(t - tt).norm(2, 2) / tt.norm(2, 2), std::get<0>((poses.narrow(2, 3, 3) - truth.narrow(2, 3, 3)).abs().max(2))};
+  return {(t - tt).norm(2, 2) / tt.norm(2, 2),
+          std::get<0>((poses.narrow(2, 3, 3) - truth.narrow(2, 3, 3)).abs().max(2))};
 }
 
 }  // namespace
@@ -99,7 +101,8 @@ TEST_P(PoseRefinement, MovesAShortAndTurnedStartToTheRenderersMotion) {
   ASSERT_GT(w.truth.narrow(2, 0, 3).norm(2, 2).min().item<double>(), 0.3);  // the world moves: speeds to recover
   const auto start = perturbed(w.truth);
   nb::WindowLossOptions loss;
-  const auto refine = nb::refined_pose_function(constant(start), renderer_depth(), w.K, loss, preset_options(GetParam()));
+  const auto refine =
+      nb::refined_pose_function(constant(start), renderer_depth(), w.K, loss, preset_options(GetParam()));
   const auto refined = refine(w.images);
   ASSERT_EQ(refined.sizes(), w.truth.sizes());
   const auto [t0, r0] = errors(start, w.truth);
@@ -124,10 +127,12 @@ TEST_P(PoseRefinement, StaysAtTheTruthAndIsTheNetItselfWhenOff) {
   nb::PoseRefinementOptions off = preset_options(GetParam());
   off.levels.clear();
   const auto start = perturbed(w.truth);
-  EXPECT_TRUE(torch::equal(nb::refined_pose_function(constant(start), renderer_depth(), w.K, loss, off)(w.images), start));
+  EXPECT_TRUE(
+      torch::equal(nb::refined_pose_function(constant(start), renderer_depth(), w.K, loss, off)(w.images), start));
   off = preset_options(GetParam());
   off.iterations = 0;
-  EXPECT_TRUE(torch::equal(nb::refined_pose_function(constant(start), renderer_depth(), w.K, loss, off)(w.images), start));
+  EXPECT_TRUE(
+      torch::equal(nb::refined_pose_function(constant(start), renderer_depth(), w.K, loss, off)(w.images), start));
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, PoseRefinement, ::testing::Values("direct", "adam"));
@@ -159,8 +164,10 @@ TEST(PoseRefinementDirect, SequenceWindowsAlignEachPairOnceToTheMotion) {
   const auto T = nb::torch_geo::pose_vec_to_matrix(start[0]).to(torch::kFloat64);
   const auto pairs = nb::pose_edges(kN);
   for (size_t e = 0; e < pairs.size(); ++e)
-    edges.push_back({kFirst, kFirst + pairs[e].first, kFirst + pairs[e].second, nb::tensor_to_pose(T[static_cast<int64_t>(e)])});
-  for (size_t e = 0; e < pairs.size(); ++e) edges.push_back({kFirst + 2, edges[e].from, edges[e].to, nb::Pose::Identity()});
+    edges.push_back(
+        {kFirst, kFirst + pairs[e].first, kFirst + pairs[e].second, nb::tensor_to_pose(T[static_cast<int64_t>(e)])});
+  for (size_t e = 0; e < pairs.size(); ++e)
+    edges.push_back({kFirst + 2, edges[e].from, edges[e].to, nb::Pose::Identity()});
   int depth_calls = 0;
   const nb::DepthFunction depth = [&](const torch::Tensor& x) {
     ++depth_calls;
@@ -199,7 +206,8 @@ TEST(PoseRefinementDirect, ChunksOfALongSequenceKeepEachFramesDepthOnce) {
   const auto pairs = nb::pose_edges(kN);
   const auto truth = [&](int from, int to) {
     for (size_t e = 0; e < pairs.size(); ++e)
-      if (pairs[e].first == from % kN && pairs[e].second == to % kN) return nb::tensor_to_pose(truth_T[static_cast<int64_t>(e)]);
+      if (pairs[e].first == from % kN && pairs[e].second == to % kN)
+        return nb::tensor_to_pose(truth_T[static_cast<int64_t>(e)]);
     ADD_FAILURE() << "no edge " << from << " -> " << to;
     return nb::Pose::Identity();
   };
@@ -226,7 +234,8 @@ TEST(PoseRefinementDirect, ChunksOfALongSequenceKeepEachFramesDepthOnce) {
   ASSERT_EQ(refined.size(), edges.size());
   for (const nb::WindowEdge& e : refined) {
     const nb::Pose T = truth(e.from, e.to);
-    EXPECT_LT((e.T_to_from.inverse() * T).translation().norm(), 0.05 * T.translation().norm()) << e.from << " -> " << e.to;
+    EXPECT_LT((e.T_to_from.inverse() * T).translation().norm(), 0.05 * T.translation().norm())
+        << e.from << " -> " << e.to;
   }
 }
 
@@ -241,7 +250,9 @@ TEST(KeyframeTracking, AlignsEveryFrameToItsKeyframeAtTheMotion) {
   const auto all = nb::sequence_tensors(seq, 2, kFirst + kFrames, kWidth, kHeight);
   const std::vector<torch::Tensor> images(all.begin() + kFirst, all.end());
   std::vector<nb::Pose> T_world(seq.poses().begin() + kFirst, seq.poses().begin() + kFirst + kFrames);
-  const auto truth = [&](int from, int to) { return T_world[static_cast<size_t>(to)].inverse() * T_world[static_cast<size_t>(from)]; };
+  const auto truth = [&](int from, int to) {
+    return T_world[static_cast<size_t>(to)].inverse() * T_world[static_cast<size_t>(from)];
+  };
   std::vector<nb::WindowEdge> net;
   const nb::Pose turn = nb::se3::exp((nb::Vec6() << 0, 0, 0, 0, 0.01, 0).finished());
   for (const auto& window : nb::consecutive_windows(kFrames, kN))
@@ -259,7 +270,8 @@ TEST(KeyframeTracking, AlignsEveryFrameToItsKeyframeAtTheMotion) {
         if (torch::equal(x[k], images[static_cast<size_t>(f)])) {
           depth_frames.push_back(f);
           const cv::Mat m = seq.depth(2, kFirst + f, kWidth, kHeight);
-          const auto t = torch::from_blob(const_cast<float*>(m.ptr<float>()), {1, kHeight, kWidth}, torch::kFloat32).clone();
+          const auto t =
+              torch::from_blob(const_cast<float*>(m.ptr<float>()), {1, kHeight, kWidth}, torch::kFloat32).clone();
           d.push_back(t.masked_fill(t <= 0, 80.0f));
         }
     return torch::stack(d);
@@ -267,8 +279,8 @@ TEST(KeyframeTracking, AlignsEveryFrameToItsKeyframeAtTheMotion) {
   nb::KeyframeTrackingOptions tracking;
   tracking.every = kEvery;
   nb::RefinementTiming timing;
-  const auto edges =
-      nb::track_keyframes(net, images, depth, tiny_window().K_matrix, preset_options().direct(), tracking, torch::kCPU, &timing);
+  const auto edges = nb::track_keyframes(net, images, depth, tiny_window().K_matrix, preset_options().direct(),
+                                         tracking, torch::kCPU, &timing);
   EXPECT_EQ(depth_frames, (std::vector<int>{0, 3}));
   EXPECT_EQ(timing.pairs, static_cast<size_t>(kFrames - 1));
   ASSERT_EQ(edges.size(), static_cast<size_t>(kFrames - 1));
@@ -281,6 +293,39 @@ TEST(KeyframeTracking, AlignsEveryFrameToItsKeyframeAtTheMotion) {
     EXPECT_LT(Eigen::AngleAxisd(err.linear()).angle(), 2e-3) << e.from << " -> " << e.to;
   }
   tracking.every = 0;
-  EXPECT_THROW(nb::track_keyframes(net, images, depth, tiny_window().K_matrix, preset_options().direct(), tracking, torch::kCPU),
-               nb::Error);
+  EXPECT_THROW(
+      nb::track_keyframes(net, images, depth, tiny_window().K_matrix, preset_options().direct(), tracking, torch::kCPU),
+      nb::Error);
+}
+
+// The motion rule on a drive of 1 m a frame: straight, a stop, a 90-degree turn at 9 degrees a frame, straight.
+TEST(KeyframeTracking, TheMotionRuleMakesNoKeyframeAtAStopAndSeveralInATurn) {
+  std::vector<nb::Pose> steps{nb::Pose::Identity()};  // steps[j] = T_j_{j-1}; steps[0] unused
+  const auto forward = [](double metres, double yaw_deg) {
+    nb::Pose T_prev_j = nb::Pose::Identity();
+    T_prev_j.linear() = Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    T_prev_j.translation() = Eigen::Vector3d(0, 0, metres);
+    return T_prev_j.inverse();
+  };
+  for (int j = 1; j <= 10; ++j) steps.push_back(forward(1.0, 0));   // frames 1-10 straight
+  for (int j = 11; j <= 30; ++j) steps.push_back(forward(0.0, 0));  // 11-30 stopped
+  for (int j = 31; j <= 40; ++j) steps.push_back(forward(1.0, 9));  // 31-40 turning
+  for (int j = 41; j <= 50; ++j) steps.push_back(forward(1.0, 0));  // 41-50 straight
+  nb::KeyframeTrackingOptions tracking;
+  tracking.distance_m = 3.0;
+  tracking.angle_deg = 5.0;
+  const std::vector<int> kf = nb::choose_keyframes(steps, tracking);
+  const auto count = [&](int first, int last) {
+    return std::count_if(kf.begin(), kf.end(), [&](int k) { return k >= first && k <= last; });
+  };
+  EXPECT_EQ(kf.front(), 0);
+  EXPECT_TRUE(std::is_sorted(kf.begin(), kf.end()));
+  EXPECT_EQ(count(1, 10), 3);   // 3, 6, 9: every 3 m
+  EXPECT_EQ(count(11, 30), 0);  // the stop adds no motion
+  EXPECT_GE(count(31, 40), 9);  // 9 degrees a frame passes 5 at every frame but the first
+  EXPECT_EQ(count(41, 49), 3);  // the straight again (frame 50, the last, is never a key-frame)
+  EXPECT_EQ(std::count(kf.begin(), kf.end(), 50), 0);
+  // The fixed rule ignores the motion.
+  tracking = nb::KeyframeTrackingOptions{};
+  EXPECT_EQ(nb::choose_keyframes(steps, tracking).size(), 13u);  // 0, 4, ..., 48
 }
