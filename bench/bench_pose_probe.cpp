@@ -26,12 +26,11 @@ int main(int argc, char** argv) {
   int steps = 500, every = 50, batch = 4, width = 256, height = 64;
   unsigned seed = 1;
   double lr = 2e-4, rotation_scale = 0.1, translation_scale = 0.3, min_depth = 0.5, max_depth = 80;
-  bool automask = false, min_reprojection = false, mirror_symmetric = false, coordinates = false;
+  bool automask = false, min_reprojection = false, mirror_symmetric = false;
   std::vector<int> levels;
   std::vector<int> level_ends;
   std::vector<int> strides = {1};
   std::vector<int64_t> pose_widths = nb::PoseNetOptions{}.widths;
-  bool reverse = false;
   cli.add_option("--root", root, "Dataset root (sequences/, poses/), e.g. runs/synth")->required();
   cli.add_option("--seq", seq, "Sequence with poses and (for --depth gt) depth_2/");
   cli.add_option("--depth", depth_source,
@@ -51,12 +50,10 @@ int main(int argc, char** argv) {
   cli.add_flag("--automask", automask, "Auto-masking in the temporal term");
   cli.add_flag("--min-reprojection", min_reprojection, "Per-pixel minimum reprojection");
   cli.add_flag("--mirror-symmetric", mirror_symmetric, "Mirror-symmetric pose net (model.pose_mirror_symmetric)");
-  cli.add_flag("--coordinates", coordinates, "Pixel x, y as two more pose-net inputs (model.pose_coordinates)");
   cli.add_option("--pose-widths", pose_widths, "The 7 convolutions' widths (model.pose_widths)")->expected(7);
   cli.add_option("--levels", levels, "Coarse-to-fine: image pyramid levels of the temporal term ...");
   cli.add_option("--level-ends", level_ends, "... each up to this step, then the input size");
   cli.add_option("--strides", strides, "Training windows' frame strides (data.strides); scored on stride 1");
-  cli.add_flag("--reverse", reverse, "Training windows also reversed in time (data.reverse)");
   return nb::run_app(cli, argc, argv, [&] {
     if (levels.size() != level_ends.size()) nb::fail("--levels and --level-ends must have the same length");
     nb::WindowDatasetOptions data;
@@ -66,7 +63,6 @@ int main(int argc, char** argv) {
     data.height = height;
     const nb::WindowDataset windows(data);  // scored: consecutive frames, forward
     data.strides = strides;
-    data.reverse = reverse;
     const nb::WindowDataset training(data);
     const nb::KittiSequence& sequence = windows.sequence_of(0);
     if (!sequence.has_poses()) nb::fail(root, ": sequence ", seq, " has no ground-truth poses");
@@ -78,7 +74,6 @@ int main(int argc, char** argv) {
     po.rotation_scale = rotation_scale;
     po.translation_scale = translation_scale;
     po.mirror_symmetric = mirror_symmetric;
-    po.coordinates = coordinates;
     po.widths = pose_widths;
     torch::manual_seed(seed);
     nb::PoseNet pose(po);

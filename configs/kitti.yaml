@@ -16,7 +16,6 @@ data:
   val_max_frames: 0        # ours: 0 = whole sequences
   depth_eval_frames: 20    # ours: frames scored against depth_2/ where it exists
   strides: [1]             # paper: consecutive frames
-  reverse: false           # off: ours
 model:
   encoder_depth: 50        # paper (ResNet-50)
   scales: 4                # ours: the paper states none (Monodepth2's 4)
@@ -27,7 +26,6 @@ model:
   pose_rotation_scale: 0.01     # ours: SfMLearner's output scale (the paper states none)
   pose_translation_scale: 0.01  # ours: SfMLearner's output scale
   pose_mirror_symmetric: false  # off: ours (synth.yaml needs it to learn turns)
-  pose_coordinates: false       # off: ours
 loss:
   ssim_weight: 0.25        # ours: the paper states no a in (1 - a) L1 + a SSIM
   temporal: 1.0            # paper: the photometric term over every window edge

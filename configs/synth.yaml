@@ -22,7 +22,6 @@ data:
   val_max_frames: 0
   depth_eval_frames: 20
   strides: [1]             # consecutive frames, as the paper
-  reverse: false           # reversed windows learned worse
 model:
   encoder_depth: 18        # ResNet-18: the 30-minute budget on 2 cores
   scales: 2
@@ -33,7 +32,6 @@ model:
   initial_depth: 10.0
   pose_translation_scale: 1.0   # metric motions of ~0.7 m/frame from raw outputs near 1 (0.3 learned speed slower)
   pose_mirror_symmetric: true   # without it no turn is learned
-  pose_coordinates: false       # pixel-coordinate input channels learned worse
 loss:
   ssim_weight: 0.25
   temporal: 1.0

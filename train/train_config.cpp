@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 
@@ -28,7 +29,6 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("data.left_camera", c.data.left_camera, "camera of the monocular frames (its image_N folder)", 0, 3);
   v("data.right_camera", c.data.right_camera, "camera folder of the stereo term's right frames", 0, 3);
   v("data.strides", c.data.strides, "frame strides: each window listed once per stride ({1}: the paper)", 1, 100);
-  v("data.reverse", c.data.reverse, "also list every window reversed in time (measured worse; off in the presets)");
   v("data.val_max_frames", c.val_max_frames, "frames validated per sequence (0: all)", 0, 1 << 30);
   v("data.depth_eval_frames", c.depth_eval_frames, "frames per validation sequence scored against depth_2/ (0: off)", 0,
     1 << 30);
@@ -43,8 +43,6 @@ void visit_settings(TrainConfig& c, Visit&& v) {
   v("model.pose_translation_scale", c.pose.translation_scale, "pose net output scale of the translations");
   v("model.pose_mirror_symmetric", c.pose.mirror_symmetric,
     "motion = mean of the window's prediction and the mirrored window's, mirrored back");
-  v("model.pose_coordinates", c.pose.coordinates,
-    "two input channels with each pixel's x, y (CoordConv; measured worse, off in the presets)");
   v("loss.ssim_weight", c.loss.ssim_weight, "a in (1 - a) L1 + a (1 - SSIM) / 2", 0.0, 1.0);
   v("loss.temporal", c.loss.temporal, "weight of the photometric term over every window edge (0: off)", 0.0, 1e6);
   v("loss.stereo", c.loss.stereo, "weight of the first frame's left-right photometric term (metric scale)", 0.0, 1e6);
@@ -154,6 +152,19 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
     }
     if constexpr (sizeof...(range) == 2) check_setting(top, path, value, range...);
   });
+  // Settings that were removed: measured worse and off in every preset. Configs and checkpoints that still
+  // carry them at false (their default then) read as before; true is refused, naming the key.
+  for (const auto& [section, key, what] :
+       {std::tuple{"data", "reverse", "every window also reversed in time"},
+        std::tuple{"model", "pose_coordinates", "the pose net's pixel-coordinate input channels"}}) {
+    auto it = sections.find(section);
+    if (it == sections.end()) it = sections.emplace(section, top.child(section)).first;
+    bool on = false;
+    it->second.get(key, on);
+    if (on)
+      it->second.error(std::string("'") + section + "." + key + "' (" + what +
+                       ") was removed: it measured worse (docs/results/training.md); delete the key");
+  }
   for (const auto& [name, reader] : sections) reader.finish();
   top.finish();
 

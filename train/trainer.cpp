@@ -119,7 +119,7 @@ nlohmann::ordered_json train_json(long long step, size_t epoch, double lr, doubl
 }
 
 // The loss terms of the steps since the last log line.
-class Interval {
+class LossSinceLastLog {
  public:
   void add(const std::map<std::string, double>& terms) {
     for (const auto& [k, v] : terms) sums_[k] += v;
@@ -222,18 +222,18 @@ bool temporal_started(const TrainConfig& c, long long step, long long total) {
 namespace {
 
 // The nets and their optimiser, on the device, restored from the checkpoint when resuming.
-struct Model {
+struct TrainedNets {
   DepthNet depth;
   PoseNet pose;
   torch::optim::Adam optimiser;
   TrainState state;
   std::optional<WeightAverage> average;  // optim.ema_decay > 0, on the rank that validates and saves
 
-  Model(const TrainConfig& c, const c10::Device& device, bool resume, bool lead)
+  TrainedNets(const TrainConfig& c, const c10::Device& device, bool resume, bool rank0)
       : depth(c.depth),
         pose(c.pose),
         optimiser(param_groups(depth, pose, device), torch::optim::AdamOptions(c.lr).betas({c.beta1, c.beta2})) {
-    if (lead && c.ema_decay > 0) average.emplace(depth, pose, device, c.ema_decay);
+    if (rank0 && c.ema_decay > 0) average.emplace(depth, pose, device, c.ema_decay);
     if (resume) state = load_checkpoint(c.out_dir, depth, pose, optimiser, average ? &*average : nullptr);
   }
   // The nets that are validated and kept: the weight average where there is one.
@@ -290,7 +290,7 @@ struct DataParallel {
 // One optimiser step on `batch` at the scheduled lr and pyramid level. A non-finite loss stops training
 // before the update (the last checkpoint stays). Distributed: batch-norm buffers come from rank 0 first
 // (DDP's broadcast_buffers; the statistics of a step are per rank), the gradients are averaged over ranks.
-StepResult train_step(const TrainConfig& c, Model& m, const TrainBatch& batch, const c10::Device& device,
+StepResult train_step(const TrainConfig& c, TrainedNets& m, const TrainBatch& batch, const c10::Device& device,
                       long long total, DataParallel& dp) {
   if (dp.comm) {
     auto buffers = m.buffers();
@@ -403,7 +403,7 @@ std::string config_fingerprint(const YAML::Node& resolved) {
 
 // Digest of every parameter's bytes: equal on all ranks when they hold the same weights. (Buffers are
 // not: each rank's last forward updated the batch-norm statistics from its own batch.)
-std::string parameter_checksum(const Model& m) {
+std::string parameter_checksum(const TrainedNets& m) {
   uint64_t h = 1469598103934665603ull;
   for (const auto& t : m.parameters()) {
     const auto c = t.detach().cpu().contiguous();
@@ -423,7 +423,7 @@ std::pair<double, bool> rank0_value_differs(Communicator& comm, double value, co
 // Every rank starts from rank 0's parameters and buffers (as DDP does) at the same step, on a dataset
 // of the same size (else the ranks' epochs would end at different steps), then hooks the gradient
 // buckets onto the parameters.
-void start_data_parallel(DataParallel& dp, Model& m, size_t windows) {
+void start_data_parallel(DataParallel& dp, TrainedNets& m, size_t windows) {
   auto& comm = *dp.comm;
   const auto [windows0, data_differs] =
       rank0_value_differs(comm, static_cast<double>(windows), "the start-up dataset check");
@@ -455,11 +455,11 @@ c10::Device training_device(const TrainConfig& c, const DistributedOptions& dist
 }
 
 // The start-up lines: every rank its shard, rank 0 the nets and memory.
-void print_start(const TrainConfig& c, const Model& m, const DataParallel& dp, const WindowLoader& loader,
+void print_start(const TrainConfig& c, const TrainedNets& m, const DataParallel& dp, const WindowLoader& loader,
                  size_t windows, const c10::Device& device, long long per_epoch, long long total, bool resume,
-                 const std::string& who) {
+                 const std::string& rank_label) {
   const int world = dp.comm ? dp.comm->world_size() : 1;
-  std::cerr << who << "device " << describe_device(device) << (dp.comm ? ", " + dp.comm->backend() : "") << ", "
+  std::cerr << rank_label << "device " << describe_device(device) << (dp.comm ? ", " + dp.comm->backend() : "") << ", "
             << loader.shard_size() << " training windows"
             << (dp.comm ? " (its shard of " + std::to_string(windows) + ")" : "") << ", " << per_epoch
             << " steps/epoch, " << total << " steps" << (resume ? ", resuming at step " : "")
@@ -483,15 +483,15 @@ void print_start(const TrainConfig& c, const Model& m, const DataParallel& dp, c
 // The validated sequences, opened and checked before the first step: rank 0 keeps them; every rank checks
 // the selection routes, so each names a refusal (not only rank 0, leaving the others waiting).
 std::vector<std::unique_ptr<KittiSequence>> opened_validation_sequences(const TrainConfig& c, const c10::Device& device,
-                                                                        bool lead) {
+                                                                        bool rank0) {
   std::vector<std::unique_ptr<KittiSequence>> out;
   for (const auto& s : validated_sequences(c)) {
     const bool select = std::find(c.select_sequences.begin(), c.select_sequences.end(), s) != c.select_sequences.end();
-    if (!lead && !select) continue;
+    if (!rank0 && !select) continue;
     auto seq = std::make_unique<KittiSequence>(c.data.root, s);
     check_validation_sequence(*seq, validation_input(c, device, false));
     if (select) CheckpointSelection::check_route(*seq, static_cast<size_t>(c.val_max_frames));
-    if (lead) out.push_back(std::move(seq));
+    if (rank0) out.push_back(std::move(seq));
   }
   return out;
 }
@@ -500,18 +500,18 @@ std::vector<std::unique_ptr<KittiSequence>> opened_validation_sequences(const Tr
 // validations, with the run lock on out_dir, taken before anything there is written.
 class RunOutputs {
  public:
-  RunOutputs(const TrainConfig& c, const YAML::Node& resolved, Model& m, DataParallel& dp, const c10::Device& device,
-             bool lead, bool resume, std::vector<std::unique_ptr<KittiSequence>> val_seqs)
+  RunOutputs(const TrainConfig& c, const YAML::Node& resolved, TrainedNets& m, DataParallel& dp,
+             const c10::Device& device, bool rank0, bool resume, std::vector<std::unique_ptr<KittiSequence>> val_seqs)
       : c_(c),
         resolved_(resolved),
         m_(m),
         dp_(dp),
         device_(device),
-        lead_(lead),
+        lead_(rank0),
         val_seqs_(std::move(val_seqs)),
-        earlier_best_(lead && !resume),
+        earlier_best_(rank0 && !resume),
         saved_step_(resume ? m.state.step : -1) {
-    if (!lead) return;
+    if (!rank0) return;
     const std::string log_path = (std::filesystem::path(c.out_dir) / "log.jsonl").string();
     create_output_dir(c.out_dir);
     lock_.emplace(c.out_dir);
@@ -590,7 +590,7 @@ class RunOutputs {
 
   const TrainConfig& c_;
   const YAML::Node& resolved_;
-  Model& m_;
+  TrainedNets& m_;
   DataParallel& dp_;
   const c10::Device device_;
   const bool lead_;
@@ -610,14 +610,14 @@ struct LoopEnd {
 // The steps from the one reached to `total`, epoch by epoch: losses logged every log_every steps, validations
 // and checkpoints on their schedules; every rank stops at the same step (a signal on any rank, or any rank's
 // clock past the budget).
-LoopEnd run_steps(const TrainConfig& c, Model& m, WindowLoader& loader, DataParallel& dp, RunOutputs& outputs,
+LoopEnd run_steps(const TrainConfig& c, TrainedNets& m, WindowLoader& loader, DataParallel& dp, RunOutputs& outputs,
                   const c10::Device& device, long long per_epoch, long long total, bool validating, TrainResult& result,
                   const StopSignals& stop, const std::function<double()>& minutes, std::optional<ProgressBar>& bar) {
   TrainState& state = m.state;
   const auto break_line = [&] {
     if (bar) bar->break_line();
   };
-  Interval interval;
+  LossSinceLastLog interval;
   LoopEnd end;
   while (state.step < total && !end.stopping && !end.budget_spent) {
     const size_t epoch = static_cast<size_t>(state.step / per_epoch);
@@ -668,16 +668,17 @@ LoopEnd run_steps(const TrainConfig& c, Model& m, WindowLoader& loader, DataPara
 }
 
 // The closing line: how the run ended, where its checkpoints are, its peak memory.
-void print_end(const std::string& who, int signal, bool budget_spent, const TrainConfig& c, const Model& m,
-               const DataParallel& dp, const std::optional<CheckpointSelection>& selection, double minutes, bool lead) {
+void print_end(const std::string& rank_label, int signal, bool budget_spent, const TrainConfig& c, const TrainedNets& m,
+               const DataParallel& dp, const std::optional<CheckpointSelection>& selection, double minutes,
+               bool rank0) {
   const auto [rss, peak] = process_memory_mib();
-  std::cerr << who
+  std::cerr << rank_label
             << (signal == SIGTERM ? "terminated"
                 : signal          ? "interrupted"
                 : budget_spent    ? "time budget spent"
                                   : "done")
             << " at step " << m.state.step << " after " << minutes << " min"
-            << (lead ? "; checkpoint " + checkpoint_path(c.out_dir) : std::string())
+            << (rank0 ? "; checkpoint " + checkpoint_path(c.out_dir) : std::string())
             << (selection && selection->best_step() >= 0
                     ? "; kept (best on " + selection->names() + "): " + checkpoint_path(selection->dir()) + ", step " +
                           std::to_string(selection->best_step())
@@ -697,8 +698,8 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   DataParallel dp;
   if (dist.enabled()) dp.comm = Communicator::connect(dist, device, config_fingerprint(resolved));
   const int rank = dp.comm ? dp.comm->rank() : 0, world = dp.comm ? dp.comm->world_size() : 1;
-  const bool lead = rank == 0;                          // checkpoints, logs and validation come from rank 0 only
-  if (resume) check_resume(c.out_dir, resolved, lead);  // a changed net is refused before anything is written
+  const bool rank0 = rank == 0;                          // checkpoints, logs and validation come from rank 0 only
+  if (resume) check_resume(c.out_dir, resolved, rank0);  // a changed net is refused before anything is written
 
   WindowDatasetOptions data = c.data;
   data.sequences = c.train_sequences;
@@ -709,21 +710,21 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
   WindowLoader loader(dataset, loader_options);
   const long long per_epoch = static_cast<long long>(loader.batches_per_epoch());
   const long long total = c.max_steps > 0 ? c.max_steps : per_epoch * c.epochs;
-  auto val_seqs = opened_validation_sequences(c, device, lead);
+  auto val_seqs = opened_validation_sequences(c, device, rank0);
   const bool validating = !validated_sequences(c).empty();  // the same on every rank: they meet at its barrier
 
-  Model m(c, device, resume, lead);
+  TrainedNets m(c, device, resume, rank0);
   if (dp.comm) start_data_parallel(dp, m, dataset.size());
-  RunOutputs outputs(c, resolved, m, dp, device, lead, resume, std::move(val_seqs));
-  const std::string who =
+  RunOutputs outputs(c, resolved, m, dp, device, rank0, resume, std::move(val_seqs));
+  const std::string rank_label =
       dp.comm ? "nb_train: rank " + std::to_string(rank) + " of " + std::to_string(world) + ": " : "nb_train: ";
-  print_start(c, m, dp, loader, dataset.size(), device, per_epoch, total, resume, who);
+  print_start(c, m, dp, loader, dataset.size(), device, per_epoch, total, resume, rank_label);
 
   const StopSignals stop;
   const auto start_time = std::chrono::steady_clock::now();
   const std::function<double()> minutes = [&] { return seconds_since(start_time) / 60.0; };
   std::optional<ProgressBar> bar;
-  if (lead) bar.emplace("train", total, m.state.step);
+  if (rank0) bar.emplace("train", total, m.state.step);
   TrainResult result;
   const LoopEnd end =
       run_steps(c, m, loader, dp, outputs, device, per_epoch, total, validating, result, stop, minutes, bar);
@@ -732,7 +733,7 @@ TrainResult train(const TrainConfig& c, bool resume, const DistributedOptions& d
     outputs.validate(static_cast<size_t>(m.state.step / per_epoch), result);
   // A rank stopped by a peer's signal reports SIGTERM: it was told to stop.
   const int signal = end.stopping ? (stop.received() ? stop.received() : SIGTERM) : 0;
-  print_end(who, signal, end.budget_spent, c, m, dp, outputs.selection(), minutes(), lead);
+  print_end(rank_label, signal, end.budget_spent, c, m, dp, outputs.selection(), minutes(), rank0);
   result.steps = m.state.step;
   if (outputs.selection()) {
     result.best_step = outputs.selection()->best_step();

@@ -76,24 +76,25 @@ struct SolverState {
 
 // One whitened cost per edge and which edges get the kernel. Whitening needs PSD information: it is
 // projected on a copy of the edges, the caller's graph keeps its own.
-void make_costs(const PoseGraph& graph, const OptimiserOptions& o, SolverState& P, OptimiserReport& report) {
+void make_costs(const PoseGraph& graph, const OptimiserOptions& o, SolverState& state, OptimiserReport& report) {
   PoseGraph psd;
   psd.edges = graph.edges;
   report.projected_information = project_information_to_psd(psd);
-  P.costs.reserve(psd.edges.size());
+  state.costs.reserve(psd.edges.size());
   for (const Edge& e : psd.edges) {
-    P.costs.push_back(std::make_unique<RelativePoseCost>(e.T_from_to, whitening_factor(e.information)));
-    P.robust.push_back(o.robust != RobustKernel::none && (o.robust_on == RobustOn::all || e.kind == EdgeKind::loop));
+    state.costs.push_back(std::make_unique<RelativePoseCost>(e.T_from_to, whitening_factor(e.information)));
+    state.robust.push_back(o.robust != RobustKernel::none &&
+                           (o.robust_on == RobustOn::all || e.kind == EdgeKind::loop));
   }
-  P.blocks.assign(psd.edges.size(), nullptr);
+  state.blocks.assign(psd.edges.size(), nullptr);
 }
 
-// e^T Omega e of every edge at the poses in P; a non-finite one is an error (Ceres would stop without a
+// e^T Omega e of every edge at the poses in state; a non-finite one is an error (Ceres would stop without a
 // word, and the annealing schedule cannot start from it).
-std::vector<double> edge_chi2s(const PoseGraph& graph, const SolverState& P, const char* where) {
+std::vector<double> edge_chi2s(const PoseGraph& graph, const SolverState& state, const char* where) {
   std::vector<double> chi2(graph.edges.size());
   for (size_t k = 0; k < chi2.size(); ++k) {
-    chi2[k] = P.chi2(graph, k);
+    chi2[k] = state.chi2(graph, k);
     if (!std::isfinite(chi2[k]))
       fail("edge ", k, " (", graph.edges[k].from, " -> ", graph.edges[k].to, ") has a non-finite residual ", where,
            " (non-finite poses or information?)");
@@ -114,15 +115,15 @@ struct Start {
   bool robust_chordal = false;
 };
 
-// Loads the start into P (and graph.nodes) and says what it leaves out. Chordal: robust (loops
+// Loads the start into state (and graph.nodes) and says what it leaves out. Chordal: robust (loops
 // that contradict it left out) when the objective is robust or rejects loops, since one false loop
 // bends a least-squares start everywhere. Auto: chordal when the graph has loops, unless the poses as
 // given fit the edges it keeps better (a warm start). Odometry: the poses as given. With rejection the
 // loops_off are left out as well.
-Start initialise(PoseGraph& graph, const OptimiserOptions& o, const std::vector<bool>& loops_off, SolverState& P,
+Start initialise(PoseGraph& graph, const OptimiserOptions& o, const std::vector<bool>& loops_off, SolverState& state,
                  OptimiserReport& report) {
-  P.load_poses(graph);
-  std::vector<double> chi2 = edge_chi2s(graph, P, "at the poses as given");
+  state.load_poses(graph);
+  std::vector<double> chi2 = edge_chi2s(graph, state, "at the poses as given");
   report.init_chi2 = std::accumulate(chi2.begin(), chi2.end(), 0.0);
   Start start{std::vector<bool>(graph.edges.size(), false)};
   const bool has_loops =
@@ -139,11 +140,11 @@ Start initialise(PoseGraph& graph, const OptimiserOptions& o, const std::vector<
       start.left_out = robust_chordal_initialisation(graph, 10 * o.reject_chi2, o.reject_rounds);
     else
       chordal_initialisation(graph);
-    P.load_poses(graph);
-    std::vector<double> chordal = edge_chi2s(graph, P, "at the chordal start");
+    state.load_poses(graph);
+    std::vector<double> chordal = edge_chi2s(graph, state, "at the chordal start");
     if (o.init == Initialisation::automatic && !(sum_kept(chordal, start.left_out) < sum_kept(chi2, start.left_out))) {
       graph.nodes = given_nodes;
-      P.load_poses(graph);
+      state.load_poses(graph);
       report.init = Initialisation::odometry;
     } else {
       chi2 = std::move(chordal);
@@ -160,17 +161,17 @@ Start initialise(PoseGraph& graph, const OptimiserOptions& o, const std::vector<
 // The Ceres problem: pose blocks on the SE(3) manifold, the gauge fixed, every edge's residual but the
 // loops the start left out when they are to be rejected (the rejection rounds take back those that fit).
 void build_problem(const PoseGraph& graph, const OptimiserOptions& o, const std::vector<bool>& left_out,
-                   SolverState& P) {
+                   SolverState& state) {
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.enable_fast_removal = o.reject_outlier_loops;
-  P.problem = std::make_unique<ceres::Problem>(problem_options);
-  for (auto& p : P.params) P.problem->AddParameterBlock(p.data(), kPoseAmbientSize, &P.manifold);
-  for (int id : graph.gauge()) P.problem->SetParameterBlockConstant(P.pose_of(id));
+  state.problem = std::make_unique<ceres::Problem>(problem_options);
+  for (auto& p : state.params) state.problem->AddParameterBlock(p.data(), kPoseAmbientSize, &state.manifold);
+  for (int id : graph.gauge()) state.problem->SetParameterBlockConstant(state.pose_of(id));
   for (size_t k = 0; k < graph.edges.size(); ++k)
-    if (!(o.reject_outlier_loops && left_out[k])) P.add_edge(graph, k);
+    if (!(o.reject_outlier_loops && left_out[k])) state.add_edge(graph, k);
 }
 
 ceres::Solver::Options solver_options(const OptimiserOptions& o) {
@@ -187,9 +188,9 @@ ceres::Solver::Options solver_options(const OptimiserOptions& o) {
   return solver;
 }
 
-void solve(const ceres::Solver::Options& solver, SolverState& P, OptimiserReport& report) {
+void solve(const ceres::Solver::Options& solver, SolverState& state, OptimiserReport& report) {
   ceres::Solver::Summary summary;
-  ceres::Solve(solver, P.problem.get(), &summary);
+  ceres::Solve(solver, state.problem.get(), &summary);
   if (solver.minimizer_progress_to_stdout) std::cout << summary.FullReport() << "\n";
   if (summary.termination_type == ceres::FAILURE) fail("Ceres failed: ", summary.message);
   report.iterations += summary.num_successful_steps + summary.num_unsuccessful_steps;
@@ -201,57 +202,58 @@ void solve(const ceres::Solver::Options& solver, SolverState& P, OptimiserReport
 // off already, and a kernel would stretch true loops past the rejection threshold, where the rejection
 // rounds (no outlier left to compare them with) would switch them off.
 void drop_loop_kernels_for_rejection(const PoseGraph& graph, const OptimiserOptions& o, const Start& start,
-                                     SolverState& P) {
+                                     SolverState& state) {
   if (!(o.reject_outlier_loops && start.robust_chordal)) return;
   for (size_t k = 0; k < graph.edges.size(); ++k)
-    if (graph.edges[k].kind == EdgeKind::loop) P.robust[k] = false;
+    if (graph.edges[k].kind == EdgeKind::loop) state.robust[k] = false;
 }
 
 // One solve at the kernel's scale, or with annealing one per stage, starting where every robust
 // residual the start kept is still quadratic (those it left out are outliers from the start).
-void solve_with_annealing(const PoseGraph& graph, const OptimiserOptions& o, const Start& start, SolverState& P,
+void solve_with_annealing(const PoseGraph& graph, const OptimiserOptions& o, const Start& start, SolverState& state,
                           OptimiserReport& report) {
-  if (std::none_of(P.robust.begin(), P.robust.end(), [](bool r) { return r; }))
-    return solve(solver_options(o), P, report);
+  if (std::none_of(state.robust.begin(), state.robust.end(), [](bool r) { return r; }))
+    return solve(solver_options(o), state, report);
   std::vector<double> scales = {o.robust_scale};
   if (o.anneal) {
     double largest = 0;
     for (size_t k = 0; k < graph.edges.size(); ++k)
-      if (P.robust[k] && !start.left_out[k]) largest = std::max(largest, std::sqrt(P.chi2(graph, k)));
+      if (state.robust[k] && !start.left_out[k]) largest = std::max(largest, std::sqrt(state.chi2(graph, k)));
     scales = annealing_scales(largest, o.robust_scale, o.anneal_factor);
   }
   ceres::Solver::Options solver = solver_options(o);
   for (size_t k = 0; k < scales.size(); ++k) {
-    P.loss.Reset(make_loss(o.robust, scales[k]).release(), ceres::TAKE_OWNERSHIP);
+    state.loss.Reset(make_loss(o.robust, scales[k]).release(), ceres::TAKE_OWNERSHIP);
     // Intermediate stages only need to move towards the next basin, not converge.
     const bool last = k + 1 == scales.size();
     solver.max_num_iterations = last ? o.max_iterations : std::min(o.anneal_stage_iterations, o.max_iterations);
-    solve(solver, P, report);
+    solve(solver, state, report);
   }
 }
 
 // Rounds of update_rejected_loops (robust.h) and re-solves until the set of active loops stops
 // changing. The re-solves are plain least squares: a kernel would let the true loops stretch past the
 // threshold. Loops the start left out begin switched off.
-void reject_outlier_loops(const PoseGraph& graph, const OptimiserOptions& o, SolverState& P, OptimiserReport& report) {
-  P.loss.Reset(nullptr, ceres::TAKE_OWNERSHIP);
+void reject_outlier_loops(const PoseGraph& graph, const OptimiserOptions& o, SolverState& state,
+                          OptimiserReport& report) {
+  state.loss.Reset(nullptr, ceres::TAKE_OWNERSHIP);
   const ceres::Solver::Options solver = solver_options(o);
   const size_t n = graph.edges.size();
   std::vector<double> off_chi2(n, 0.0), chi2(n, 0.0);
   std::vector<bool> off(n);
-  for (size_t k = 0; k < n; ++k) off[k] = !P.blocks[k];
+  for (size_t k = 0; k < n; ++k) off[k] = !state.blocks[k];
   for (int round = 0; round < o.reject_rounds; ++round) {
     for (size_t k = 0; k < n; ++k)
-      if (graph.edges[k].kind == EdgeKind::loop) chi2[k] = P.chi2(graph, k);
+      if (graph.edges[k].kind == EdgeKind::loop) chi2[k] = state.chi2(graph, k);
     const std::vector<bool> before = off;
     const bool changed = update_rejected_loops(graph.edges, chi2, o.reject_chi2, off);
     for (size_t k = 0; k < n; ++k) {
       if (off[k] && (!before[k] || round == 0)) off_chi2[k] = chi2[k];
-      if (off[k] && !before[k]) P.remove_edge(k);
-      if (!off[k] && before[k]) P.add_edge(graph, k);
+      if (off[k] && !before[k]) state.remove_edge(k);
+      if (!off[k] && before[k]) state.add_edge(graph, k);
     }
     if (!changed) break;
-    solve(solver, P, report);
+    solve(solver, state, report);
   }
   for (size_t k = 0; k < n; ++k)
     if (off[k]) report.rejected_loops.push_back({k, graph.edges[k].from, graph.edges[k].to, off_chi2[k]});
@@ -268,16 +270,16 @@ OptimiserReport optimise(PoseGraph& graph, const OptimiserOptions& o, const std:
   report.nodes = graph.nodes.size();
   report.edges = graph.edges.size();
 
-  SolverState P;
-  make_costs(graph, o, P, report);
-  const Start start = initialise(graph, o, loops_off, P, report);
-  drop_loop_kernels_for_rejection(graph, o, start, P);
-  build_problem(graph, o, start.left_out, P);
-  solve_with_annealing(graph, o, start, P, report);
-  if (o.reject_outlier_loops) reject_outlier_loops(graph, o, P, report);
+  SolverState state;
+  make_costs(graph, o, state, report);
+  const Start start = initialise(graph, o, loops_off, state, report);
+  drop_loop_kernels_for_rejection(graph, o, start, state);
+  build_problem(graph, o, start.left_out, state);
+  solve_with_annealing(graph, o, start, state, report);
+  if (o.reject_outlier_loops) reject_outlier_loops(graph, o, state, report);
 
-  for (auto& [id, T] : graph.nodes) T = parameters_to_pose(P.pose_of(id));
-  report.final_chi2 = P.chi2_of_active_edges(graph);
+  for (auto& [id, T] : graph.nodes) T = parameters_to_pose(state.pose_of(id));
+  report.final_chi2 = state.chi2_of_active_edges(graph);
   report.time_s = seconds_since(t0);
   return report;
 }

@@ -77,8 +77,8 @@ struct LoopEdgeErrors {
 
 LoopEdgeErrors loop_edge_errors(const std::vector<nb::AcceptedLoop>& loops, const std::vector<nb::Pose>& gt) {
   std::vector<double> t, r;
-  for (const auto& a : loops)
-    for (const auto& e : a.edges) {
+  for (const auto& loop : loops)
+    for (const auto& e : loop.edges) {
       const nb::Pose truth = gt[static_cast<size_t>(e.from)].inverse() * gt[static_cast<size_t>(e.to)];
       const nb::Pose err = e.T_from_to.inverse() * truth;
       t.push_back(err.translation().norm());
@@ -146,12 +146,12 @@ std::vector<nb::AcceptedLoop> refined_loops(const std::vector<nb::place::Loop>& 
   const std::vector<nb::WindowEdge> refined = nb::refine_window_edges(starts, frames, depth, K, options, device);
   std::vector<nb::AcceptedLoop> out;
   for (size_t k = 0; k < loops.size(); ++k) {
-    nb::AcceptedLoop a;
-    a.frame = loops[k].later;
-    a.edges = nb::crossed_loop_edges(
+    nb::AcceptedLoop accepted;
+    accepted.frame = loops[k].later;
+    accepted.edges = nb::crossed_loop_edges(
         {refined.begin() + static_cast<long>(first[k]), refined.begin() + static_cast<long>(first[k + 1])},
         information);
-    out.push_back(std::move(a));
+    out.push_back(std::move(accepted));
   }
   return out;
 }
@@ -256,20 +256,20 @@ Information edge_information(const Options& o, const std::string& sigmas_path, c
 // The back-end: configs/posegraph.yaml's keys; without a file its defaults with Huber on loops and
 // rejection, since loop closing must survive false loops. --robust / --init override either.
 nb::posegraph::OptimiserOptions backend_options(const Options& o) {
-  nb::posegraph::OptimiserOptions oo;
+  nb::posegraph::OptimiserOptions options;
   if (!o.posegraph_config.empty()) {
-    oo = nb::posegraph::read_optimiser_options(o.posegraph_config);
+    options = nb::posegraph::read_optimiser_options(o.posegraph_config);
   } else {
-    oo.robust = nb::posegraph::RobustKernel::huber;
-    oo.reject_outlier_loops = true;
+    options.robust = nb::posegraph::RobustKernel::huber;
+    options.reject_outlier_loops = true;
   }
   if (!o.robust.empty()) {
-    oo.robust = nb::posegraph::parse_robust_kernel(o.robust);
-    oo.reject_outlier_loops = oo.robust != nb::posegraph::RobustKernel::none;
+    options.robust = nb::posegraph::parse_robust_kernel(o.robust);
+    options.reject_outlier_loops = options.robust != nb::posegraph::RobustKernel::none;
   }
-  if (!o.init.empty()) oo.init = nb::posegraph::parse_initialisation(o.init);
-  oo.threads = nb::app_threads();
-  return oo;
+  if (!o.init.empty()) options.init = nb::posegraph::parse_initialisation(o.init);
+  options.threads = nb::app_threads();
+  return options;
 }
 
 // The pose net's edges refined against the depth net's depth (the export's training config), or the net alone.
@@ -295,11 +295,12 @@ struct LoopClosing {
 };
 
 // Detection over all frames, then each accepted loop's edges from `source`.
-LoopClosing close_loops(Checked& c, const nb::place::Vocabulary& vocabulary, const nb::place::LoopDetectorConfig& lc,
-                        nb::LoopEdgeSource source, const nb::PoseFunction& pose,
-                        const std::vector<torch::Tensor>& frames, const std::vector<nb::Pose>& odometry,
-                        const Eigen::Matrix3d& K, const nb::PoseRefinementOptions& refine, const Information& info,
-                        const c10::Device& device, Stopwatch& watch, Timing& timing) {
+LoopClosing close_loops(Checked& c, const nb::place::Vocabulary& vocabulary,
+                        const nb::place::LoopDetectorConfig& loop_config, nb::LoopEdgeSource source,
+                        const nb::PoseFunction& pose, const std::vector<torch::Tensor>& frames,
+                        const std::vector<nb::Pose>& odometry, const Eigen::Matrix3d& K,
+                        const nb::PoseRefinementOptions& refine, const Information& info, const c10::Device& device,
+                        Stopwatch& watch, Timing& timing) {
   nb::LoopClosingInput in;
   in.camera = c.cam;
   in.net_width = c.models.width;
@@ -309,7 +310,8 @@ LoopClosing close_loops(Checked& c, const nb::place::Vocabulary& vocabulary, con
   in.progress = true;
   const nb::DepthFunction depth = c.models.depth_function();
   LoopClosing out;
-  out.found = nb::detect_loops(c.seq, source == nb::LoopEdgeSource::crossed ? nullptr : &depth, vocabulary, lc, in);
+  out.found =
+      nb::detect_loops(c.seq, source == nb::LoopEdgeSource::crossed ? nullptr : &depth, vocabulary, loop_config, in);
   timing.emplace_back("loop_detection", watch.lap());
   const bool direct = refine.enabled() && refine.method == "direct";
   if (source == nb::LoopEdgeSource::refined)
@@ -317,14 +319,14 @@ LoopClosing close_loops(Checked& c, const nb::place::Vocabulary& vocabulary, con
                                  direct ? refine.direct() : nb::DirectAlignmentOptions{}, info.local, device);
   else
     for (const nb::place::Loop& loop : out.found.loops) {
-      nb::AcceptedLoop a;
-      a.frame = loop.later;
+      nb::AcceptedLoop accepted;
+      accepted.frame = loop.later;
       if (source != nb::LoopEdgeSource::pnp) {
         const auto windows = nb::crossed_windows(loop.earlier, loop.later, c.N);
-        a.edges = nb::crossed_loop_edges(nb::predict_window_edges(pose, windows, frames, device), info.loop);
+        accepted.edges = nb::crossed_loop_edges(nb::predict_window_edges(pose, windows, frames, device), info.loop);
       }
-      if (source != nb::LoopEdgeSource::crossed) a.edges.push_back(nb::pnp_loop_edge(loop, info.loop));
-      out.accepted.push_back(std::move(a));
+      if (source != nb::LoopEdgeSource::crossed) accepted.edges.push_back(nb::pnp_loop_edge(loop, info.loop));
+      out.accepted.push_back(std::move(accepted));
     }
   timing.emplace_back("loop_edges", watch.lap());
   return out;
@@ -333,17 +335,18 @@ LoopClosing close_loops(Checked& c, const nb::place::Vocabulary& vocabulary, con
 // The global SE(3) pose graph, at every accepted loop (online) or once at the end (batch); each solve
 // printed as it happens, so that a long online run shows its progress.
 nb::OnlineResult back_end(const Options& o, const nb::posegraph::PoseGraph& odometry_graph,
-                          const std::vector<nb::AcceptedLoop>& accepted, const nb::posegraph::OptimiserOptions& oo) {
+                          const std::vector<nb::AcceptedLoop>& accepted,
+                          const nb::posegraph::OptimiserOptions& options) {
   const auto print_solve = [](const nb::OnlineSolve& s) {
     std::cout << "back-end: solve at frame " << s.frame << ": " << s.nodes << " nodes, " << s.loop_edges
               << " loop edges, " << s.start_rotation_deg << " deg off at the start" << (s.warm ? " (warm), " : ", ")
               << s.iterations << " iterations, " << s.time_s << " s" << std::endl;
   };
-  if (o.online) return nb::optimise_online(odometry_graph, accepted, oo, nb::WarmSolve::light, print_solve);
+  if (o.online) return nb::optimise_online(odometry_graph, accepted, options, nb::WarmSolve::light, print_solve);
   nb::AcceptedLoop all;
   all.frame = odometry_graph.nodes.rbegin()->first;
   for (const auto& a : accepted) all.edges.insert(all.edges.end(), a.edges.begin(), a.edges.end());
-  return nb::optimise_online(odometry_graph, {all}, oo, nb::WarmSolve::light, print_solve);
+  return nb::optimise_online(odometry_graph, {all}, options, nb::WarmSolve::light, print_solve);
 }
 
 struct Solved {
@@ -355,9 +358,9 @@ struct Solved {
 // The back-end on the whole odometry graph, or (--keyframe-graph) on its key-frames, every other frame placed
 // from its key-frame after the solves.
 Solved solve_graph(const Options& o, const nb::posegraph::PoseGraph& odometry_graph,
-                   const std::vector<nb::AcceptedLoop>& accepted, const nb::posegraph::OptimiserOptions& oo) {
+                   const std::vector<nb::AcceptedLoop>& accepted, const nb::posegraph::OptimiserOptions& options) {
   if (!o.keyframe_graph) {
-    nb::OnlineResult r = back_end(o, odometry_graph, accepted, oo);
+    nb::OnlineResult r = back_end(o, odometry_graph, accepted, options);
     std::vector<nb::Pose> optimised = nb::posegraph::poses_in_id_order(r.graph);
     return {std::move(r), std::move(optimised), accepted};
   }
@@ -366,7 +369,7 @@ Solved solve_graph(const Options& o, const nb::posegraph::PoseGraph& odometry_gr
   std::cout << "back-end: key-frame graph of " << kg.graph.nodes.size() << " nodes and " << kg.graph.edges.size()
             << " edges (of " << odometry_graph.nodes.size() << " and " << odometry_graph.edges.size() << "), "
             << loops.size() << " loops at key-frames\n";
-  nb::OnlineResult r = back_end(o, kg.graph, loops, oo);
+  nb::OnlineResult r = back_end(o, kg.graph, loops, options);
   std::vector<nb::Pose> optimised = nb::poses_of_all_frames(kg, r.graph.nodes);
   return {std::move(r), std::move(optimised), std::move(loops)};
 }
@@ -441,9 +444,9 @@ int run(const Options& options) {
   for (const char* file : {"odometry.txt", "optimised.txt", "loops.txt", "graph.g2o", "metrics.json", "top_view.png"})
     outputs.push_back({"--out", (out / file).string()});
   const Information info = edge_information(o, c.sigmas_path, c.models.export_id);
-  const nb::posegraph::OptimiserOptions oo = backend_options(o);
-  nb::place::LoopDetectorConfig lc;
-  if (!o.loops_config.empty()) lc = nb::place::load_loop_detector_config(o.loops_config);
+  const nb::posegraph::OptimiserOptions backend = backend_options(o);
+  nb::place::LoopDetectorConfig loop_config;
+  if (!o.loops_config.empty()) loop_config = nb::place::load_loop_detector_config(o.loops_config);
   std::optional<nb::place::Vocabulary> vocabulary;
   if (!o.vocab.empty()) vocabulary = nb::place::load_vocabulary(o.vocab);
   nb::create_output_dir(o.out);
@@ -488,12 +491,13 @@ int run(const Options& options) {
 
   LoopClosing loops;
   if (vocabulary) {
-    loops = close_loops(c, *vocabulary, lc, source, pose, frames, odometry, K, refine, info, device, watch, timing);
+    loops = close_loops(c, *vocabulary, loop_config, source, pose, frames, odometry, K, refine, info, device, watch,
+                        timing);
     std::cout << "loop closing: " << loops.found.loops.size() << " loops (" << loop_edges << " edges; depth net on "
               << loops.found.depth_frames << " frames; " << loops.found.non_metric
               << " without metric pose left out)\n";
   }
-  const Solved solved = solve_graph(o, odometry_graph, loops.accepted, oo);
+  const Solved solved = solve_graph(o, odometry_graph, loops.accepted, backend);
   const nb::OnlineResult& result = solved.result;
   const std::vector<nb::Pose>& optimised = solved.optimised;
   timing.emplace_back("back_end", watch.lap());

@@ -13,7 +13,7 @@ PoseNetImpl::PoseNetImpl(const PoseNetOptions& options) : options_(options) {
   if (options.widths.size() != 7) fail("pose net needs 7 conv widths, got ", options.widths.size());
   const int64_t kernels[7] = {7, 5, 3, 3, 3, 3, 3};
   nn::Sequential seq;
-  int64_t in = 3 * options.window + (options.coordinates ? 2 : 0);
+  int64_t in = 3 * options.window;
   for (int l = 0; l < 7; ++l) {
     seq->push_back(nn::Conv2d(nn::Conv2dOptions(in, options.widths[l], kernels[l]).stride(2).padding(kernels[l] / 2)));
     seq->push_back(nn::ReLU(true));
@@ -32,17 +32,7 @@ torch::Tensor PoseNetImpl::forward(const torch::Tensor& frames) {
   const auto x = (frames - 0.45) / 0.225;
   // The batch size stays symbolic (-1) so that a traced module takes any batch.
   const int64_t edges = static_cast<int64_t>(options_.window) * (options_.window - 1);
-  // The coordinates are the image's, also for the mirrored window (a mirrored image is an image).
-  torch::Tensor coordinates;
-  if (options_.coordinates) {
-    const auto o = x.options();
-    const auto u = torch::linspace(-1.0, 1.0, x.size(3), o).view({1, 1, 1, -1}).expand({1, 1, x.size(2), x.size(3)});
-    const auto v = torch::linspace(-1.0, 1.0, x.size(2), o).view({1, 1, -1, 1}).expand({1, 1, x.size(2), x.size(3)});
-    // Added to a zero channel of the input, not expanded to its batch size: a traced module takes any batch.
-    coordinates = x.narrow(1, 0, 1) * 0 + torch::cat({u, v}, 1);
-  }
-  const auto predict = [&](const torch::Tensor& frames_in) {
-    const auto input = options_.coordinates ? torch::cat({frames_in, coordinates}, 1) : frames_in;
+  const auto predict = [&](const torch::Tensor& input) {
     return body->forward(input).mean({2, 3}).view({-1, edges, 6});
   };
   auto out = predict(x);

@@ -19,11 +19,6 @@ struct PoseNetOptions {
   // prediction of the mirrored window (tx, ry, rz negated). A turn's direction must then come from the
   // images: a constant rotation (what auto-masking or one-sided data settle into) is ruled out.
   bool mirror_symmetric = false;
-  // Two more input channels, each pixel's x and y in [-1, 1] (CoordConv): forward motion is flow away from
-  // the image centre, which convolutions and a spatial mean cannot tell from a sideways one without
-  // knowing where a pixel is; a turn's flow is the same everywhere and needs no position. Measured on the
-  // synthetic world: the speed learned later in the joint training, worse on both seeds (README, nb_train).
-  bool coordinates = false;
 };
 
 class PoseNetImpl : public torch::nn::Module {

@@ -28,15 +28,12 @@ WindowDataset::WindowDataset(const WindowDatasetOptions& options) : options_(opt
     const auto right = seq->available_frames(options.right_camera);
     const std::set<size_t> have(left.begin(), left.end()), have_right(right.begin(), right.end());
     for (int stride : options.strides)
-      for (bool reversed : {false, true}) {
-        if (reversed && !options.reverse) continue;
-        for (size_t t : left) {
-          const Window w{sequences_.size(), t, stride, reversed};
-          const auto frames = frames_of(w);
-          bool ok = have_right.count(frames.front()) > 0;
-          for (size_t f : frames) ok = ok && have.count(f) > 0;
-          if (ok) windows_.push_back(w);
-        }
+      for (size_t t : left) {
+        const Window w{sequences_.size(), t, stride};
+        const auto frames = frames_of(w);
+        bool ok = have_right.count(frames.front()) > 0;
+        for (size_t f : frames) ok = ok && have.count(f) > 0;
+        if (ok) windows_.push_back(w);
       }
     sequences_.push_back(std::move(seq));
   }
@@ -46,7 +43,6 @@ WindowDataset::WindowDataset(const WindowDatasetOptions& options) : options_(opt
 std::vector<size_t> WindowDataset::frames_of(const Window& w) const {
   std::vector<size_t> frames;
   for (int k = 0; k < options_.window; ++k) frames.push_back(w.start + static_cast<size_t>(k * w.stride));
-  if (w.reversed) std::reverse(frames.begin(), frames.end());
   return frames;
 }
 

@@ -1,4 +1,4 @@
-// Training samples: windows of N left frames (consecutive, or every s-th, forward or reversed in time) plus
+// Training samples: windows of N left frames (consecutive, or every s-th) plus
 // the right image of the window's first frame, from KITTI-layout sequences, resized, intrinsics rescaled.
 #pragma once
 #include <torch/types.h>
@@ -27,10 +27,6 @@ struct WindowDatasetOptions {
   // Frame strides: every window is listed once per stride s (frames t, t + s, ...), so the nets see
   // motions s times as long; {1} is the paper's consecutive frames.
   std::vector<int> strides = {1};
-  // Every window also listed reversed in time (frames t + (N-1)s, ..., t; the right image of the
-  // first of them), so each edge's mean motion over the data is zero and a constant prediction is not
-  // a good fit.
-  bool reverse = false;
 };
 
 struct WindowSample {
@@ -57,7 +53,6 @@ class WindowDataset {
   struct Window {
     size_t sequence, start;  // start: the earliest frame in time
     int stride;
-    bool reversed;
   };
   std::vector<size_t> frames_of(const Window& w) const;
   WindowDatasetOptions options_;

@@ -35,7 +35,6 @@ Nets trained_looking_nets() {
   nb::PoseNetOptions p;
   p.window = 3;
   p.mirror_symmetric = true;
-  p.coordinates = true;  // traced: its coordinate channels must follow the batch size
   Nets n{nb::DepthNet(d), nb::PoseNet(p)};
   torch::NoGradGuard no_grad;
   for (int k = 0; k < 3; ++k) n.depth->forward(torch::rand({2, 3, 64, 128}) * 0.8);

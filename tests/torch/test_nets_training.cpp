@@ -91,61 +91,23 @@ TEST(Nets, PaperSizePoseNetParameterCount) {
 }
 
 // Mirror symmetry by construction: the prediction for the mirrored window is the mirrored prediction
-// (tx, ry, rz negated), exactly, for any weights, also with the coordinate channels (they are not
-// mirrored); without the option it is not.
+// (tx, ry, rz negated), exactly, for any weights; without the option it is not.
 TEST(Nets, MirrorSymmetricPoseNet) {
   const auto frames = torch::rand({2, 9, 64, 128});
   const auto sign = torch::tensor({-1.0f, 1.0f, 1.0f, 1.0f, -1.0f, -1.0f});
-  for (const bool coordinates : {false, true}) {
-    for (const bool symmetric : {true, false}) {
-      nb::PoseNetOptions o;
-      o.mirror_symmetric = symmetric;
-      o.coordinates = coordinates;
-      o.rotation_scale = o.translation_scale = 1.0;
-      torch::manual_seed(3);
-      nb::PoseNet net(o);
-      const auto out = net->forward(frames), mirrored = net->forward(frames.flip({3}));
-      const double gap = (mirrored - out * sign).abs().max().item<double>();
-      if (symmetric)
-        EXPECT_LT(gap, 1e-6 * out.abs().max().item<double>() + 1e-7) << coordinates;
-      else
-        EXPECT_GT(gap, 1e-3 * out.abs().max().item<double>()) << coordinates;
-    }
+  for (const bool symmetric : {true, false}) {
+    nb::PoseNetOptions o;
+    o.mirror_symmetric = symmetric;
+    o.rotation_scale = o.translation_scale = 1.0;
+    torch::manual_seed(3);
+    nb::PoseNet net(o);
+    const auto out = net->forward(frames), mirrored = net->forward(frames.flip({3}));
+    const double gap = (mirrored - out * sign).abs().max().item<double>();
+    if (symmetric)
+      EXPECT_LT(gap, 1e-6 * out.abs().max().item<double>() + 1e-7);
+    else
+      EXPECT_GT(gap, 1e-3 * out.abs().max().item<double>());
   }
-}
-
-// model.pose_coordinates: the body sees the normalised frames and then each pixel's x and y, built here
-// pixel by pixel (x = -1 at the left column, +1 at the right one; y likewise from top to bottom).
-TEST(Nets, PoseNetCoordinateChannels) {
-  const int64_t B = 2, H = 16, W = 40;
-  nb::PoseNetOptions o;
-  o.coordinates = true;
-  o.rotation_scale = o.translation_scale = 1.0;
-  torch::manual_seed(5);
-  nb::PoseNet net(o);
-  const auto body = std::dynamic_pointer_cast<torch::nn::SequentialImpl>(net->named_children()["body"]);
-  ASSERT_TRUE(body);
-  const auto first = std::dynamic_pointer_cast<torch::nn::Conv2dImpl>(body->ptr(0));
-  ASSERT_TRUE(first);
-  EXPECT_EQ(first->weight.size(1), 3 * 3 + 2);
-
-  auto coords = torch::empty({B, 2, H, W});
-  auto a = coords.accessor<float, 4>();
-  for (int64_t b = 0; b < B; ++b)
-    for (int64_t i = 0; i < H; ++i)
-      for (int64_t j = 0; j < W; ++j) {
-        a[b][0][i][j] = static_cast<float>(-1.0 + 2.0 * j / (W - 1));
-        a[b][1][i][j] = static_cast<float>(-1.0 + 2.0 * i / (H - 1));
-      }
-  const auto frames = torch::rand({B, 9, H, W});
-  torch::NoGradGuard no_grad;
-  const auto expected = body->forward(torch::cat({(frames - 0.45) / 0.225, coords}, 1)).mean({2, 3}).view({B, 6, 6});
-  const auto out = net->forward(frames);
-  EXPECT_LT((out - expected).abs().max().item<double>(), 1e-6 * expected.abs().max().item<double>());
-  // The coordinates matter: the same body fed zeros there gives another motion, by far more than the
-  // float rounding the first check allows (at initialisation two of 11 channels move it by ~1e-4).
-  const auto without = body->forward(torch::cat({(frames - 0.45) / 0.225, coords * 0}, 1)).mean({2, 3}).view({B, 6, 6});
-  EXPECT_GT((out - without).abs().max().item<double>(), 2e-5 * expected.abs().max().item<double>());
 }
 
 const char* kTinyYaml = R"(

@@ -353,24 +353,12 @@ TEST(WindowDataset, StridedAndReversedWindowsAreTheConsecutiveOnesFrames) {
   const nb::WindowDataset consecutive(o);  // window t = frames t, t+1, t+2
   ASSERT_EQ(consecutive.size(), 4u);
   o.strides = {1, 2};
-  o.reverse = true;
   const nb::WindowDataset all(o);
-  // 6 frames, N = 3: stride 1 starts at 0..3, stride 2 at 0..1; each forward and reversed.
-  ASSERT_EQ(all.size(), 12u);
+  // 6 frames, N = 3: stride 1 starts at 0..3, stride 2 at 0..1.
+  ASSERT_EQ(all.size(), 6u);
   std::set<std::vector<size_t>> listed;
   for (size_t i = 0; i < all.size(); ++i) listed.insert(all.frames_of(i));
-  EXPECT_EQ(listed, (std::set<std::vector<size_t>>{{0, 1, 2},
-                                                   {1, 2, 3},
-                                                   {2, 3, 4},
-                                                   {3, 4, 5},
-                                                   {0, 2, 4},
-                                                   {1, 3, 5},
-                                                   {2, 1, 0},
-                                                   {3, 2, 1},
-                                                   {4, 3, 2},
-                                                   {5, 4, 3},
-                                                   {4, 2, 0},
-                                                   {5, 3, 1}}));
+  EXPECT_EQ(listed, (std::set<std::vector<size_t>>{{0, 1, 2}, {1, 2, 3}, {2, 3, 4}, {3, 4, 5}, {0, 2, 4}, {1, 3, 5}}));
   const nb::KittiSequence& seq = all.sequence_of(0);
   const auto image = [&](int camera, size_t f) { return nb::image_to_tensor(seq.image(camera, f, true, 64, 32)); };
   for (size_t i = 0; i < all.size(); ++i) {
@@ -388,7 +376,6 @@ TEST(WindowDataset, StridedAndReversedWindowsAreTheConsecutiveOnesFrames) {
   for (size_t t = 0; t < consecutive.size(); ++t)
     EXPECT_EQ(consecutive.frames_of(t), (std::vector<size_t>{t, t + 1, t + 2}));
   o.strides = {3};  // a stride-3 window of 3 frames needs 7
-  o.reverse = false;
   EXPECT_THROW(nb::WindowDataset{o}, nb::Error);
 }
 

@@ -88,7 +88,6 @@ TEST(TrainConfig, UserPresetsNameEverySetting) {
   // the start, the last step kept.
   const nb::TrainConfig kitti = read_preset("kitti.yaml");
   EXPECT_EQ(kitti.data.strides, (std::vector<int>{1}));
-  EXPECT_FALSE(kitti.data.reverse);
   EXPECT_DOUBLE_EQ(kitti.temporal_starts, 0.0);
   EXPECT_TRUE(kitti.select_sequences.empty());
   EXPECT_FALSE(kitti.refine.enabled());  // the paper's inference: the pose net alone
@@ -140,6 +139,17 @@ TEST(TrainConfig, NanInfAndNegativeCountsAreRejectedNamingTheKey) {
                                                                                      {"data", "depth_eval_frames"},
                                                                                      {"loss", "cycle"}})
     EXPECT_EQ(error_with(section, key, "0"), "") << section << "." << key;
+}
+
+// Removed settings: an older config or checkpoint that carries them at false (then their default) reads as
+// before; true is refused naming the key.
+TEST(TrainConfig, RemovedSettingsReadAtTheirOldDefaultAndAreRefusedOn) {
+  for (const auto& [section, key] :
+       std::vector<std::pair<std::string, std::string>>{{"data", "reverse"}, {"model", "pose_coordinates"}}) {
+    EXPECT_EQ(error_with(section, key, "false"), "") << key;
+    EXPECT_NE(error_with(section, key, "true").find("'" + section + "." + key + "' ("), std::string::npos) << key;
+    EXPECT_NE(error_with(section, key, "true").find("was removed"), std::string::npos) << key;
+  }
 }
 
 // data.select_sequences: a route listed twice, or also held out or trained on, is refused naming both keys.
