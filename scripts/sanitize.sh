@@ -5,8 +5,10 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$root/build-asan}"
 flags="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DNB_WITH_TORCH=OFF -DNB_BUILD_BENCH=OFF \
-  -DNB_WERROR=ON -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
+# -O1, as the sanitizers advise: quicker to build than -O3, the tests still fast.
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" \
+  -DNB_WITH_TORCH=OFF -DNB_BUILD_BENCH=OFF -DNB_WERROR=ON -DCMAKE_CXX_FLAGS="$flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
 cmake --build "$build" -j "$(nproc)"
 cd "$build"
 # Left out: RelativePoseCost.PassesCeresGradientChecker frees, in the test, Eigen matrices that Debian's libceres
