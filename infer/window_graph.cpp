@@ -3,15 +3,15 @@
 #include <algorithm>
 
 #include "nb/base/error.h"
+#include "nb/eval/edge_sigmas.h"
 #include "nb/geometry/window_edges.h"
 
 namespace nb {
 
 Mat6 EdgeNoise::information() const {
-  Vec6 d;
-  d << Eigen::Vector3d::Constant(1.0 / (trans_sigma_m * trans_sigma_m)),
-      Eigen::Vector3d::Constant(1.0 / (rot_sigma_rad * rot_sigma_rad));
-  return d.asDiagonal();
+  Vec6 sigma;
+  sigma << Eigen::Vector3d::Constant(trans_sigma_m), Eigen::Vector3d::Constant(rot_sigma_rad);
+  return information_from_sigmas(sigma, "edge noise");
 }
 
 posegraph::Edge graph_edge(const WindowEdge& w, const Mat6& information, posegraph::EdgeKind kind) {

@@ -13,17 +13,17 @@ namespace {
 
 constexpr double kMinSigma = 1e-6, kMaxSigma = 1e3;
 
-Mat6 information(const Vec6& sigma, const char* kind) {
+}  // namespace
+
+Mat6 information_from_sigmas(const Vec6& sigma, const std::string& what) {
   for (int k = 0; k < 6; ++k)
     if (!(sigma[k] > 0) || !std::isfinite(sigma[k]))
-      fail("edge sigmas: the ", kind, " sigma of axis ", k, " is ", sigma[k]);
+      fail("edge sigmas: the ", what, " sigma of axis ", k, " is ", sigma[k]);
   return sigma.cwiseProduct(sigma).cwiseInverse().asDiagonal();
 }
 
-}  // namespace
-
-Mat6 EdgeSigmas::local_information() const { return information(local, "local"); }
-Mat6 EdgeSigmas::loop_information() const { return information(loop, "loop"); }
+Mat6 EdgeSigmas::local_information() const { return information_from_sigmas(local, "local"); }
+Mat6 EdgeSigmas::loop_information() const { return information_from_sigmas(loop, "loop"); }
 
 void write_edge_sigmas(const std::string& path, const EdgeSigmas& s) {
   nlohmann::json j;

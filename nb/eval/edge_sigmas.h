@@ -17,6 +17,10 @@ struct EdgeSigmas {
   Mat6 loop_information() const;
 };
 
+// diag(1 / sigma^2) of per-axis standard deviations ([t; w], metres and radians): the one formula for every
+// edge's information. A sigma that is not positive and finite is an error naming `what`.
+Mat6 information_from_sigmas(const Vec6& sigma, const std::string& what);
+
 void write_edge_sigmas(const std::string& path, const EdgeSigmas& sigmas);
 // nb::Error naming the file and key when missing or malformed.
 EdgeSigmas read_edge_sigmas(const std::string& path);
