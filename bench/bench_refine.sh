@@ -8,7 +8,8 @@
 # says. frames/s: nb_infer's own (after the model load) and end to end (process wall time).
 # Usage: bench/bench_refine.sh MODEL_DIR DATA_ROOT SEQS [BUILD_DIR] [OUT_DIR] [METHODS]
 #        SEQS: comma-separated, e.g. 09,10; METHODS: default "off adam direct keyframes" (also
-#        direct_nobrightness, keyframes_float32, keyframes_nobrightness); threads: 2.
+#        direct_nobrightness, keyframes_float32, keyframes_nobrightness, keyframes_motion (key-frames at
+#        4.5 m or 15 deg of the pose net's motion), keyframes_motion_fine (3.5 m or 10 deg)); threads: 2.
 set -euo pipefail
 [[ $# -ge 3 ]] || { sed -n 2,7p "$0"; exit 2; }
 model="$1" data="$2" seqs="$3"
