@@ -23,6 +23,7 @@
 #include <exception>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <thread>
 
 #include "nb/base/env_integer.h"
@@ -239,8 +240,27 @@ class C10dCommunicator : public Communicator {
         fail("rank ", r, " was started with world size ", theirs.substr(0, theirs.find(' ')), ", rank ", o.rank,
              " with ", o.world_size);
       if (theirs != mine)
-        fail("rank ", r, "'s resolved config differs from rank ", o.rank,
-             "'s: start every rank with the same config file and --set overrides");
+        fail("rank ", r, "'s resolved config differs from rank ", o.rank, "'s",
+             first_difference(theirs.substr(theirs.find(' ') + 1), fingerprint),
+             ": start every rank with the same config file and --set overrides");
+    }
+  }
+
+  // " at 'key' (theirs there, mine here)" for the first line of two fingerprints (config_fingerprint's
+  // "key: value" lines) that differs, "" when none can be named.
+  static std::string first_difference(const std::string& theirs, const std::string& mine) {
+    std::istringstream a(theirs), b(mine);
+    std::string la, lb;
+    while (true) {
+      const bool more_a = static_cast<bool>(std::getline(a, la)), more_b = static_cast<bool>(std::getline(b, lb));
+      if (!more_a && !more_b) return "";
+      if (more_a && more_b && la == lb) continue;
+      const std::string& line = more_a ? la : lb;
+      const std::string key = line.substr(0, line.find(": "));
+      const auto value = [&](const std::string& l, bool present) {
+        return present && l.compare(0, key.size() + 2, key + ": ") == 0 ? l.substr(key.size() + 2) : "(absent)";
+      };
+      return " at '" + key + "' (" + value(la, more_a) + " there, " + value(lb, more_b) + " here)";
     }
   }
 

@@ -37,8 +37,8 @@ class PendingCollective {
 class Communicator {
  public:
   // Joins the run: rank 0 hosts the TCPStore at master_addr:master_port, every rank announces itself
-  // with `fingerprint` (e.g. a digest of the resolved config: ranks that differ are refused), and
-  // waits up to timeout_s for the others, naming the ranks that did not join.
+  // with `fingerprint` (the resolved config as "key: value" lines: a rank whose lines differ is refused, naming the
+  // first key), and waits up to timeout_s for the others, naming the ranks that did not join.
   static std::unique_ptr<Communicator> connect(const DistributedOptions& options, const c10::Device& device,
                                                const std::string& fingerprint);
   virtual ~Communicator() = default;

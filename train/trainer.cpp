@@ -390,15 +390,30 @@ std::string hex(uint64_t v) {
   return buf;
 }
 
-// What every rank must agree on: the resolved config without the keys that may differ per machine.
+// One "key.path: value" line per setting of `node`, in the config's order.
+void flatten(const YAML::Node& node, const std::string& prefix, std::string& out) {
+  for (const auto& kv : node) {
+    const std::string key = prefix + kv.first.as<std::string>();
+    if (kv.second.IsMap()) {
+      flatten(kv.second, key + ".", out);
+    } else {
+      YAML::Emitter value;
+      value << YAML::Flow << kv.second;
+      out += key + ": " + value.c_str() + "\n";
+    }
+  }
+}
+
+// What every rank must agree on: the resolved config without the keys that may differ per machine, as
+// flattened lines, so that a rank whose config differs can be told which key (Communicator::connect).
 std::string config_fingerprint(const YAML::Node& resolved) {
   YAML::Node f = YAML::Clone(resolved);
   f.remove("out_dir");
   f.remove("threads");
   if (f["data"]) f["data"].remove("root");
-  YAML::Emitter out;
-  out << f;
-  return hex(fnv1a(out.c_str(), out.size()));
+  std::string lines;
+  flatten(f, "", lines);
+  return lines;
 }
 
 // Digest of every parameter's bytes: equal on all ranks when they hold the same weights. (Buffers are

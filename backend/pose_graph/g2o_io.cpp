@@ -17,8 +17,10 @@ namespace {
 
 // Integer id from a number token that must be integral.
 int as_id(const LineReader& in, double v) {
-  if (v != std::floor(v) || std::fabs(v) > std::numeric_limits<int>::max())
-    in.error("vertex id must be an integer, got " + std::to_string(v));
+  if (v != std::floor(v)) in.error("vertex id must be an integer, got " + std::to_string(v));
+  if (std::fabs(v) > std::numeric_limits<int>::max())
+    in.error("vertex id " + std::to_string(v) + " is out of range (at most " +
+             std::to_string(std::numeric_limits<int>::max()) + " in magnitude)");
   return static_cast<int>(v);
 }
 

@@ -259,6 +259,26 @@ TEST(Distributed, ShortSelectionRouteRefusedByEveryRank) {
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), timeout);
 }
 
+// Ranks started with different settings are refused before any step, naming the key that differs.
+TEST(Distributed, RanksWithDifferentConfigsAreRefusedNamingTheKey) {
+  const std::string dir = nb::test::temp_dir("dist_config_differs");
+  const int port = free_port();
+  const double timeout = 60;
+  std::vector<pid_t> pids;
+  for (int r = 0; r < 2; ++r) {
+    auto args = train_args(dir + "/run" + std::to_string(r), 4, timeout);
+    args.push_back("--set");
+    args.push_back(r == 0 ? "optim.lr=0.001" : "optim.lr=0.002");
+    pids.push_back(spawn(args, rank_env(r, 2, port), dir + "/rank" + std::to_string(r) + ".log"));
+  }
+  for (int r = 0; r < 2; ++r) {
+    const std::string log = dir + "/rank" + std::to_string(r) + ".log";
+    EXPECT_EQ(wait_exit(pids[r], timeout + 30), 1) << read_file(log);
+    EXPECT_NE(read_file(log).find("resolved config differs"), std::string::npos) << read_file(log);
+    EXPECT_NE(read_file(log).find("at 'optim.lr' ("), std::string::npos) << read_file(log);
+  }
+}
+
 // The tiny preset's nets as train() builds them (same seed), their trainable parameters, and the
 // windows of the tiny sequence.
 struct TinyNets {

@@ -112,6 +112,10 @@ TEST(G2oIo, MalformedLinesNameFileAndLine) {
   expect_error(write_text(dir, "fix.g2o", std::string(kVertices) + "FIX 5\n"),
                "fix.g2o:4: FIX names undeclared vertex 5");
   expect_error(write_text(dir, "empty.g2o", "# nothing\n"), "no VERTEX_SE3:QUAT");
+  expect_error(write_text(dir, "half.g2o", "VERTEX_SE3:QUAT 1.5 0 0 0 0 0 0 1\n"),
+               "half.g2o:1: vertex id must be an integer");
+  expect_error(write_text(dir, "huge.g2o", "VERTEX_SE3:QUAT 1099511627776 0 0 0 0 0 0 1\n"),
+               "huge.g2o:1: vertex id 1099511627776.000000 is out of range");
 }
 
 }  // namespace
