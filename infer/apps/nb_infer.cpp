@@ -522,6 +522,40 @@ int run(const Options& options) {
   return 0;
 }
 
+// The refinement's and key-frame tracking's flags beyond --refine.
+void add_refinement_options(CLI::App& cli, Options& o) {
+  cli.add_option("--refine-levels", o.refine_levels,
+                 "Refine at these levels (images 2^level smaller) instead of the export's, e.g. 2 1 0")
+      ->check(CLI::Range(0, 5));
+  cli.add_option("--refine-iterations", o.refine_iterations, "Refinement steps per level instead of the export's")
+      ->check(CLI::PositiveNumber);
+  cli.add_option("--refine-brightness", o.refine_brightness,
+                 "Direct refinement's affine brightness per frame pair: auto (the export's) | on | off")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
+  cli.add_option("--keyframes", o.tracking.every,
+                 "Direct refinement by key-frame tracking: the depth net on every K-th frame only, each frame aligned "
+                 "once to its key-frame (0: every frame pair of the windows aligned, each frame's depth)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  cli.add_option("--keyframe-distance", o.tracking.distance_m,
+                 "Key-frame tracking by motion: a new key-frame where the pose net's motion since the last one "
+                 "passes this many metres (or --keyframe-angle; either replaces --keyframes)")
+      ->check(CLI::Range(0.0, 1000.0));
+  cli.add_option(
+         "--keyframe-angle", o.tracking.angle_deg,
+         "Key-frame tracking by motion: a new key-frame where the pose net's rotation since the last one passes "
+         "this many degrees (or --keyframe-distance)")
+      ->check(CLI::Range(0.0, 180.0));
+  cli.add_option("--keyframe-pixels", o.tracking.pixels, "Key-frame tracking: alignment pixels per level")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  cli.add_option(
+         "--depth-precision", o.depth_precision,
+         "The depth net's convolutions: auto (bfloat16 on a CPU with native bfloat16, else float32) | float32 | "
+         "bfloat16 (CPU only)")
+      ->check(CLI::IsMember({"auto", "float32", "bfloat16"}));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -569,36 +603,7 @@ int main(int argc, char** argv) {
              "Pose refinement: auto (the export's training config, its refine section) | off (the pose net alone) | "
              "direct | adam (that method at the export's levels)")
           ->check(CLI::IsMember({"auto", "off", "direct", "adam"}));
-  cli.add_option("--refine-levels", o.refine_levels,
-                 "Refine at these levels (images 2^level smaller) instead of the export's, e.g. 2 1 0")
-      ->check(CLI::Range(0, 5));
-  cli.add_option("--refine-iterations", o.refine_iterations, "Refinement steps per level instead of the export's")
-      ->check(CLI::PositiveNumber);
-  cli.add_option("--refine-brightness", o.refine_brightness,
-                 "Direct refinement's affine brightness per frame pair: auto (the export's) | on | off")
-      ->check(CLI::IsMember({"auto", "on", "off"}));
-  cli.add_option("--keyframes", o.tracking.every,
-                 "Direct refinement by key-frame tracking: the depth net on every K-th frame only, each frame aligned "
-                 "once to its key-frame (0: every frame pair of the windows aligned, each frame's depth)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 1000));
-  cli.add_option("--keyframe-distance", o.tracking.distance_m,
-                 "Key-frame tracking by motion: a new key-frame where the pose net's motion since the last one "
-                 "passes this many metres (or --keyframe-angle; either replaces --keyframes)")
-      ->check(CLI::Range(0.0, 1000.0));
-  cli.add_option(
-         "--keyframe-angle", o.tracking.angle_deg,
-         "Key-frame tracking by motion: a new key-frame where the pose net's rotation since the last one passes "
-         "this many degrees (or --keyframe-distance)")
-      ->check(CLI::Range(0.0, 180.0));
-  cli.add_option("--keyframe-pixels", o.tracking.pixels, "Key-frame tracking: alignment pixels per level")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000000));
-  cli.add_option(
-         "--depth-precision", o.depth_precision,
-         "The depth net's convolutions: auto (bfloat16 on a CPU with native bfloat16, else float32) | float32 | "
-         "bfloat16 (CPU only)")
-      ->check(CLI::IsMember({"auto", "float32", "bfloat16"}));
+  add_refinement_options(cli, o);
   cli.add_option("--local-sigma-t", o.local.trans_sigma_m, "Window edge translation sigma (m)")
       ->check(CLI::PositiveNumber);
   cli.add_option("--local-sigma-r", o.local.rot_sigma_rad, "Window edge rotation sigma (rad)")
