@@ -205,6 +205,36 @@ class Dump {
   std::ofstream manifest_;
 };
 
+// loss.full_resolution false (SfMLearner's pyramid): a disparity smaller than the input is scored on the batch
+// box-filtered to its size, intrinsics scaled; at the input size nothing changes. So the two-scale objective
+// is the mean of the full-size scale alone and the half-size scale on downsampled_batch(batch, 2).
+TEST(WindowLoss, PyramidScoresEachScaleOnTheBatchAtItsSize) {
+  const int64_t B = 1, N = 3, H = 16, W = 24;
+  torch::manual_seed(7);
+  nb::WindowBatch batch;
+  batch.frames = torch::rand({B, N, 3, H, W}, kF64);
+  batch.right = torch::rand({B, 3, H, W}, kF64);
+  batch.K = torch::tensor({20.0, 0.0, 11.5, 0.0, 20.0, 7.5, 0.0, 0.0, 1.0}, kF64).view({1, 3, 3});
+  batch.K_inv = torch::linalg_inv(batch.K);
+  batch.T_right_left = torch::eye(4, kF64).repeat({B, 1, 1});
+  batch.T_right_left.select(1, 0).select(1, 3).fill_(-0.5);
+  const auto full = torch::rand({B * N, 1, H, W}, kF64), half = torch::rand({B * N, 1, H / 2, W / 2}, kF64);
+  const auto poses = torch::randn({B, N * (N - 1), 6}, kF64) * 0.05;
+  nb::WindowLossOptions o;
+  o.cycle = o.smoothness = 0;
+  o.full_resolution = false;
+  const auto both = nb::window_loss(batch, {full, half}, poses, o).terms;
+  const auto first = nb::window_loss(batch, {full}, poses, o).terms;
+  const auto second = nb::window_loss(nb::downsampled_batch(batch, 2), {half}, poses, o).terms;
+  for (const char* term : {"temporal", "stereo"}) {
+    EXPECT_NEAR(both.at(term), (first.at(term) + second.at(term)) / 2, 1e-12) << term;
+    EXPECT_GT(std::abs(first.at(term) - second.at(term)), 1e-6) << term;  // the two scales differ
+  }
+  // Full resolution upsamples the half-size disparity instead: another value.
+  o.full_resolution = true;
+  EXPECT_GT(std::abs(nb::window_loss(batch, {full, half}, poses, o).terms.at("temporal") - both.at("temporal")), 1e-6);
+}
+
 TEST(CrossCheck, MatchesIndependentPythonImplementation) {
   const char* python = "/usr/bin/python3";
   if (!std::filesystem::exists(python)) GTEST_SKIP() << "Debian's /usr/bin/python3 not found";
