@@ -141,15 +141,17 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
   TrainConfig c;
   ConfigReader top(root, file);
   std::map<std::string, ConfigReader> sections;
+  const auto section_reader = [&](const std::string& section) -> ConfigReader& {
+    auto it = sections.find(section);
+    if (it == sections.end()) it = sections.emplace(section, top.child(section)).first;
+    return it->second;
+  };
   visit_settings(c, [&](const std::string& path, auto& value, const char*, auto... range) {
     const auto [section, key] = split_key(path);
-    if (section.empty()) {
+    if (section.empty())
       top.get(key, value);
-    } else {
-      auto it = sections.find(section);
-      if (it == sections.end()) it = sections.emplace(section, top.child(section)).first;
-      it->second.get(key, value);
-    }
+    else
+      section_reader(section).get(key, value);
     if constexpr (sizeof...(range) == 2) check_setting(top, path, value, range...);
   });
   // Settings that were removed: measured worse and off in every preset. Configs and checkpoints that still
@@ -157,13 +159,12 @@ TrainConfig read_train_config(const YAML::Node& root, const std::string& file) {
   for (const auto& [section, key, what] :
        {std::tuple{"data", "reverse", "every window also reversed in time"},
         std::tuple{"model", "pose_coordinates", "the pose net's pixel-coordinate input channels"}}) {
-    auto it = sections.find(section);
-    if (it == sections.end()) it = sections.emplace(section, top.child(section)).first;
+    ConfigReader& reader = section_reader(section);
     bool on = false;
-    it->second.get(key, on);
+    reader.get(key, on);
     if (on)
-      it->second.error(std::string("'") + section + "." + key + "' (" + what +
-                       ") was removed: it measured worse (docs/results/training.md); delete the key");
+      reader.error(std::string("'") + section + "." + key + "' (" + what +
+                   ") was removed: it measured worse (docs/results/training.md); delete the key");
   }
   for (const auto& [name, reader] : sections) reader.finish();
   top.finish();
