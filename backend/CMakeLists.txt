@@ -11,7 +11,7 @@ nb_warnings(nb_posegraph)
 
 add_library(nb_place STATIC
   place_recognition/batch_extraction.cpp place_recognition/binary_descriptor.cpp place_recognition/bow_vector.cpp
-  place_recognition/database.cpp place_recognition/geometric_check.cpp place_recognition/image_list.cpp
+  place_recognition/database.cpp place_recognition/descriptor_index.cpp place_recognition/geometric_check.cpp place_recognition/image_list.cpp
   place_recognition/loop_detector.cpp place_recognition/loop_evaluation.cpp place_recognition/loop_islands.cpp
   place_recognition/orb_extractor.cpp place_recognition/vocabulary.cpp place_recognition/vocabulary_io.cpp)
 target_link_libraries(nb_place PUBLIC nb_core)

@@ -16,6 +16,7 @@ exclude_recent_frames: 50  # never match the last 50 frames ...
 exclude_recent_seconds: 0  # ... nor the last n seconds
 min_previous_score: 0.005  # frames whose score against the previous frame is lower are skipped
 min_normalised_score: 0.3  # alpha: score / score against the previous frame
+min_similarity: 0.8       # learned place recognition (nb_infer --loops learned): the standardised descriptors' cosine
 island_gap: 3              # candidates at most this many frames apart form one island
 min_island_size: 1
 max_island_distance: 3     # islands of consecutive queries this close (frames) agree

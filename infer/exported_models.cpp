@@ -41,23 +41,27 @@ torch::jit::Module load_module(const std::string& path, const c10::Device& devic
 
 // One forward on zeros of the declared input size: a module that cannot run on it (a wrong size attribute,
 // the other net's file) fails here, naming the file, and not after all the frames.
-void check_forward(torch::jit::Module& m, const std::string& path, const c10::Device& device, int64_t channels,
-                   const std::vector<int64_t>& expected) {
+// Returns the output's sizes; `expected` -1 entries match any size.
+std::vector<int64_t> check_method(torch::jit::Module& m, const std::string& method, const std::string& path,
+                                  const c10::Device& device, int64_t channels, const std::vector<int64_t>& expected) {
   const int64_t H = m.attr("height").toInt(), W = m.attr("width").toInt();
   if (H <= 0 || W <= 0 || H > 4096 || W > 4096) fail(path, ": input size ", W, "x", H, " (1-4096 a side)");
   torch::Tensor y;
   try {
     torch::NoGradGuard no_grad;
-    const auto out = m.forward({torch::zeros({1, channels, H, W}, torch::TensorOptions().device(device))});
-    if (!out.isTensor()) fail(path, ": forward gives a ", out.tagKind(), ", not a tensor");
+    const auto out = m.get_method(method)({torch::zeros({1, channels, H, W}, torch::TensorOptions().device(device))});
+    if (!out.isTensor()) fail(path, ": ", method, " gives a ", out.tagKind(), ", not a tensor");
     y = out.toTensor();
   } catch (const c10::Error& e) {
-    fail(path, ": forward on a [1, ", channels, ", ", H, ", ", W, "] input fails (",
+    fail(path, ": ", method, " on a [1, ", channels, ", ", H, ", ", W, "] input fails (",
          std::string(e.what_without_backtrace()).substr(0, 200), "); is this the export's own file?");
   }
-  if (y.sizes() != c10::IntArrayRef(expected))
-    fail(path, ": forward on a [1, ", channels, ", ", H, ", ", W, "] input gives ", y.sizes(), ", not ",
+  bool matches = y.dim() == static_cast<int64_t>(expected.size());
+  for (size_t i = 0; matches && i < expected.size(); ++i) matches = expected[i] < 0 || y.size(i) == expected[i];
+  if (!matches)
+    fail(path, ": ", method, " on a [1, ", channels, ", ", H, ", ", W, "] input gives ", y.sizes(), ", not ",
          c10::IntArrayRef(expected), "; is this the export's own file?");
+  return y.sizes().vec();
 }
 
 }  // namespace
@@ -83,8 +87,11 @@ ExportedModels load_exported_models(const std::string& dir, const c10::Device& d
   if (depth_id != m.export_id)
     fail(depth_path, " is of export '", depth_id, "', ", pose_path, " of export '", m.export_id,
          "': the two files come from different exports (an nb_export that did not finish?); export again");
-  check_forward(m.pose, pose_path, device, 3 * m.window, {1, m.window * (m.window - 1), 6});
-  check_forward(m.depth, depth_path, device, 3, {1, 1, m.height, m.width});
+  check_method(m.pose, "forward", pose_path, device, 3 * m.window, {1, m.window * (m.window - 1), 6});
+  check_method(m.depth, "forward", depth_path, device, 3, {1, 1, m.height, m.width});
+  m.depth_path = depth_path;
+  if (m.depth.find_method("describe"))
+    m.descriptor_size = static_cast<int>(check_method(m.depth, "describe", depth_path, device, 3, {1, -1})[1]);
   return m;
 }
 
@@ -110,6 +117,17 @@ DepthFunction ExportedModels::depth_function() {
   return [this](const torch::Tensor& x) {
     const CpuBfloat16Autocast autocast(depth_bfloat16 && x.is_cpu());
     return depth.forward({x}).toTensor().to(torch::kFloat32);
+  };
+}
+
+DescriptorFunction ExportedModels::describe_function() {
+  if (descriptor_size <= 0)
+    fail(depth_path,
+         ": the export has no place descriptor (describe method; exports before it had none): "
+         "export again with nb_export to use --loops learned");
+  return [this](const torch::Tensor& x) {
+    const CpuBfloat16Autocast autocast(depth_bfloat16 && x.is_cpu());
+    return depth.get_method("describe")({x}).toTensor().to(torch::kFloat32);
   };
 }
 

@@ -4,6 +4,7 @@
 #include <c10/core/Device.h>
 #include <torch/csrc/jit/api/module.h>
 
+#include <functional>
 #include <string>
 
 #include "infer/depth_map.h"
@@ -12,6 +13,8 @@
 #include "nb/refine/pose_refinement.h"
 
 namespace nb {
+
+using DescriptorFunction = std::function<torch::Tensor(const torch::Tensor&)>;
 
 // The settings (camera, refinement, photometric term, export id) are the pose file's metadata.
 struct ExportedModels : ExportSettings {
@@ -26,6 +29,11 @@ struct ExportedModels : ExportSettings {
 
   PoseFunction pose_function();    // [B, 3N, H, W] -> [B, N(N-1), 6]
   DepthFunction depth_function();  // [B, 3, H, W] -> metres [B, 1, H, W], float32
+  // The depth net's place descriptor (learned place recognition): [B, 3, H, W] -> [B, D] unit rows, float32.
+  // descriptor_size 0: the export predates it (nb::Error from describe_function, naming the file).
+  int descriptor_size = 0;
+  std::string depth_path;
+  DescriptorFunction describe_function();
   // One forward of each net the run uses on a batch of the size it runs at, in its precision: the first call
   // builds the kernels (oneDNN's, TorchScript's specialisations, ~0.4 s for the depth net in bfloat16), which
   // then belongs to the model load and not to the first frames. Returns the seconds it took.
@@ -35,7 +43,8 @@ struct ExportedModels : ExportSettings {
 // Loads <dir>/pose_net.pt and <dir>/depth_net.pt and runs each once on a zero input of its declared size. A
 // missing file, a file that is not TorchScript, a module that is not a NeuralBundler export (attributes of the
 // wrong type included), a forward that fails or gives the wrong shape (the two files swapped), or two nets of
-// different exports, sizes or windows: nb::Error naming the file.
+// different exports, sizes or windows: nb::Error naming the file. The depth file's describe method, where
+// it has one, is checked the same way.
 ExportedModels load_exported_models(const std::string& dir, const c10::Device& device);
 
 }  // namespace nb

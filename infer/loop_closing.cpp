@@ -1,9 +1,12 @@
 #include "infer/loop_closing.h"
 
+#include <chrono>
 #include <map>
+#include <optional>
 
 #include "nb/app/progress_bar.h"
 #include "nb/base/error.h"
+#include "nb/base/seconds_since.h"
 
 namespace nb {
 
@@ -15,33 +18,88 @@ LoopEdgeSource parse_loop_edge_source(const std::string& name) {
   fail("unknown loop edge source '", name, "' (crossed | pnp | both | refined)");
 }
 
-LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth, const place::Vocabulary& vocabulary,
+LoopSource parse_loop_source(const std::string& name) {
+  if (name == "bow") return LoopSource::bow;
+  if (name == "learned") return LoopSource::learned;
+  if (name == "both") return LoopSource::both;
+  fail("unknown place recognition '", name, "' (bow | learned | both)");
+}
+
+const char* loop_source_name(LoopSource source) {
+  switch (source) {
+    case LoopSource::bow:
+      return "bow";
+    case LoopSource::learned:
+      return "learned";
+    case LoopSource::both:
+      return "both";
+  }
+  return "?";
+}
+
+namespace {
+
+// The detectors `recognition` asks for, the bag of words first.
+std::vector<place::LoopDetector> loop_detectors(const PlaceRecognition& recognition, size_t frames,
+                                                const place::LoopDetectorConfig& config, const PinholeCamera& camera) {
+  std::vector<place::LoopDetector> detectors;
+  if (recognition.source != LoopSource::learned) {
+    if (!recognition.vocabulary) fail("loop detection by bag of words needs a vocabulary (--vocab)");
+    detectors.emplace_back(*recognition.vocabulary, config, camera);
+  }
+  if (recognition.source != LoopSource::bow) {
+    const auto* d = recognition.descriptors;
+    if (!d || d->size() < frames || d->empty() || d->front().empty())
+      fail("learned loop detection needs a global descriptor for each of the ", frames, " frames");
+    detectors.emplace_back(static_cast<int>(d->front().size()), config, camera);
+  }
+  return detectors;
+}
+
+}  // namespace
+
+LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth, const PlaceRecognition& recognition,
                            const place::LoopDetectorConfig& config, const LoopClosingInput& in) {
-  place::LoopDetector detector(vocabulary, config, seq.camera(in.camera));
+  const size_t n = in.frames > 0 ? std::min(in.frames, seq.size()) : seq.size();
+  std::vector<place::LoopDetector> detectors = loop_detectors(recognition, n, config, seq.camera(in.camera));
   LoopDetection out;
   std::map<int, cv::Mat> depth_maps;  // a candidate is usually checked on several consecutive queries
   if (depth) {
-    detector.set_depth_source([&](int frame, const std::vector<cv::Point2f>& points) {
-      auto it = depth_maps.find(frame);
-      if (it == depth_maps.end()) {
-        const cv::Mat image = seq.image(in.camera, static_cast<size_t>(frame), true);
-        it = depth_maps.emplace(frame, predict_depth_map(*depth, image, in.net_width, in.net_height, in.device)).first;
-        ++out.depth_frames;
-      }
-      return place::sample_depth(it->second, points);
-    });
+    for (place::LoopDetector& detector : detectors)
+      detector.set_depth_source([&](int frame, const std::vector<cv::Point2f>& points) {
+        auto it = depth_maps.find(frame);
+        if (it == depth_maps.end()) {
+          const cv::Mat image = seq.image(in.camera, static_cast<size_t>(frame), true);
+          it =
+              depth_maps.emplace(frame, predict_depth_map(*depth, image, in.net_width, in.net_height, in.device)).first;
+          ++out.depth_frames;
+        }
+        return place::sample_depth(it->second, points);
+      });
   }
-  const size_t n = in.frames > 0 ? std::min(in.frames, seq.size()) : seq.size();
   ProgressBar bar("loop detection", static_cast<long long>(n), 0, in.progress);
   for (size_t t = 0; t < n; ++t) {
     bar.update(static_cast<long long>(t + 1));  // values would make a line per frame on a pipe
-    const place::FrameDecision d = detector.process(static_cast<int>(t), seq.times()[t], seq.image(in.camera, t, true));
-    if (!d.loop) continue;
-    if (depth && !d.loop->metric) {
+    auto clock = std::chrono::steady_clock::now();
+    const place::OrbFeatures features = detectors.front().extractor().extract(seq.image(in.camera, t, true));
+    out.features_s += seconds_since(clock);
+    std::optional<place::Loop> loop;
+    for (place::LoopDetector& detector : detectors) {
+      clock = std::chrono::steady_clock::now();
+      const place::FrameDecision d =
+          detector.process(static_cast<int>(t), seq.times()[t], features, {},
+                           detector.learned() ? (*recognition.descriptors)[t] : std::vector<float>{});
+      (detector.learned() ? out.learned_s : out.bow_s) += seconds_since(clock);
+      if (!d.loop) continue;
+      ++(detector.learned() ? out.learned_loops : out.bow_loops);
+      if (!loop) loop = d.loop;
+    }
+    if (!loop) continue;
+    if (depth && !loop->metric) {
       ++out.non_metric;
       continue;
     }
-    out.loops.push_back(*d.loop);
+    out.loops.push_back(*loop);
   }
   bar.finish();
   return out;

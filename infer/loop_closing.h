@@ -1,6 +1,7 @@
-// Loop closing for the front-end: the bag-of-words loop detector over the left images (temporal and
-// geometric checks), and the loop edges it gives the pose graph: from the crossed windows (the paper),
-// from PnP on the depth net's metric depth, both, or the crossed windows aligned from the PnP pose.
+// Loop closing for the front-end: the loop detector over the left images (bag of words, the depth net's
+// learned descriptor or both; temporal and geometric checks), and the loop edges it gives the pose graph: from
+// the crossed windows (the paper), from PnP on the depth net's metric depth, both, or the crossed windows
+// aligned from the PnP pose.
 #pragma once
 #include <c10/core/Device.h>
 
@@ -19,6 +20,19 @@ namespace nb {
 enum class LoopEdgeSource { crossed, pnp, both, refined };
 LoopEdgeSource parse_loop_edge_source(const std::string& name);  // crossed | pnp | both | refined
 
+// Which place recognition proposes the candidates: bow (ORB bag of words, the paper), learned (the depth net's
+// global descriptor, nearest neighbours), both (either detector's loop at a frame; the bag of words' first).
+enum class LoopSource { bow, learned, both };
+LoopSource parse_loop_source(const std::string& name);  // bow | learned | both
+const char* loop_source_name(LoopSource source);
+
+// What each source needs: the vocabulary (bow, both), one global descriptor per frame (learned, both).
+struct PlaceRecognition {
+  LoopSource source = LoopSource::bow;
+  const place::Vocabulary* vocabulary = nullptr;
+  const std::vector<std::vector<float>>* descriptors = nullptr;
+};
+
 struct LoopClosingInput {
   int camera = 2;                         // left camera of the sequence
   int net_width = 416, net_height = 128;  // the depth net's input size
@@ -28,15 +42,17 @@ struct LoopClosingInput {
 };
 
 struct LoopDetection {
-  std::vector<place::Loop> loops;  // accepted, in frame order
-  int non_metric = 0;              // accepted by the check but without metric pose (left out when PnP is needed)
-  int depth_frames = 0;            // frames the depth net ran on
+  std::vector<place::Loop> loops;        // accepted, in frame order
+  int non_metric = 0;                    // accepted by the check but without metric pose (left out when PnP is needed)
+  int depth_frames = 0;                  // frames the depth net ran on
+  int bow_loops = 0, learned_loops = 0;  // accepted by each detector (with both, a frame may count in each)
+  double features_s = 0, bow_s = 0, learned_s = 0;  // ORB extraction; each detector's queries and checks
 };
 
 // With `depth` (not null) the geometric check is PnP on the depth net's depth of the earlier frame,
 // computed only for the frames that reach the check, and only metric loops are kept; without it the check
 // is the essential matrix (the crossed windows need no depth).
-LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth, const place::Vocabulary& vocabulary,
+LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth, const PlaceRecognition& recognition,
                            const place::LoopDetectorConfig& config, const LoopClosingInput& in);
 
 // The PnP loop edge (kind loop) from `earlier` to `later` measuring T_earlier_later.

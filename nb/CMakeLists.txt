@@ -17,7 +17,7 @@ nb_warnings(nb_core)
 
 if(NB_WITH_TORCH)
   add_library(nb_torch STATIC
-    models/depth_net.cpp models/pose_net.cpp models/pose_windows.cpp models/resnet_encoder.cpp
+    models/depth_net.cpp models/place_descriptor.cpp models/pose_net.cpp models/pose_windows.cpp models/resnet_encoder.cpp
     losses/cycle_consistency.cpp losses/photometric.cpp losses/pose_distillation.cpp losses/smoothness.cpp losses/ssim.cpp losses/window_loss.cpp
     refine/adam_refinement.cpp refine/keyframe_tracking.cpp refine/pose_refinement.cpp
     torch/cpu_block_cache.cpp torch/geometry.cpp torch/runtime.cpp torch/window_dataset.cpp torch/window_loader.cpp)

@@ -28,7 +28,7 @@ nb_test_group(posegraph LIBS nb_posegraph nb_test_support GTest::gmock SOURCES
   test_optimiser_config.cpp test_relative_pose_error.cpp test_robust.cpp test_se3_jacobian.cpp test_se3_manifold.cpp
   test_windowed_graph_sim.cpp)
 nb_test_group(place LIBS nb_place nb_synth_lib SOURCES
-  test_binary_descriptor.cpp test_bow_scoring.cpp test_database.cpp test_kitti_place.cpp test_loop_detector.cpp
+  test_binary_descriptor.cpp test_bow_scoring.cpp test_database.cpp test_descriptor_index.cpp test_kitti_place.cpp test_loop_detector.cpp
   test_loop_evaluation.cpp test_loop_islands.cpp test_loop_window.cpp test_orb_extractor.cpp test_vocabulary.cpp
   test_vocabulary_io.cpp)
 nb_test_group(synth LIBS nb_synth_lib SOURCES

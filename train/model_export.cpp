@@ -16,14 +16,14 @@
 #include "nb/io/atomic_file.h"
 #include "nb/io/sink_file.h"
 #include "nb/models/eval_mode.h"
+#include "nb/models/place_descriptor.h"
 
 namespace nb {
 namespace {
 
 // A TorchScript module whose parameters and buffers are the C++ module's own tensors (names with '.'
-// replaced by '_'), so that tracing `fn` records them as attributes rather than constants.
-torch::jit::Module traced_module(const std::string& name, torch::nn::Module& net, const torch::Tensor& example,
-                                 const std::function<torch::Tensor(const torch::Tensor&)>& fn) {
+// replaced by '_'), so that tracing a method records them as attributes rather than constants.
+torch::jit::Module module_of(const std::string& name, torch::nn::Module& net) {
   torch::jit::Module m(c10::QualifiedName("__torch__.nb." + name));
   const auto flat = [](std::string key) {
     std::replace(key.begin(), key.end(), '.', '_');
@@ -31,14 +31,19 @@ torch::jit::Module traced_module(const std::string& name, torch::nn::Module& net
   };
   for (const auto& p : net.named_parameters()) m.register_parameter(flat(p.key()), p.value(), false);
   for (const auto& b : net.named_buffers()) m.register_buffer(flat(b.key()), b.value());
+  return m;
+}
+
+// Adds method `method` to m: `fn` traced on `example`.
+void add_traced_method(torch::jit::Module& m, const std::string& method, const torch::Tensor& example,
+                       const std::function<torch::Tensor(const torch::Tensor&)>& fn) {
   torch::NoGradGuard no_grad;
   const auto traced = torch::jit::tracer::trace(
       {example}, [&](torch::jit::Stack in) -> torch::jit::Stack { return {fn(in.at(0).toTensor())}; },
       [](const torch::autograd::Variable&) { return std::string(); }, /*strict=*/true, /*force_outplace=*/false, &m);
-  auto* forward = m._ivalue()->compilation_unit()->create_function(c10::QualifiedName(*m.type()->name(), "forward"),
-                                                                   traced.first->graph);
-  m.type()->addMethod(forward);
-  return m;
+  auto* function = m._ivalue()->compilation_unit()->create_function(c10::QualifiedName(*m.type()->name(), method),
+                                                                    traced.first->graph);
+  m.type()->addMethod(function);
 }
 
 void add_attributes(torch::jit::Module& m, const ExportShape& shape, int window, const DepthNetOptions& depth,
@@ -78,18 +83,23 @@ void export_models(DepthNet& depth, PoseNet& pose, const ExportShape& shape, con
       "RGB in [0, 1], [B, 3, H, W] (depth) or the N frames on channels [B, 3N, H, W] (pose); "
       "normalised inside as (x - 0.45) / 0.225";
   meta["depth_output"] = "metres, [B, 1, H, W], finest scale";
+  meta["describe_output"] = "global place descriptor, [B, D], unit rows (depth_net.pt's describe method)";
   meta["training_config"] = training_config;
   const std::string metadata = meta.dump();
 
   EvalMode depth_eval(*depth), pose_eval(*pose);
   const auto device = depth->parameters().front().device();
-  torch::jit::Module pose_module =
-      traced_module("PoseNet", *pose, torch::rand({1, 3 * N, shape.height, shape.width}, device),
+  torch::jit::Module pose_module = module_of("PoseNet", *pose);
+  add_traced_method(pose_module, "forward", torch::rand({1, 3 * N, shape.height, shape.width}, device),
                     [&](const torch::Tensor& x) { return pose->forward(x); });
   const auto& o = depth->options();
-  torch::jit::Module depth_module = traced_module(
-      "DepthNet", *depth, torch::rand({1, 3, shape.height, shape.width}, device),
-      [&](const torch::Tensor& x) { return disp_to_depth(depth->forward(x).front(), o.min_depth, o.max_depth); });
+  const torch::Tensor image = torch::rand({1, 3, shape.height, shape.width}, device);
+  torch::jit::Module depth_module = module_of("DepthNet", *depth);
+  add_traced_method(depth_module, "forward", image, [&](const torch::Tensor& x) {
+    return disp_to_depth(depth->forward(x).front(), o.min_depth, o.max_depth);
+  });
+  add_traced_method(depth_module, "describe", image,
+                    [&](const torch::Tensor& x) { return place_descriptor(depth->encode(x)); });
   for (auto* m : {&pose_module, &depth_module}) add_attributes(*m, shape, N, o, metadata);
   const std::filesystem::path dir(out_dir);
   // Through a sink: Module::save(file) aborts the process on a full disk.

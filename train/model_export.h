@@ -3,7 +3,8 @@
 //
 // pose_net.pt:  forward(frames [B, 3N, H, W]) -> [B, N(N-1), 6] (tx, ty, tz, rx, ry, rz) per edge in
 //               nb::pose_edges(N) order, T_to_from (nb/models/pose_net.h).
-// depth_net.pt: forward(image [B, 3, H, W]) -> depth [B, 1, H, W] in metres (the finest scale).
+// depth_net.pt: forward(image [B, 3, H, W]) -> depth [B, 1, H, W] in metres (the finest scale);
+//               describe(image [B, 3, H, W]) -> [B, D] unit place descriptors (nb/models/place_descriptor.h).
 // Inputs are RGB in [0, 1] at exactly (H, W) = (height, width); the modules normalise them themselves
 // ((x - 0.45) / 0.225). Attributes: height, width, window (int), min_depth, max_depth (float), and
 // `metadata`, a JSON string (format, edge order, Euler convention, input normalisation, training config,

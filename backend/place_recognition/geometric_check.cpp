@@ -22,31 +22,58 @@ GeometricCheckConfig read_geometric_check_config(ConfigReader r) {
   return c;
 }
 
-std::vector<Match> match_guided(const FeatureVector& direct_a, const std::vector<Descriptor>& a,
-                                const FeatureVector& direct_b, const std::vector<Descriptor>& b, int max_hamming,
-                                double ratio) {
-  std::vector<Match> candidates;
-  for_each_shared_node(direct_a, direct_b, [&](const std::vector<uint32_t>& fa, const std::vector<uint32_t>& fb) {
-    for (uint32_t ia : fa) {
-      int best = 257, second = 257;
-      uint32_t best_b = 0;
-      for (uint32_t ib : fb) {
-        const int d = hamming(a[ia], b[ib]);
-        if (d < best)
-          second = best, best = d, best_b = ib;
-        else if (d < second)
-          second = d;
-      }
-      if (best <= max_hamming && best < ratio * second) candidates.push_back({ia, best_b, best});
+namespace {
+
+// For each feature of fa its nearest in fb if within max_hamming and Lowe's ratio; appended to out.
+void match_group(const std::vector<uint32_t>& fa, const std::vector<Descriptor>& a, const std::vector<uint32_t>& fb,
+                 const std::vector<Descriptor>& b, int max_hamming, double ratio, std::vector<Match>& out) {
+  for (uint32_t ia : fa) {
+    int best = 257, second = 257;
+    uint32_t best_b = 0;
+    for (uint32_t ib : fb) {
+      const int d = hamming(a[ia], b[ib]);
+      if (d < best)
+        second = best, best = d, best_b = ib;
+      else if (d < second)
+        second = d;
     }
-  });
-  // One-to-one: the closest a for each b (a is unique already: it lies under a single node).
+    if (best <= max_hamming && best < ratio * second) out.push_back({ia, best_b, best});
+  }
+}
+
+// One-to-one: the closest a for each b (a is unique already: it is matched once).
+std::vector<Match> one_to_one(std::vector<Match> candidates) {
   std::sort(candidates.begin(), candidates.end(),
             [](const Match& x, const Match& y) { return x.b != y.b ? x.b < y.b : x.distance < y.distance; });
   std::vector<Match> out;
   for (const Match& m : candidates)
     if (out.empty() || out.back().b != m.b) out.push_back(m);
   return out;
+}
+
+std::vector<uint32_t> all_indices(size_t n) {
+  std::vector<uint32_t> v(n);
+  for (size_t i = 0; i < n; ++i) v[i] = static_cast<uint32_t>(i);
+  return v;
+}
+
+}  // namespace
+
+std::vector<Match> match_guided(const FeatureVector& direct_a, const std::vector<Descriptor>& a,
+                                const FeatureVector& direct_b, const std::vector<Descriptor>& b, int max_hamming,
+                                double ratio) {
+  std::vector<Match> candidates;
+  for_each_shared_node(direct_a, direct_b, [&](const std::vector<uint32_t>& fa, const std::vector<uint32_t>& fb) {
+    match_group(fa, a, fb, b, max_hamming, ratio, candidates);
+  });
+  return one_to_one(std::move(candidates));
+}
+
+std::vector<Match> match_brute_force(const std::vector<Descriptor>& a, const std::vector<Descriptor>& b,
+                                     int max_hamming, double ratio) {
+  std::vector<Match> candidates;
+  match_group(all_indices(a.size()), a, all_indices(b.size()), b, max_hamming, ratio, candidates);
+  return one_to_one(std::move(candidates));
 }
 
 namespace {

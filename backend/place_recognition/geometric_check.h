@@ -1,5 +1,5 @@
-// Geometric verification of a loop candidate: matching guided by the direct index, then RANSAC on the
-// essential matrix (monocular) or PnP (earlier frame with depth), a minimum inlier count and the pose T_a_b.
+// Geometric verification of a loop candidate: matching guided by the direct index (or over all pairs), then RANSAC on
+// the essential matrix (monocular) or PnP (earlier frame with depth), a minimum inlier count and the pose T_a_b.
 #pragma once
 #include <vector>
 
@@ -33,6 +33,9 @@ struct Match {
 std::vector<Match> match_guided(const FeatureVector& direct_a, const std::vector<Descriptor>& a,
                                 const FeatureVector& direct_b, const std::vector<Descriptor>& b, int max_hamming,
                                 double ratio);
+// The same over all pairs (no vocabulary: learned place recognition).
+std::vector<Match> match_brute_force(const std::vector<Descriptor>& a, const std::vector<Descriptor>& b,
+                                     int max_hamming, double ratio);
 
 struct GeometricResult {
   bool accepted = false;  // inliers >= min_inliers

@@ -24,6 +24,7 @@ LoopDetectorConfig read_loop_detector_config(ConfigReader r) {
   r.get("restart_after_loop", c.restart_after_loop);
   r.get("geometric_check", c.geometric_check);
   if (r.has("geometry")) c.geometry = read_geometric_check_config(r.child("geometry"));
+  r.get("min_similarity", c.min_similarity, -1.0, 1.0);
   r.finish();
   return c;
 }
@@ -55,16 +56,24 @@ const char* status_name(FrameDecision::Status s) {
 }
 
 LoopDetector::LoopDetector(const Vocabulary& vocabulary, const LoopDetectorConfig& config, const PinholeCamera& camera)
-    : vocabulary_(vocabulary),
+    : vocabulary_(&vocabulary),
       config_(config),
       camera_(camera),
       extractor_(config.orb),
-      database_(vocabulary, config.direct_index_levels),
+      database_(std::in_place, vocabulary, config.direct_index_levels),
       consistency_(config.max_query_gap, config.max_island_distance) {
   if (vocabulary.empty()) fail("loop detector: empty vocabulary");
   if (vocabulary.scoring() == Scoring::kl)
     fail("loop detector: the KL scoring is a divergence and cannot be normalised; use a similarity scoring");
 }
+
+LoopDetector::LoopDetector(int descriptor_size, const LoopDetectorConfig& config, const PinholeCamera& camera)
+    : vocabulary_(nullptr),
+      config_(config),
+      camera_(camera),
+      extractor_(config.orb),
+      index_(std::in_place, descriptor_size),
+      consistency_(config.max_query_gap, config.max_island_distance) {}
 
 std::vector<float> sample_depth(const cv::Mat& depth, const std::vector<cv::Point2f>& points) {
   std::vector<float> d;
@@ -111,68 +120,81 @@ FrameDecision::Status LoopDetector::verify(int frame, const Island& island, cons
   if (config_.geometric_check) {
     std::vector<cv::Point2f> points;
     for (const cv::KeyPoint& kp : features.keypoints) points.push_back(kp.pt);
+    const auto& g = config_.geometry;
     const std::vector<Match> matches =
-        match_guided(database_.direct_index(entry), e.descriptors, direct, features.descriptors,
-                     config_.geometry.max_hamming, config_.geometry.ratio);
+        learned() ? match_brute_force(e.descriptors, features.descriptors, g.max_hamming, g.ratio)
+                  : match_guided(database_->direct_index(entry), e.descriptors, direct, features.descriptors,
+                                 g.max_hamming, g.ratio);
     const std::vector<float> depth = !e.depth.empty() || !depth_source_ ? e.depth : depth_source_(e.frame, e.points);
     if (depth.size() != e.depth.size() && depth.size() != e.points.size())
       fail("loop detector: the depth source gave ", depth.size(), " depths for ", e.points.size(), " points (frame ",
            e.frame, ")");
-    const GeometricResult g = depth.empty() ? verify_essential(e.points, points, matches, camera_, config_.geometry)
-                                            : verify_pnp(e.points, depth, points, matches, camera_, config_.geometry);
-    d.inliers = loop.inliers = g.inliers;
-    loop.T_earlier_later = g.T_a_b;
-    loop.metric = g.metric;
-    if (!g.accepted) return FrameDecision::Status::geometry_failed;
+    const GeometricResult r = depth.empty() ? verify_essential(e.points, points, matches, camera_, g)
+                                            : verify_pnp(e.points, depth, points, matches, camera_, g);
+    d.inliers = loop.inliers = r.inliers;
+    loop.T_earlier_later = r.T_a_b;
+    loop.metric = r.metric;
+    if (!r.accepted) return FrameDecision::Status::geometry_failed;
   }
   d.loop = loop;
   return FrameDecision::Status::accepted;
 }
 
+FrameDecision::Status LoopDetector::candidates(const BowVector& bow, const std::vector<float>& descriptor,
+                                               int64_t newest, std::vector<Candidate>& out) const {
+  using Status = FrameDecision::Status;
+  if (learned()) {
+    if (newest < 0) return Status::no_candidates;
+    for (const QueryResult& r : index_->query(descriptor, config_.max_results, newest))
+      if (r.score >= config_.min_similarity) out.push_back({frames_[r.id].frame, r.score});
+    return out.empty() ? Status::no_candidates : Status::no_island;
+  }
+  const double ns = vocabulary_->score(bow, previous_);
+  if (ns < config_.min_previous_score) return Status::low_previous_score;
+  if (newest < 0) return Status::no_candidates;
+  for (const QueryResult& r : database_->query(bow, config_.max_results, newest))
+    if (r.score / ns >= config_.min_normalised_score) out.push_back({frames_[r.id].frame, r.score / ns});
+  return out.empty() ? Status::no_candidates : Status::no_island;
+}
+
 FrameDecision LoopDetector::process(int frame, double time, const OrbFeatures& features,
-                                    const std::vector<float>& depth) {
+                                    const std::vector<float>& depth, const std::vector<float>& descriptor) {
   using Status = FrameDecision::Status;
   if (!frames_.empty() && frame <= frames_.back().frame)
     fail("loop detector: frame ", frame, " does not follow frame ", frames_.back().frame);
   if (!depth.empty() && depth.size() != features.keypoints.size())
     fail("loop detector: ", depth.size(), " depths for ", features.keypoints.size(), " keypoints (frame ", frame, ")");
+  if (learned() == descriptor.empty())
+    fail("loop detector: frame ", frame,
+         learned() ? " has no global descriptor (a learned detector needs one)"
+                   : " has a global descriptor, but this detector uses a vocabulary");
   BowVector bow;
   FeatureVector direct;
-  vocabulary_.transform(features.descriptors, bow, direct, config_.direct_index_levels);
+  if (!learned()) vocabulary_->transform(features.descriptors, bow, direct, config_.direct_index_levels);
 
   FrameDecision d;
   if (has_previous_) {
-    const double ns = vocabulary_.score(bow, previous_);
-    const int64_t newest = newest_candidate(frame, time);
-    if (ns < config_.min_previous_score) {
-      d.status = Status::low_previous_score;
-    } else if (newest < 0) {
-      d.status = Status::no_candidates;
-    } else {
-      std::vector<Candidate> candidates;
-      for (const QueryResult& r : database_.query(bow, config_.max_results, newest))
-        if (r.score / ns >= config_.min_normalised_score) candidates.push_back({frames_[r.id].frame, r.score / ns});
-      const std::optional<Island> best =
-          best_island(group_islands(candidates, config_.island_gap, config_.min_island_size));
-      if (candidates.empty()) {
-        d.status = Status::no_candidates;
-      } else if (!best) {
-        d.status = Status::no_island;
-      } else {
-        d.consecutive = consistency_.update(frame, *best);
-        d.candidate = best->best;
-        d.score = best->best_score;
-        d.status = d.consecutive - 1 < config_.min_consecutive ? Status::not_consistent
-                                                               : verify(frame, *best, features, direct, d);
-        if (d.status == Status::accepted && config_.restart_after_loop) consistency_.reset();
-      }
+    std::vector<Candidate> found;
+    d.status = candidates(bow, descriptor, newest_candidate(frame, time), found);
+    const std::optional<Island> best = best_island(group_islands(found, config_.island_gap, config_.min_island_size));
+    if (!found.empty() && best) {
+      d.consecutive = consistency_.update(frame, *best);
+      d.candidate = best->best;
+      d.score = best->best_score;
+      d.status = d.consecutive - 1 < config_.min_consecutive ? Status::not_consistent
+                                                             : verify(frame, *best, features, direct, d);
+      if (d.status == Status::accepted && config_.restart_after_loop) consistency_.reset();
     }
   }
   Stored s{frame, time, {}, features.descriptors, depth};
   for (const cv::KeyPoint& kp : features.keypoints) s.points.push_back(kp.pt);
   frames_.push_back(std::move(s));
-  database_.add(bow, direct);
-  previous_ = std::move(bow);
+  if (learned()) {
+    index_->add(descriptor);
+  } else {
+    database_->add(bow, direct);
+    previous_ = std::move(bow);
+  }
   has_previous_ = true;
   return d;
 }

@@ -1,5 +1,5 @@
-// Loop detection over an image stream (Galvez-Lopez & Tardos 2012): ORB bag of words, query excluding the
-// recent past, normalised scores, islands, temporal consistency, geometric check; with its YAML config.
+// Loop detection over an image stream (Galvez-Lopez & Tardos 2012): ORB bag of words or a learned global
+// descriptor, query excluding the recent past, islands, temporal consistency, geometric check; its YAML config.
 #pragma once
 #include <functional>
 #include <optional>
@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "backend/place_recognition/database.h"
+#include "backend/place_recognition/descriptor_index.h"
 #include "backend/place_recognition/geometric_check.h"
 #include "backend/place_recognition/loop_islands.h"
 #include "backend/place_recognition/orb_extractor.h"
@@ -35,6 +36,10 @@ struct LoopDetectorConfig {
   bool restart_after_loop = true;
   bool geometric_check = true;
   GeometricCheckConfig geometry;
+  // Learned place recognition (a detector built without a vocabulary): candidates are the stored frames
+  // whose global descriptor has at least this cosine similarity with the query's (max_results of them);
+  // islands, the temporal and the geometric checks as for the bag of words, matching over all feature pairs.
+  double min_similarity = 0.8;
 };
 // Reads a loop detector config mapping (configs/loops.yaml): unknown keys and bad ranges are errors.
 LoopDetectorConfig read_loop_detector_config(ConfigReader reader);
@@ -79,13 +84,17 @@ class LoopDetector {
  public:
   // `camera`: intrinsics of the images given to process(). The vocabulary must outlive the detector.
   LoopDetector(const Vocabulary& vocabulary, const LoopDetectorConfig& config, const PinholeCamera& camera);
+  // Learned place recognition: each frame comes with a global descriptor of `descriptor_size` values.
+  LoopDetector(int descriptor_size, const LoopDetectorConfig& config, const PinholeCamera& camera);
 
   // Adds a frame and tells whether it closes a loop. `frame` indices must increase; `time` in seconds.
   // `depth` (optional, CV_32F metres, the image size): the geometric check uses PnP against this frame
   // when it is later the earlier side of a loop.
   FrameDecision process(int frame, double time, const cv::Mat& image, const cv::Mat& depth = cv::Mat());
-  // The same with features extracted already (and optional depth per keypoint).
-  FrameDecision process(int frame, double time, const OrbFeatures& features, const std::vector<float>& depth = {});
+  // The same with features extracted already (and optional depth per keypoint); `descriptor`: the frame's
+  // global descriptor, required by (and only by) a learned detector.
+  FrameDecision process(int frame, double time, const OrbFeatures& features, const std::vector<float>& depth = {},
+                        const std::vector<float>& descriptor = {});
 
   // Depth in metres at `points` of a stored frame, asked for only when that frame is the earlier side of a
   // candidate under the geometric check and process() was given no depth for it (so a depth net runs
@@ -93,7 +102,7 @@ class LoopDetector {
   using DepthSource = std::function<std::vector<float>(int frame, const std::vector<cv::Point2f>& points)>;
   void set_depth_source(DepthSource source) { depth_source_ = std::move(source); }
 
-  const Database& database() const { return database_; }
+  bool learned() const { return vocabulary_ == nullptr; }
   const OrbExtractor& extractor() const { return extractor_; }
 
  private:
@@ -106,16 +115,20 @@ class LoopDetector {
   };
   int64_t newest_candidate(int frame, double time) const;
   uint32_t entry_of(int frame) const;  // database entry of a stored frame
+  // Candidates of a query by the bag of words or the descriptor; the status when there are none to group.
+  FrameDecision::Status candidates(const BowVector& bow, const std::vector<float>& descriptor, int64_t newest,
+                                   std::vector<Candidate>& out) const;
   // Geometric check of the island's best frame against the current one; fills d.inliers and d.loop.
   FrameDecision::Status verify(int frame, const Island& island, const OrbFeatures& features,
                                const FeatureVector& direct, FrameDecision& d) const;
 
-  const Vocabulary& vocabulary_;
+  const Vocabulary* vocabulary_;  // null: learned
   LoopDetectorConfig config_;
   PinholeCamera camera_;
   OrbExtractor extractor_;
-  Database database_;
-  std::vector<Stored> frames_;  // per database entry
+  std::optional<Database> database_;      // the bag of words'
+  std::optional<DescriptorIndex> index_;  // learned
+  std::vector<Stored> frames_;            // per database entry
   BowVector previous_;
   bool has_previous_ = false;
   TemporalConsistency consistency_;

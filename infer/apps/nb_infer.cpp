@@ -11,6 +11,7 @@
 #include <optional>
 #include <set>
 
+#include "backend/place_recognition/loop_evaluation.h"
 #include "backend/place_recognition/vocabulary_io.h"
 #include "backend/pose_graph/g2o_io.h"
 #include "backend/pose_graph/keyframe_graph.h"
@@ -20,6 +21,7 @@
 #include "infer/crossed_windows.h"
 #include "infer/exported_models.h"
 #include "infer/loop_closing.h"
+#include "infer/place_descriptors.h"
 #include "infer/window_graph.h"
 #include "nb/app/app.h"
 #include "nb/base/error.h"
@@ -41,7 +43,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct Options {
-  std::string model, data, seq, vocab, loops_config, out = "out/infer", device = "auto";
+  std::string model, data, seq, vocab, loops = "auto", loops_config, out = "out/infer", device = "auto";
   std::string posegraph_config, robust, init, loop_edges = "auto", information = "auto", refine = "auto";
   size_t frames = 0;
   int camera = -1;  // -1: the export's left camera
@@ -101,7 +103,8 @@ struct Evaluation {
 
 void write_metrics(const std::string& path, const Evaluation& ev, size_t accepted, size_t rejected,
                    const LoopEdgeErrors& loop_errors, const std::vector<std::pair<std::string, double>>& timing,
-                   double frames_per_s, const std::vector<nb::OnlineSolve>& solves, const std::string& refinement) {
+                   double frames_per_s, const std::vector<nb::OnlineSolve>& solves, const std::string& refinement,
+                   const nlohmann::ordered_json& place) {
   nlohmann::ordered_json json;
   json["pose_refinement"] = refinement;
   for (const auto& [name, none, seven] : {std::tuple{"odometry", &ev.odometry, &ev.odometry_seven_dof},
@@ -112,6 +115,7 @@ void write_metrics(const std::string& path, const Evaluation& ev, size_t accepte
                    {"edges", loop_errors.edges},
                    {"edge_median_trans_err_m", loop_errors.median_trans_m},
                    {"edge_median_rot_err_deg", loop_errors.median_rot_deg}};
+  if (!place.is_null()) json["place_recognition"] = place;
   json["timing_s"] = nlohmann::ordered_json::object();
   for (const auto& [stage, s] : timing) json["timing_s"][stage] = s;
   json["frames_per_s"] = frames_per_s;
@@ -290,17 +294,19 @@ nb::PoseRefinementOptions refinement_options(const Options& o, const nb::Exporte
 }
 
 struct LoopClosing {
+  nb::LoopSource recogniser = nb::LoopSource::bow;
   nb::LoopDetection found;
+  double describe_s = 0;  // the learned descriptors of every frame
   std::vector<nb::AcceptedLoop> accepted;
 };
 
-// Detection over all frames, then each accepted loop's edges from `source`.
-LoopClosing close_loops(Checked& c, const nb::place::Vocabulary& vocabulary,
-                        const nb::place::LoopDetectorConfig& loop_config, nb::LoopEdgeSource source,
-                        const nb::PoseFunction& pose, const std::vector<torch::Tensor>& frames,
-                        const std::vector<nb::Pose>& odometry, const Eigen::Matrix3d& K,
-                        const nb::PoseRefinementOptions& refine, const Information& info, const c10::Device& device,
-                        Stopwatch& watch, Timing& timing) {
+// Detection over all frames (by `recognition`'s source; the learned descriptors computed here), then each
+// accepted loop's edges from `source`.
+LoopClosing close_loops(Checked& c, nb::PlaceRecognition recognition, const nb::place::LoopDetectorConfig& loop_config,
+                        nb::LoopEdgeSource source, const nb::PoseFunction& pose,
+                        const std::vector<torch::Tensor>& frames, const std::vector<nb::Pose>& odometry,
+                        const Eigen::Matrix3d& K, const nb::PoseRefinementOptions& refine, const Information& info,
+                        const c10::Device& device, Stopwatch& watch, Timing& timing) {
   nb::LoopClosingInput in;
   in.camera = c.cam;
   in.net_width = c.models.width;
@@ -310,8 +316,16 @@ LoopClosing close_loops(Checked& c, const nb::place::Vocabulary& vocabulary,
   in.progress = true;
   const nb::DepthFunction depth = c.models.depth_function();
   LoopClosing out;
+  out.recogniser = recognition.source;
+  std::vector<std::vector<float>> descriptors;
+  if (recognition.source != nb::LoopSource::bow) {
+    descriptors = nb::describe_frames(c.models.describe_function(), frames, device);
+    recognition.descriptors = &descriptors;
+    out.describe_s = watch.lap();
+    timing.emplace_back("place_descriptors", out.describe_s);
+  }
   out.found =
-      nb::detect_loops(c.seq, source == nb::LoopEdgeSource::crossed ? nullptr : &depth, vocabulary, loop_config, in);
+      nb::detect_loops(c.seq, source == nb::LoopEdgeSource::crossed ? nullptr : &depth, recognition, loop_config, in);
   timing.emplace_back("loop_detection", watch.lap());
   const bool direct = refine.enabled() && refine.method == "direct";
   if (source == nb::LoopEdgeSource::refined)
@@ -389,7 +403,8 @@ size_t rejected_loops(const nb::OnlineResult& result, const std::vector<nb::Acce
 // Against the sequence's ground truth: the metrics table, metrics.json and top_view.png.
 void evaluate(const Checked& c, const fs::path& out, const std::vector<nb::Pose>& odometry,
               const std::vector<nb::Pose>& optimised, const std::vector<nb::AcceptedLoop>& accepted, size_t rejected,
-              const nb::OnlineResult& result, const Timing& timing, double fps, const std::string& refinement) {
+              const nb::OnlineResult& result, const Timing& timing, double fps, const std::string& refinement,
+              const nlohmann::ordered_json& place) {
   const std::vector<nb::Pose> gt =
       nb::se3::relative_to_first({c.seq.poses().begin(), c.seq.poses().begin() + static_cast<long>(c.n)});
   nb::MetricOptions seven;
@@ -400,7 +415,7 @@ void evaluate(const Checked& c, const fs::path& out, const std::vector<nb::Pose>
   std::cout << "loop edges: " << loop_errors.edges << ", median error " << loop_errors.median_trans_m << " m, "
             << loop_errors.median_rot_deg << " deg against the ground truth\n";
   write_metrics((out / "metrics.json").string(), ev, accepted.size(), rejected, loop_errors, timing, fps, result.solves,
-                refinement);
+                refinement, place);
   nb::print_metrics_table(std::cout, {{"odometry", ev.odometry},
                                       {"optimised", ev.optimised},
                                       {"odometry+7dof", ev.odometry_seven_dof},
@@ -422,6 +437,40 @@ void evaluate(const Checked& c, const fs::path& out, const std::vector<nb::Pose>
       "sequence " + c.seq.name() + ": " + std::to_string(accepted.size()) + " loops", caption);
 }
 
+// The place recognition's cost per frame and, where the dataset has loop truth (nb_synth's loops/), the
+// precision and recall of the accepted loops (printed too).
+nlohmann::ordered_json place_recognition_report(const Checked& c, const std::string& data, const LoopClosing& loops) {
+  const double ms = 1000.0 / static_cast<double>(c.n);
+  nlohmann::ordered_json j{{"recogniser", nb::loop_source_name(loops.recogniser)},
+                           {"bow_loops", loops.found.bow_loops},
+                           {"learned_loops", loops.found.learned_loops},
+                           {"ms_per_frame",
+                            {{"orb_features", loops.found.features_s * ms},
+                             {"bow_queries_and_checks", loops.found.bow_s * ms},
+                             {"learned_descriptors", loops.describe_s * ms},
+                             {"learned_queries_and_checks", loops.found.learned_s * ms}}}};
+  const std::string truth = (fs::path(data) / "loops" / c.seq.name()).string();
+  if (!fs::is_regular_file(truth + ".txt")) return j;
+  const auto within = [&](std::vector<nb::LoopPair> pairs) {  // a --frames run: the pairs it reaches
+    pairs.erase(std::remove_if(pairs.begin(), pairs.end(), [&](const nb::LoopPair& p) { return p.j >= c.n; }),
+                pairs.end());
+    return pairs;
+  };
+  const nb::place::LoopScores s = nb::place::evaluate_loops(
+      loops.found.loops, c.seq.poses(), within(nb::read_loop_pairs(truth + ".txt")),
+      within(nb::read_loop_pairs(truth + "_opposite.txt", true)), nb::LoopCriteria::same_place());
+  j["precision"] = s.precision();
+  j["recall"] = s.recall();
+  j["opposite_recall"] = s.opposite_recall();
+  j["revisits"] = {s.revisits_found, s.revisits};
+  j["opposite_revisits"] = {s.opposite_revisits_found, s.opposite_revisits};
+  std::cout << "place recognition (" << nb::loop_source_name(loops.recogniser) << "): precision " << s.precision()
+            << " (" << s.true_positives << " of " << s.accepted << "), recall " << s.recall() << " ("
+            << s.revisits_found << " of " << s.revisits << " revisit frames), opposite-direction "
+            << s.opposite_revisits_found << " of " << s.opposite_revisits << "\n";
+  return j;
+}
+
 // --paper: the paper's inference, each choice one of the flags it excludes.
 Options paper_inference(Options o) {
   if (!o.paper) return o;
@@ -432,6 +481,16 @@ Options paper_inference(Options o) {
   o.loop_edges = "crossed";    // the two crossed windows
   o.refine = "off";            // the pose net's edges
   return o;
+}
+
+// --loops against --vocab and the export: the place recognition to run, none without either.
+std::optional<nb::LoopSource> loop_recogniser(const Options& o, nb::ExportedModels& models) {
+  if (o.loops == "auto") return o.vocab.empty() ? std::nullopt : std::optional(nb::LoopSource::bow);
+  const nb::LoopSource source = nb::parse_loop_source(o.loops);
+  if (source != nb::LoopSource::learned && o.vocab.empty())
+    nb::fail("--loops ", o.loops, " needs an ORB vocabulary (--vocab)");
+  if (source != nb::LoopSource::bow) models.describe_function();  // an export without a descriptor fails here
+  return source;
 }
 
 int run(const Options& options) {
@@ -447,6 +506,7 @@ int run(const Options& options) {
   const nb::posegraph::OptimiserOptions backend = backend_options(o);
   nb::place::LoopDetectorConfig loop_config;
   if (!o.loops_config.empty()) loop_config = nb::place::load_loop_detector_config(o.loops_config);
+  const std::optional<nb::LoopSource> recogniser = loop_recogniser(o, c.models);
   std::optional<nb::place::Vocabulary> vocabulary;
   if (!o.vocab.empty()) vocabulary = nb::place::load_vocabulary(o.vocab);
   nb::create_output_dir(o.out);
@@ -490,12 +550,12 @@ int run(const Options& options) {
   std::cout << "front-end: " << edges.size() << " window edges\n";
 
   LoopClosing loops;
-  if (vocabulary) {
-    loops = close_loops(c, *vocabulary, loop_config, source, pose, frames, odometry, K, refine, info, device, watch,
-                        timing);
-    std::cout << "loop closing: " << loops.found.loops.size() << " loops (" << loop_edges << " edges; depth net on "
-              << loops.found.depth_frames << " frames; " << loops.found.non_metric
-              << " without metric pose left out)\n";
+  if (recogniser) {
+    loops = close_loops(c, {*recogniser, vocabulary ? &*vocabulary : nullptr, nullptr}, loop_config, source, pose,
+                        frames, odometry, K, refine, info, device, watch, timing);
+    std::cout << "loop closing (" << nb::loop_source_name(*recogniser) << "): " << loops.found.loops.size()
+              << " loops (" << loop_edges << " edges; depth net on " << loops.found.depth_frames << " frames; "
+              << loops.found.non_metric << " without metric pose left out)\n";
   }
   const Solved solved = solve_graph(o, odometry_graph, loops.accepted, backend);
   const nb::OnlineResult& result = solved.result;
@@ -516,7 +576,8 @@ int run(const Options& options) {
   std::cout << "nb_infer: " << c.n << " frames in " << total_s << " s (" << fps << " frames/s; model load and input "
             << "checks and the nets' warm-up before that)\n";
   if (c.seq.has_poses())
-    evaluate(c, out, odometry, optimised, loops.accepted, rejected, result, timing, fps, refinement);
+    evaluate(c, out, odometry, optimised, loops.accepted, rejected, result, timing, fps, refinement,
+             recogniser ? place_recognition_report(c, o.data, loops) : nlohmann::ordered_json());
   std::cout << "wrote odometry.txt, optimised.txt, loops.txt, graph.g2o"
             << (c.seq.has_poses() ? ", metrics.json, top_view.png" : "") << " to " << o.out << "\n";
   return 0;
@@ -564,7 +625,12 @@ int main(int argc, char** argv) {
   cli.add_option("--model", o.model, "Exported model folder (nb_export: pose_net.pt, depth_net.pt)")->required();
   cli.add_option("--data", o.data, "Dataset root (sequences/, poses/)")->required();
   cli.add_option("--seq", o.seq, "Sequence name, e.g. 09")->required();
-  cli.add_option("--vocab", o.vocab, "ORB vocabulary (nb_vocab binary or DBoW2 text); without it no loop closing");
+  cli.add_option("--vocab", o.vocab,
+                 "ORB vocabulary (nb_vocab binary or DBoW2 text); without it (and --loops learned) no loop closing");
+  cli.add_option("--loops", o.loops,
+                 "Place recognition: bow (ORB bag of words, the paper) | learned (the depth net's global descriptor, "
+                 "nearest neighbours) | both | auto (bow with --vocab, none without)")
+      ->check(CLI::IsMember({"auto", "bow", "learned", "both"}));
   cli.add_option("--loops-config", o.loops_config, "Loop detector YAML (configs/loops.yaml)");
   auto* loop_edges =
       cli.add_option(

@@ -48,10 +48,14 @@ DepthNetImpl::DepthNetImpl(const DepthNetOptions& options) : options_(options) {
   register_module("dispconv", dispconv);
 }
 
-std::vector<torch::Tensor> DepthNetImpl::forward(const torch::Tensor& image) {
+std::vector<torch::Tensor> DepthNetImpl::encode(const torch::Tensor& image) {
   if (image.size(2) % 32 != 0 || image.size(3) % 32 != 0)
     fail("depth net input must be a multiple of 32 in width and height, got ", image.size(3), "x", image.size(2));
-  const auto features = encoder->forward(image);
+  return encoder->forward(image);
+}
+
+std::vector<torch::Tensor> DepthNetImpl::forward(const torch::Tensor& image) {
+  const auto features = encode(image);
   std::vector<torch::Tensor> disps(options_.scales);
   torch::Tensor x = features[4];
   size_t level = 0, disp_index = 0;

@@ -27,6 +27,8 @@ class DepthNetImpl : public torch::nn::Module {
   // image [B, 3, H, W] in [0, 1] (H, W multiples of 32) -> sigmoid disparities, finest first:
   // disp[s] is [B, 1, H / 2^s, W / 2^s].
   std::vector<torch::Tensor> forward(const torch::Tensor& image);
+  // The encoder's five feature maps (nb/models/resnet_encoder.h), which the place descriptor pools.
+  std::vector<torch::Tensor> encode(const torch::Tensor& image);
   const DepthNetOptions& options() const { return options_; }
 
  private:

@@ -11,6 +11,12 @@
 #include <stdexcept>
 #include <vector>
 
+#include "backend/place_recognition/descriptor_index.h"
+#include "infer/exported_models.h"
+#include "infer/place_descriptors.h"
+#include "nb/data/kitti_sequence.h"
+#include "nb/eval/loop_truth.h"
+#include "nb/torch/window_dataset.h"
 #include "support/test_data.h"
 
 namespace {
@@ -153,6 +159,54 @@ TEST(NbInferApp, KeyframeGraphOptimisesTheKeyframesAndOutputsEveryFrame) {
                 log),
             1);
   EXPECT_NE(slurp(log).find("--keyframe-graph needs key-frame tracking"), std::string::npos) << slurp(log);
+}
+
+// The tiny model's place descriptor on the held-out loop route: for each revisit frame of the ground truth,
+// the nearest earlier frame (50 frames back or more) shows the same place far more often than chance; and
+// nb_infer --loops learned accepts only true loops, reported in metrics.json.
+TEST(NbInferApp, LearnedPlaceRecognitionRanksRevisitsFirstAndItsLoopsAreTrue) {
+  const Fixture& f = fixture();
+  const c10::Device cpu(c10::kCPU);
+  nb::ExportedModels models = nb::load_exported_models(f.model, cpu);
+  const nb::KittiSequence seq(f.data, "09");
+  const auto descriptors = nb::describe_frames(
+      models.describe_function(), nb::sequence_tensors(seq, 2, seq.size(), models.width, models.height), cpu);
+  ASSERT_EQ(descriptors.size(), seq.size());
+  std::vector<size_t> revisits;
+  for (const nb::LoopPair& p : nb::read_loop_pairs(f.data + "/loops/09.txt"))
+    if (revisits.empty() || revisits.back() != p.j) revisits.push_back(p.j);
+  ASSERT_GT(revisits.size(), 20u);
+  int first_is_same_place = 0, random_is_same_place = 0;
+  for (const size_t j : revisits) {
+    nb::place::DescriptorIndex index(models.descriptor_size);
+    for (size_t i = 0; i + 50 <= j; ++i) index.add(descriptors[i]);
+    const auto same = [&](size_t i) {
+      return nb::classify_loop(seq.poses(), i, j, nb::LoopCriteria::same_place()) == nb::LoopKind::same_direction;
+    };
+    first_is_same_place += same(index.query(descriptors[j], 1).front().id);
+    random_is_same_place += same((j * 7919) % (j - 49));  // a fixed "random" earlier frame: the chance rate
+  }
+  const double n = static_cast<double>(revisits.size());
+  EXPECT_GE(first_is_same_place / n, 0.8) << first_is_same_place << " of " << revisits.size();
+  EXPECT_LE(random_is_same_place / n, 0.3) << "the route revisits too much for chance to be low";
+
+  const std::string out = f.dir + "/learned", log = f.dir + "/learned.log";
+  ASSERT_EQ(
+      run(bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --loops learned --out " + out,
+          log),
+      0)
+      << slurp(log);
+  const auto metrics = nlohmann::json::parse(slurp(out + "/metrics.json"));
+  const auto& place = metrics.at("place_recognition");
+  EXPECT_EQ(place.at("recogniser"), "learned");
+  EXPECT_GT(place.at("learned_loops").get<int>(), 0) << slurp(log);
+  EXPECT_DOUBLE_EQ(place.at("precision").get<double>(), 1.0) << slurp(log);
+  EXPECT_GT(place.at("ms_per_frame").at("learned_descriptors").get<double>(), 0.0);
+  EXPECT_EQ(
+      run(bin + "/infer/nb_infer --model " + f.model + " --data " + f.data + " --seq 09 --loops both --out " + out,
+          log),
+      1);
+  EXPECT_NE(slurp(log).find("--loops both needs an ORB vocabulary (--vocab)"), std::string::npos) << slurp(log);
 }
 
 // nb_export lands as one unit: its files carry one export id (nb_infer refuses a pair from two exports), a

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "backend/place_recognition/loop_detector.h"
 #include "backend/place_recognition/loop_evaluation.h"
+#include "nb/base/error.h"
 #include "nb/eval/loop_truth.h"
 #include "nb/geometry/so3.h"
 #include "support/test_data.h"
@@ -151,6 +153,46 @@ TEST(LoopDetector, PnpWithDepthRecoversTheRelativePose) {
   EXPECT_LT(t_err[t_err.size() / 2], 0.2) << "median translation error (m)";
   EXPECT_LT(r_err[r_err.size() / 2], 1.0) << "median rotation error (deg)";
   EXPECT_LT(t_err[t_err.size() * 9 / 10], 1.0) << "90th percentile translation error (m)";
+}
+
+// A place descriptor that knows the answer: closeness to anchor cameras along the route (position and
+// heading), so that this test checks the learned detector's own stages (nearest neighbours, islands, temporal
+// consistency, brute-force matching and PnP on the rendered images), not a net.
+std::vector<float> oracle_descriptor(const std::vector<Pose>& poses, size_t frame) {
+  std::vector<float> v;
+  const Pose& T = poses[frame];
+  for (size_t a = 0; a < poses.size(); a += 5) {
+    const double dist2 = (T.translation() - poses[a].translation()).squaredNorm();
+    const double heading = std::max(0.0, T.linear().col(2).dot(poses[a].linear().col(2)));
+    v.push_back(static_cast<float>(std::exp(-dist2 / (2 * 4.0 * 4.0)) * heading * heading + 1e-3));
+  }
+  return v;
+}
+
+TEST(LoopDetector, LearnedModeFindsTheRevisitsOfAnOracleDescriptorAndChecksThemOnTheImages) {
+  const SynthLoops& d = synth_loops();
+  LoopDetectorConfig config;
+  config.restart_after_loop = false;
+  const int dim = static_cast<int>(oracle_descriptor(d.poses, 0).size());
+  LoopDetector detector(dim, config, d.camera);
+  EXPECT_TRUE(detector.learned());
+  EXPECT_THROW(detector.process(0, 0, d.features[0], d.depth[0]), nb::Error) << "a learned detector needs descriptors";
+  std::vector<Loop> loops;
+  for (size_t f = 0; f < d.features.size(); ++f) {
+    const FrameDecision r =
+        detector.process(static_cast<int>(f), 0.1 * f, d.features[f], d.depth[f], oracle_descriptor(d.poses, f));
+    if (r.loop) loops.push_back(*r.loop);
+  }
+  const LoopScores s = evaluate_loops(loops, d.poses, d.truth, {});
+  EXPECT_EQ(s.false_positives, 0);
+  EXPECT_GE(s.recall(), 0.7) << s.revisits_found << " of " << s.revisits << " revisit frames found";
+  for (const Loop& l : loops) {
+    EXPECT_TRUE(l.metric);
+    EXPECT_LT(rotation_error_deg(d, l), 2.0) << "loop " << l.earlier << " " << l.later;
+  }
+  // The bag-of-words detector refuses a descriptor: one source per detector.
+  LoopDetector bow(d.vocabulary, config, d.camera);
+  EXPECT_THROW(bow.process(0, 0, d.features[0], {}, oracle_descriptor(d.poses, 0)), nb::Error);
 }
 
 #endif
