@@ -24,6 +24,7 @@ max_query_gap: 2           # queries this close (frames) count as consecutive
 min_consecutive: 6         # agreeing consecutive queries that must precede a query before its geometric check
                            # (the paper: 6)
 restart_after_loop: true   # the count starts over after an accepted loop (one revisit: a loop every 7 frames)
+prefer_agreeing_island: true  # the island continuing the run where one does (false: the best island, DBoW2's)
 geometric_check: true
 geometry:
   max_hamming: 50

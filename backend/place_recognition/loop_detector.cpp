@@ -22,6 +22,7 @@ LoopDetectorConfig read_loop_detector_config(ConfigReader r) {
   r.get("max_query_gap", c.max_query_gap, 1, 10000);
   r.get("min_consecutive", c.min_consecutive, 0, 10000);
   r.get("restart_after_loop", c.restart_after_loop);
+  r.get("prefer_agreeing_island", c.prefer_agreeing_island);
   r.get("geometric_check", c.geometric_check);
   if (r.has("geometry")) c.geometry = read_geometric_check_config(r.child("geometry"));
   r.get("min_similarity", c.min_similarity, -1.0, 1.0);
@@ -176,7 +177,14 @@ FrameDecision LoopDetector::process(int frame, double time, const OrbFeatures& f
   if (has_previous_) {
     std::vector<Candidate> found;
     d.status = candidates(bow, descriptor, newest_candidate(frame, time), found);
-    const std::optional<Island> best = best_island(group_islands(found, config_.island_gap, config_.min_island_size));
+    const std::vector<Island> islands = group_islands(found, config_.island_gap, config_.min_island_size);
+    std::optional<Island> best = best_island(islands);
+    if (config_.prefer_agreeing_island) {
+      std::vector<Island> agreeing;
+      for (const Island& island : islands)
+        if (consistency_.agrees(frame, island)) agreeing.push_back(island);
+      if (!agreeing.empty()) best = best_island(agreeing);
+    }
     if (!found.empty() && best) {
       d.consecutive = consistency_.update(frame, *best);
       d.candidate = best->best;

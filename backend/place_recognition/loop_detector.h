@@ -34,6 +34,10 @@ struct LoopDetectorConfig {
   // frames instead of one per frame (strongly correlated constraints that a pose graph would count as
   // independent). Off: every consistent query is checked (recall over revisit frames).
   bool restart_after_loop = true;
+  // The island that continues the run of consistent queries, where one does, rather than the best-scoring
+  // one (DBoW2's rule, false): a single query whose best island lies elsewhere (a look down a side street)
+  // no longer breaks a revisit's run; the geometric check still decides (docs/results/place_recognition.md).
+  bool prefer_agreeing_island = true;
   bool geometric_check = true;
   GeometricCheckConfig geometry;
   // Learned place recognition (a detector built without a vocabulary): candidates are the stored frames

@@ -31,13 +31,14 @@ std::optional<Island> best_island(const std::vector<Island>& islands) {
                            [](const Island& a, const Island& b) { return a.total < b.total; });
 }
 
+bool TemporalConsistency::agrees(int frame, const Island& island) const {
+  if (!last_ || frame - last_frame_ > max_query_gap_) return false;
+  const int distance = std::max(island.first - last_->last, last_->first - island.last);  // <= 0: overlap
+  return distance <= max_island_distance_;
+}
+
 int TemporalConsistency::update(int frame, const Island& island) {
-  bool consistent = false;
-  if (last_ && frame - last_frame_ <= max_query_gap_) {
-    const int distance = std::max(island.first - last_->last, last_->first - island.last);  // <= 0: overlap
-    consistent = distance <= max_island_distance_;
-  }
-  count_ = consistent ? count_ + 1 : 1;
+  count_ = agrees(frame, island) ? count_ + 1 : 1;
   last_ = island;
   last_frame_ = frame;
   return count_;

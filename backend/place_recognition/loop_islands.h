@@ -32,6 +32,8 @@ class TemporalConsistency {
       : max_query_gap_(max_query_gap), max_island_distance_(max_island_distance) {}
   // Records the island of the query at `frame` and returns the length of the consistent run (>= 1).
   int update(int frame, const Island& island);
+  // Whether `island` at `frame` would continue the run.
+  bool agrees(int frame, const Island& island) const;
   // Starts over (after an accepted loop, so that one revisit is not accepted again and again).
   void reset() { last_.reset(), count_ = 0; }
 

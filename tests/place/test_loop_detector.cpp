@@ -195,6 +195,38 @@ TEST(LoopDetector, LearnedModeFindsTheRevisitsOfAnOracleDescriptorAndChecksThemO
   EXPECT_THROW(bow.process(0, 0, d.features[0], {}, oracle_descriptor(d.poses, 0)), nb::Error);
 }
 
+// One query of a revisit that looks elsewhere (its descriptor mixed with a far-away frame's, which then makes
+// the best island): with prefer_agreeing_island the run goes on through it and the next frames are accepted;
+// with DBoW2's rule (the best island) the run starts over and the next min_consecutive frames are not.
+TEST(LoopDetector, AQueryThatLooksElsewhereBreaksTheRunOnlyWithoutPreferringTheAgreeingIsland) {
+  const SynthLoops& d = synth_loops();
+  std::vector<int> revisits;
+  for (const LoopPair& p : d.truth)
+    if (revisits.empty() || revisits.back() != static_cast<int>(p.j)) revisits.push_back(static_cast<int>(p.j));
+  ASSERT_GT(revisits.size(), 40u);
+  const int odd = revisits[20];
+  const auto accepted_after = [&](bool prefer) {
+    LoopDetectorConfig config;
+    config.restart_after_loop = false;
+    config.min_similarity = -1;  // every neighbour a candidate: both islands exist at the odd query
+    config.prefer_agreeing_island = prefer;
+    LoopDetector detector(static_cast<int>(oracle_descriptor(d.poses, 0).size()), config, d.camera);
+    std::vector<int> accepted;
+    for (size_t f = 0; f < d.features.size(); ++f) {
+      std::vector<float> v = oracle_descriptor(d.poses, f);
+      if (static_cast<int>(f) == odd) {
+        const std::vector<float> far = oracle_descriptor(d.poses, 100);
+        for (size_t k = 0; k < v.size(); ++k) v[k] = 0.3f * v[k] + far[k];
+      }
+      const FrameDecision r = detector.process(static_cast<int>(f), 0.1 * f, d.features[f], d.depth[f], v);
+      if (r.loop && r.loop->later > odd && r.loop->later <= odd + 6) accepted.push_back(r.loop->later);
+    }
+    return accepted.size();
+  };
+  EXPECT_GE(accepted_after(true), 5u);
+  EXPECT_EQ(accepted_after(false), 0u);
+}
+
 #endif
 
 }  // namespace
