@@ -95,7 +95,7 @@ ExportedModels load_exported_models(const std::string& dir, const c10::Device& d
   return m;
 }
 
-double ExportedModels::warm_up(bool depth_net, const c10::Device& device) {
+double ExportedModels::warm_up(bool depth_net, bool describe, const c10::Device& device) {
   const auto start = std::chrono::steady_clock::now();
   torch::NoGradGuard no_grad;
   const auto zeros = [&](int64_t batch, int64_t channels) {
@@ -105,6 +105,7 @@ double ExportedModels::warm_up(bool depth_net, const c10::Device& device) {
   for (int k = 0; k < 2; ++k) {
     pose_function()(zeros(kPoseBatch, 3 * window));
     if (depth_net) depth_function()(zeros(kDepthBatch, 3));
+    if (describe) describe_function()(zeros(kDescribeBatch, 3));
   }
   return seconds_since(start);
 }

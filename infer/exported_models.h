@@ -15,6 +15,7 @@
 namespace nb {
 
 using DescriptorFunction = std::function<torch::Tensor(const torch::Tensor&)>;
+constexpr int kDescribeBatch = 16;  // frames per batch of the place descriptor (describe_frames)
 
 // The settings (camera, refinement, photometric term, export id) are the pose file's metadata.
 struct ExportedModels : ExportSettings {
@@ -37,7 +38,8 @@ struct ExportedModels : ExportSettings {
   // One forward of each net the run uses on a batch of the size it runs at, in its precision: the first call
   // builds the kernels (oneDNN's, TorchScript's specialisations, ~0.4 s for the depth net in bfloat16), which
   // then belongs to the model load and not to the first frames. Returns the seconds it took.
-  double warm_up(bool depth_net, const c10::Device& device);
+  // `describe`: the place descriptor too, at kDescribeBatch.
+  double warm_up(bool depth_net, bool describe, const c10::Device& device);
 };
 
 // Loads <dir>/pose_net.pt and <dir>/depth_net.pt and runs each once on a zero input of its declared size. A

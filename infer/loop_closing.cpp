@@ -69,36 +69,50 @@ LoopDetection detect_loops(const KittiSequence& seq, const DepthFunction* depth,
       detector.set_depth_source([&](int frame, const std::vector<cv::Point2f>& points) {
         auto it = depth_maps.find(frame);
         if (it == depth_maps.end()) {
+          const auto clock = std::chrono::steady_clock::now();
           const cv::Mat image = seq.image(in.camera, static_cast<size_t>(frame), true);
           it =
               depth_maps.emplace(frame, predict_depth_map(*depth, image, in.net_width, in.net_height, in.device)).first;
           ++out.depth_frames;
+          out.check_depth_s += seconds_since(clock);
         }
         return place::sample_depth(it->second, points);
       });
   }
+  const std::vector<float> no_descriptor;
   ProgressBar bar("loop detection", static_cast<long long>(n), 0, in.progress);
   for (size_t t = 0; t < n; ++t) {
     bar.update(static_cast<long long>(t + 1));  // values would make a line per frame on a pipe
     auto clock = std::chrono::steady_clock::now();
-    const place::OrbFeatures features = detectors.front().extractor().extract(seq.image(in.camera, t, true));
+    const cv::Mat image = seq.image(in.camera, t, true);
+    out.read_s += seconds_since(clock);
+    clock = std::chrono::steady_clock::now();
+    const place::OrbFeatures features = detectors.front().extractor().extract(image);
     out.features_s += seconds_since(clock);
-    std::optional<place::Loop> loop;
+    std::optional<place::Loop> loop;  // the first detector's usable loop
+    bool non_metric = false;
     for (place::LoopDetector& detector : detectors) {
+      const double depth_before = out.check_depth_s;
       clock = std::chrono::steady_clock::now();
       const place::FrameDecision d =
           detector.process(static_cast<int>(t), seq.times()[t], features, {},
-                           detector.learned() ? (*recognition.descriptors)[t] : std::vector<float>{});
-      (detector.learned() ? out.learned_s : out.bow_s) += seconds_since(clock);
+                           detector.learned() ? (*recognition.descriptors)[t] : no_descriptor);
+      (detector.learned() ? out.learned_s : out.bow_s) += seconds_since(clock) - (out.check_depth_s - depth_before);
       if (!d.loop) continue;
+      if (depth && !d.loop->metric) {  // the edges need the metric pose
+        non_metric = true;
+        continue;
+      }
       ++(detector.learned() ? out.learned_loops : out.bow_loops);
       if (!loop) loop = d.loop;
     }
-    if (!loop) continue;
-    if (depth && !loop->metric) {
-      ++out.non_metric;
+    if (!loop) {
+      out.non_metric += non_metric;
       continue;
     }
+    // One revisit, one loop every min_consecutive + 1 frames, whichever detector accepted it.
+    if (config.restart_after_loop)
+      for (place::LoopDetector& detector : detectors) detector.restart_run();
     out.loops.push_back(*loop);
   }
   bar.finish();

@@ -45,8 +45,9 @@ struct LoopDetection {
   std::vector<place::Loop> loops;        // accepted, in frame order
   int non_metric = 0;                    // accepted by the check but without metric pose (left out when PnP is needed)
   int depth_frames = 0;                  // frames the depth net ran on
-  int bow_loops = 0, learned_loops = 0;  // accepted by each detector (with both, a frame may count in each)
-  double features_s = 0, bow_s = 0, learned_s = 0;  // ORB extraction; each detector's queries and checks
+  int bow_loops = 0, learned_loops = 0;  // usable loops of each detector (with both, a frame may count in each)
+  // Seconds: reading the images, ORB, each detector's queries and checks, the depth net for the PnP checks.
+  double read_s = 0, features_s = 0, bow_s = 0, learned_s = 0, check_depth_s = 0;
 };
 
 // With `depth` (not null) the geometric check is PnP on the depth net's depth of the earlier frame,

@@ -28,14 +28,14 @@ nb_test_group(posegraph LIBS nb_posegraph nb_test_support GTest::gmock SOURCES
   test_optimiser_config.cpp test_relative_pose_error.cpp test_robust.cpp test_se3_jacobian.cpp test_se3_manifold.cpp
   test_windowed_graph_sim.cpp)
 nb_test_group(place LIBS nb_place nb_synth_lib SOURCES
-  test_binary_descriptor.cpp test_bow_scoring.cpp test_database.cpp test_descriptor_index.cpp test_kitti_place.cpp test_loop_detector.cpp
+  test_binary_descriptor.cpp test_bow_scoring.cpp test_database.cpp test_descriptor_index.cpp test_geometric_check.cpp test_kitti_place.cpp test_loop_detector.cpp
   test_loop_evaluation.cpp test_loop_islands.cpp test_loop_window.cpp test_orb_extractor.cpp test_vocabulary.cpp
   test_vocabulary_io.cpp)
 nb_test_group(synth LIBS nb_synth_lib SOURCES
   test_synth_consistency.cpp test_synth_effects.cpp test_synth_geometry.cpp test_synth_sequence.cpp)
 if(NB_WITH_TORCH)
   nb_test_group(torch LIBS nb_torch nb_synth_lib nb_train_lib nb_infer_lib SOURCES
-    test_checkpoint_faults.cpp test_checkpoint_selection.cpp test_cpu_block_cache.cpp test_edge_calibration.cpp test_frame_cache.cpp test_losses.cpp test_model_export.cpp test_nets_training.cpp test_pose_refinement.cpp test_torch_geometry.cpp test_train_config.cpp test_weight_average.cpp)
+    test_checkpoint_faults.cpp test_checkpoint_selection.cpp test_cpu_block_cache.cpp test_edge_calibration.cpp test_frame_cache.cpp test_losses.cpp test_model_export.cpp test_nets_training.cpp test_place_descriptor.cpp test_pose_refinement.cpp test_pose_windows.cpp test_torch_geometry.cpp test_train_config.cpp test_weight_average.cpp)
   nb_test_group(dist SERIAL LIBS nb_train_lib nb_synth_lib SOURCES test_distributed.cpp)
   add_dependencies(nb_tests_dist nb_train)  # the tests run the built nb_train
   nb_test_group(infer LIBS nb_infer_lib SOURCES

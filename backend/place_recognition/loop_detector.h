@@ -52,7 +52,7 @@ LoopDetectorConfig load_loop_detector_config(const std::string& yaml_path,
 
 struct Loop {
   int earlier = 0, later = 0;  // frame indices as passed to process()
-  double score = 0;            // normalised score of the verified candidate
+  double score = 0;            // the verified candidate's: normalised bag-of-words score, or the learned similarity
   int inliers = 0;
   Pose T_earlier_later = Pose::Identity();
   bool metric = false;  // translation in metres (PnP with depth) or a unit direction (essential matrix)
@@ -71,7 +71,7 @@ struct FrameDecision {
   };
   Status status = Status::first_frame;
   int candidate = -1;  // best entry of the chosen island (frame index)
-  double score = 0;    // its normalised score
+  double score = 0;    // its score (as Loop::score)
   int consecutive = 0;
   int inliers = 0;
   std::optional<Loop> loop;
@@ -107,6 +107,8 @@ class LoopDetector {
   void set_depth_source(DepthSource source) { depth_source_ = std::move(source); }
 
   bool learned() const { return vocabulary_ == nullptr; }
+  // The run of consistent queries starts over (restart_after_loop when another detector accepted the loop).
+  void restart_run() { consistency_.reset(); }
   const OrbExtractor& extractor() const { return extractor_; }
 
  private:
@@ -132,7 +134,7 @@ class LoopDetector {
   OrbExtractor extractor_;
   std::optional<Database> database_;      // the bag of words'
   std::optional<DescriptorIndex> index_;  // learned
-  std::vector<Stored> frames_;            // per database entry
+  std::vector<Stored> frames_;            // per database (or descriptor index) entry
   BowVector previous_;
   bool has_previous_ = false;
   TemporalConsistency consistency_;

@@ -20,8 +20,8 @@
 #include "backend/pose_graph/optimiser_config.h"
 #include "infer/crossed_windows.h"
 #include "infer/exported_models.h"
+#include "infer/frame_descriptors.h"
 #include "infer/loop_closing.h"
-#include "infer/place_descriptors.h"
 #include "infer/window_graph.h"
 #include "nb/app/app.h"
 #include "nb/base/error.h"
@@ -168,7 +168,10 @@ std::vector<nb::WindowEdge> odometry_edges(nb::ExportedModels& models, const nb:
                                            const nb::PoseRefinementOptions& refine,
                                            const nb::KeyframeTrackingOptions& tracking, const c10::Device& device,
                                            Stopwatch& watch, std::vector<std::pair<std::string, double>>& timing) {
-  const auto windows = nb::consecutive_windows(static_cast<int>(frames.size()), models.window);
+  // Key-frame tracking (on only with the direct method) starts from the net's consecutive steps only: windows
+  // every N - 1 frames hold each once.
+  const auto windows =
+      nb::consecutive_windows(static_cast<int>(frames.size()), models.window, tracking.on() ? models.window - 1 : 1);
   std::vector<nb::WindowEdge> edges = nb::predict_window_edges(net, windows, frames, device);
   timing.emplace_back("pose_net", watch.lap());  // Adam's refinement included
   if (!refine.enabled() || refine.method != "direct") return edges;
@@ -445,10 +448,12 @@ nlohmann::ordered_json place_recognition_report(const Checked& c, const std::str
                            {"bow_loops", loops.found.bow_loops},
                            {"learned_loops", loops.found.learned_loops},
                            {"ms_per_frame",
-                            {{"orb_features", loops.found.features_s * ms},
+                            {{"read_images", loops.found.read_s * ms},
+                             {"orb_features", loops.found.features_s * ms},
                              {"bow_queries_and_checks", loops.found.bow_s * ms},
                              {"learned_descriptors", loops.describe_s * ms},
-                             {"learned_queries_and_checks", loops.found.learned_s * ms}}}};
+                             {"learned_queries_and_checks", loops.found.learned_s * ms},
+                             {"depth_net_for_checks", loops.found.check_depth_s * ms}}}};
   const std::string truth = (fs::path(data) / "loops" / c.seq.name()).string();
   if (!fs::is_regular_file(truth + ".txt")) return j;
   const auto within = [&](std::vector<nb::LoopPair> pairs) {  // a --frames run: the pairs it reaches
@@ -529,7 +534,8 @@ int run(const Options& options) {
             << ", input " << c.models.width << "x" << c.models.height << "), " << nb::describe_device(device)
             << ", edge information " << info.name << ", pose refinement " << refinement << ", depth net in "
             << (c.models.depth_bfloat16 ? "bfloat16" : "float32") << "\n";
-  std::cout << "nb_infer: nets warmed up in " << c.models.warm_up(refine.enabled(), device) << " s\n";
+  std::cout << "nb_infer: nets warmed up in "
+            << c.models.warm_up(refine.enabled(), recogniser && *recogniser != nb::LoopSource::bow, device) << " s\n";
 
   Stopwatch watch;
   Timing timing;
@@ -626,7 +632,7 @@ int main(int argc, char** argv) {
   cli.add_option("--data", o.data, "Dataset root (sequences/, poses/)")->required();
   cli.add_option("--seq", o.seq, "Sequence name, e.g. 09")->required();
   cli.add_option("--vocab", o.vocab,
-                 "ORB vocabulary (nb_vocab binary or DBoW2 text); without it (and --loops learned) no loop closing");
+                 "ORB vocabulary (nb_vocab binary or DBoW2 text); without it no loop closing, unless --loops learned");
   cli.add_option("--loops", o.loops,
                  "Place recognition: bow (ORB bag of words, the paper) | learned (the depth net's global descriptor, "
                  "nearest neighbours) | both | auto (bow with --vocab, none without)")

@@ -16,10 +16,14 @@ Pose tensor_to_pose(const torch::Tensor& T) {
   return se3::from_matrix(M);
 }
 
-std::vector<std::vector<int>> consecutive_windows(int n, int N) {
+std::vector<std::vector<int>> consecutive_windows(int n, int N, int stride) {
   if (n < N) fail(n, " frames are fewer than one window of ", N);
+  if (stride < 1 || stride > N - 1) fail("window stride ", stride, " (1 to N - 1 = ", N - 1, ")");
+  std::vector<int> starts;
+  for (int t = 0; t + N <= n; t += stride) starts.push_back(t);
+  if (starts.back() != n - N) starts.push_back(n - N);
   std::vector<std::vector<int>> windows;
-  for (int t = 0; t + N <= n; ++t) {
+  for (const int t : starts) {
     windows.emplace_back();
     for (int k = 0; k < N; ++k) windows.back().push_back(t + k);
   }

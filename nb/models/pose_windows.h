@@ -26,8 +26,10 @@ std::vector<WindowEdge> predict_window_edges(const PoseFunction& net, const std:
                                              const std::vector<torch::Tensor>& images, const c10::Device& device,
                                              int batch = kPoseBatch);
 
-// Every window of N consecutive frames of n frames (stride 1): {t, t+1, ..., t+N-1}.
-std::vector<std::vector<int>> consecutive_windows(int n, int N);
+// Windows of N consecutive frames of n frames, {t, t+1, ..., t+N-1}, starting every `stride` frames, the
+// last one ending at frame n-1. stride 1: every window; stride N-1: each consecutive pair of frames in one
+// window at 1/(N-1) of the pose net's work (key-frame tracking needs only those steps).
+std::vector<std::vector<int>> consecutive_windows(int n, int N, int stride = 1);
 
 // [4, 4] tensor (any dtype/device) -> Pose.
 Pose tensor_to_pose(const torch::Tensor& T);

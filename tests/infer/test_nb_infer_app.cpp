@@ -13,7 +13,7 @@
 
 #include "backend/place_recognition/descriptor_index.h"
 #include "infer/exported_models.h"
-#include "infer/place_descriptors.h"
+#include "infer/frame_descriptors.h"
 #include "nb/data/kitti_sequence.h"
 #include "nb/eval/loop_truth.h"
 #include "nb/torch/window_dataset.h"
@@ -200,6 +200,7 @@ TEST(NbInferApp, LearnedPlaceRecognitionRanksRevisitsFirstAndItsLoopsAreTrue) {
   const auto& place = metrics.at("place_recognition");
   EXPECT_EQ(place.at("recogniser"), "learned");
   EXPECT_GT(place.at("learned_loops").get<int>(), 0) << slurp(log);
+  EXPECT_EQ(metrics.at("loops").at("accepted").get<int>(), place.at("learned_loops").get<int>()) << slurp(log);
   EXPECT_DOUBLE_EQ(place.at("precision").get<double>(), 1.0) << slurp(log);
   EXPECT_GT(place.at("ms_per_frame").at("learned_descriptors").get<double>(), 0.0);
   EXPECT_EQ(

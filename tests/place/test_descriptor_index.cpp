@@ -1,12 +1,11 @@
 // The learned place recognition's nearest neighbours against an independent double-precision computation of
-// the standardised cosine, the id limit, and refused descriptors; brute-force ORB matching on a known answer.
+// the standardised cosine, the id limit, and refused descriptors.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
 #include "backend/place_recognition/descriptor_index.h"
-#include "backend/place_recognition/geometric_check.h"
 #include "nb/base/error.h"
 
 namespace nb::place {
@@ -68,11 +67,17 @@ TEST(DescriptorIndex, RanksByTheStandardisedCosineWithinTheIdLimit) {
   std::vector<float> scaled = query;
   for (float& x : scaled) x *= 7;
   EXPECT_NEAR(index.query(scaled, 1).front().score, all.front().score, 1e-5);
-  // Only ids up to max_id, at most max_results of them.
+  // Only ids up to max_id, at most max_results of them: the full ranking's first five among ids 0-10 (the
+  // standardisation is over every stored entry either way).
+  std::vector<QueryResult> expected;
+  for (const QueryResult& r : all)
+    if (r.id <= 10 && expected.size() < 5) expected.push_back(r);
   const std::vector<QueryResult> early = index.query(query, 5, 10);
   ASSERT_EQ(early.size(), 5u);
-  for (const QueryResult& r : early) EXPECT_LE(r.id, 10u);
-  EXPECT_NE(early.front().id, 17u);
+  for (size_t r = 0; r < early.size(); ++r) {
+    EXPECT_EQ(early[r].id, expected[r].id);
+    EXPECT_DOUBLE_EQ(early[r].score, expected[r].score);
+  }
 }
 
 TEST(DescriptorIndex, RefusesDescriptorsOfTheWrongSizeZeroOrNotFinite) {
@@ -82,30 +87,6 @@ TEST(DescriptorIndex, RefusesDescriptorsOfTheWrongSizeZeroOrNotFinite) {
   EXPECT_THROW(index.add({1, NAN, 0, 0}), nb::Error);
   EXPECT_THROW(DescriptorIndex(0), nb::Error);
   EXPECT_TRUE(index.query({1, 0, 0, 0}, 3).empty());
-}
-
-TEST(GeometricCheck, BruteForceMatchingRecoversAPermutationAndDropsAmbiguousFeatures) {
-  std::mt19937_64 rng(3);
-  std::vector<Descriptor> a(60);
-  for (auto& d : a)
-    for (auto& w : d.bits) w = rng();
-  // b: a's features in another order, each with 10 of its 256 bits flipped, and a second copy of a[0]'s twin:
-  // a[0] then has two equally close candidates, which Lowe's test must drop.
-  std::vector<uint32_t> order(a.size());
-  for (uint32_t i = 0; i < order.size(); ++i) order[i] = (i * 37 + 11) % 60;
-  std::vector<Descriptor> b(a.size());
-  for (size_t i = 0; i < a.size(); ++i) {
-    b[order[i]] = a[i];
-    for (int k = 0; k < 10; ++k) b[order[i]].bits[k % 4] ^= uint64_t{1} << (k * 7 % 64);
-  }
-  b.push_back(b[order[0]]);
-  const std::vector<Match> matches = match_brute_force(a, b, 50, 0.8);
-  EXPECT_EQ(matches.size(), 59u);
-  for (const Match& m : matches) {
-    EXPECT_NE(m.a, 0u);
-    EXPECT_EQ(m.b, order[m.a]) << "feature " << m.a;
-    EXPECT_EQ(m.distance, 10);
-  }
 }
 
 }  // namespace

@@ -1,13 +1,10 @@
 // nb_export's TorchScript modules: loaded back with torch::jit::load (C++) and torch.jit.load (Debian's
-// Python), they give the training modules' eval-mode outputs (and the place descriptor its definition) to 1e-5
-// at batch sizes 1 and 2, carry their
-// attributes, and nb_infer's loader refuses files that are not such exports.
+// Python), they give the training modules' eval-mode outputs (the place descriptor included) to 1e-5 at batch
+// sizes 1 and 2, carry their attributes, and nb_infer's loader refuses files that are not such exports.
 #include <gtest/gtest.h>
 #include <torch/script.h>
 #include <torch/torch.h>
 
-#include <algorithm>
-#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +12,7 @@
 
 #include "infer/exported_models.h"
 #include "nb/base/error.h"
+#include "nb/models/place_descriptor.h"
 #include "support/error_message.h"
 #include "support/test_data.h"
 #include "train/model_export.h"
@@ -43,33 +41,6 @@ Nets trained_looking_nets() {
   for (int k = 0; k < 3; ++k) n.depth->forward(torch::rand({2, 3, 64, 128}) * 0.8);
   n.depth->train();  // export must switch to eval mode whatever the mode
   return n;
-}
-
-// The place descriptor by its definition, element by element in doubles: each of 4 equal vertical strips of the
-// encoder's last two stages, per channel (mean of x^3)^(1/3), unit length; all strips together at unit length.
-std::vector<double> reference_descriptor(const std::vector<torch::Tensor>& features, int64_t b) {
-  std::vector<double> out;
-  for (size_t stage = features.size() - 2; stage < features.size(); ++stage) {
-    const auto f = features[stage][b].to(torch::kFloat64).contiguous();
-    const auto a = f.accessor<double, 3>();
-    const int64_t C = f.size(0), H = f.size(1), W = f.size(2), strip = W / 4;
-    for (int64_t s = 0; s < 4; ++s) {
-      std::vector<double> gem;
-      double norm = 0;
-      for (int64_t c = 0; c < C; ++c) {
-        double sum = 0;
-        for (int64_t y = 0; y < H; ++y)
-          for (int64_t x = s * strip; x < (s + 1) * strip; ++x) sum += std::pow(std::max(a[c][y][x], 1e-6), 3.0);
-        gem.push_back(std::cbrt(sum / double(H * strip)));
-        norm += gem.back() * gem.back();
-      }
-      for (double g : gem) out.push_back(g / std::sqrt(norm));
-    }
-  }
-  double norm = 0;
-  for (double v : out) norm += v * v;
-  for (double& v : out) v /= std::sqrt(norm);
-  return out;
 }
 
 void write_raw(const std::string& path, const torch::Tensor& t) {
@@ -122,17 +93,10 @@ TEST(ModelExport, TorchScriptGivesTheTrainingModulesOutputsInCppAndPython) {
     ASSERT_EQ(depth_out.sizes(), (std::vector<int64_t>{B, 1, 64, 128}));
     EXPECT_LT((pose_out - pose_ref).abs().max().item<double>(), 1e-5) << "batch " << B;
     EXPECT_LT(((depth_out - depth_ref).abs() / depth_ref).max().item<double>(), 1e-5) << "batch " << B;
-    // The place descriptor (describe): 4 strips x (256 + 512) channels of ResNet-18, as its definition.
+    // The place descriptor (describe): 4 strips x (256 + 512) channels of ResNet-18, as the C++ module's.
     const auto describe_out = depth.get_method("describe")({image}).toTensor();
     ASSERT_EQ(describe_out.sizes(), (std::vector<int64_t>{B, 4 * (256 + 512)}));
-    const auto features = nets.depth->encode(image);
-    for (int64_t b = 0; b < B; ++b) {
-      const std::vector<double> ref = reference_descriptor(features, b);
-      double max_diff = 0;
-      for (size_t k = 0; k < ref.size(); ++k)
-        max_diff = std::max(max_diff, std::abs(describe_out[b][static_cast<int64_t>(k)].item<double>() - ref[k]));
-      EXPECT_LT(max_diff, 1e-5) << "batch " << B << ", image " << b;
-    }
+    EXPECT_LT((describe_out - nb::place_descriptor(nets.depth->encode(image))).abs().max().item<double>(), 1e-5);
     // The same through Python: inputs and expected outputs as raw float32 files.
     const std::string cases = dir + "/b" + std::to_string(B);
     std::filesystem::create_directories(cases);

@@ -10,8 +10,6 @@
 
 namespace nb {
 
-constexpr int kDescribeBatch = 16;  // frames per describe batch
-
 // frames[t]: [3, H, W] in [0, 1] (nb::sequence_tensors) -> one unit descriptor per frame, in order.
 std::vector<std::vector<float>> describe_frames(const DescriptorFunction& describe,
                                                 const std::vector<torch::Tensor>& frames, const c10::Device& device);

@@ -1,4 +1,4 @@
-#include "infer/place_descriptors.h"
+#include "infer/frame_descriptors.h"
 
 #include <algorithm>
 
