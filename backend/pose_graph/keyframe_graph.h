@@ -19,11 +19,14 @@ struct KeyframeGraph {
 };
 
 // tracking: local edges only, one into each node but the lowest, from a lower node (nb::build_tracking_graph).
-// Key-frames: the lowest node and every node an edge starts from.
-KeyframeGraph keyframe_graph(const posegraph::PoseGraph& tracking);
+// Key-frames: the lowest node and every node an edge starts from. `every` > 1 keeps only the first and every
+// every-th key-frame in the graph: the others become leaves too, and the edges between the kept ones are the
+// chains of tracking edges composed, with the chain's covariance (first order) as their information.
+KeyframeGraph keyframe_graph(const posegraph::PoseGraph& tracking, int every = 1);
 
 // Loop edges between frames -> between their key-frames, T_kf(a)_kf(b) = T_kf(a)_a T_a_b T_kf(b)_b^-1 (the
-// information as it was); each loop at the key-frame of its frame, loops that share one merged (in order).
+// information as it was); each loop at the key-frame of its frame, loops that share one merged (in order), and
+// their edges that land on one key-frame pair fused into one (first order, information summed).
 std::vector<AcceptedLoop> loops_on_keyframes(const KeyframeGraph& g, const std::vector<AcceptedLoop>& loops);
 
 // Every frame's T_world_frame in id order: the key-frames at `keyframes` (the solved graph.nodes), the

@@ -48,6 +48,7 @@ struct Options {
   size_t frames = 0;
   int camera = -1;  // -1: the export's left camera
   bool online = false, keyframe_graph = false, paper = false;
+  int keyframe_graph_every = 1;          // --keyframe-graph: every K-th key-frame a node
   std::vector<int> refine_levels;        // non-empty: these levels instead of the export's
   int refine_iterations = 0;             // > 0: instead of the export's
   nb::KeyframeTrackingOptions tracking;  // every 0: the window refinement
@@ -381,7 +382,7 @@ Solved solve_graph(const Options& o, const nb::posegraph::PoseGraph& odometry_gr
     std::vector<nb::Pose> optimised = nb::posegraph::poses_in_id_order(r.graph);
     return {std::move(r), std::move(optimised), accepted};
   }
-  const nb::KeyframeGraph kg = nb::keyframe_graph(odometry_graph);
+  const nb::KeyframeGraph kg = nb::keyframe_graph(odometry_graph, o.keyframe_graph_every);
   std::vector<nb::AcceptedLoop> loops = nb::loops_on_keyframes(kg, accepted);
   std::cout << "back-end: key-frame graph of " << kg.graph.nodes.size() << " nodes and " << kg.graph.edges.size()
             << " edges (of " << odometry_graph.nodes.size() << " and " << odometry_graph.edges.size() << "), "
@@ -646,9 +647,16 @@ int main(int argc, char** argv) {
           ->check(CLI::IsMember({"auto", "crossed", "pnp", "both", "refined"}));
   auto* online =
       cli.add_flag("--online", o.online, "Optimise the graph of the frames so far at every accepted loop (the paper)");
-  cli.add_flag("--keyframe-graph", o.keyframe_graph,
-               "Optimise the key-frames only (with key-frame tracking): loop edges moved onto them, the other frames "
-               "placed from their key-frame");
+  auto* keyframe_graph = cli.add_flag(
+      "--keyframe-graph", o.keyframe_graph,
+      "Optimise the key-frames only (with key-frame tracking): loop edges moved onto them, the other frames "
+      "placed from their key-frame");
+  cli.add_option("--keyframe-graph-every", o.keyframe_graph_every,
+                 "With --keyframe-graph: only every K-th key-frame a node, the edges between them the tracking "
+                 "edges composed with their covariance")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000))
+      ->needs(keyframe_graph);
   cli.add_option("--out", o.out, "Output folder");
   cli.add_option("--frames", o.frames, "Use only the first N frames (0 = all)");
   cli.add_option("--camera", o.camera, "The camera whose images are read (default: the training's data.left_camera)")

@@ -12,6 +12,7 @@
 #include "nb/geometry/window_edges.h"
 #include "nb/io/pose_io.h"
 #include "nb/refine/keyframe_tracking.h"
+#include "support/numerical_jacobian.h"
 #include "support/test_data.h"
 
 namespace {
@@ -161,15 +162,22 @@ TEST(WindowGraph, KeyframeGraphSolvesLikeTheWholeTrackingGraph) {
   const auto moved = nb::loops_on_keyframes(kg, loops);
   ASSERT_EQ(moved.size(), 1u);
   EXPECT_EQ(moved[0].frame, 1092);
-  ASSERT_EQ(moved[0].edges.size(), 2u);
-  EXPECT_EQ(moved[0].edges[1].from, 0);
-  EXPECT_EQ(moved[0].edges[1].to, 1092);
+  // Both loops land on the pair (0, 1092): one edge, the geodesic midpoint of the two moved measurements (equal
+  // information), with their information summed.
+  ASSERT_EQ(moved[0].edges.size(), 1u);
+  EXPECT_EQ(moved[0].edges[0].from, 0);
+  EXPECT_EQ(moved[0].edges[0].to, 1092);
+  const auto alone = [&](int frame) { return nb::loops_on_keyframes(kg, {{frame, {loop_edge(1, frame)}}})[0].edges[0]; };
+  const nb::Pose T_a = alone(1093).T_from_to, T_b = alone(1095).T_from_to, T = moved[0].edges[0].T_from_to;
+  EXPECT_GT(nb::se3::log(T_a.inverse() * T_b).norm(), 1e-4) << "the two moved loops should differ (drift)";
+  EXPECT_LT((nb::se3::log(T_a.inverse() * T) - nb::se3::log(T.inverse() * T_b)).norm(), 1e-6);
+  EXPECT_LT((moved[0].edges[0].information - 2 * loop_edge(1, 1093).information).norm(), 1e-9);
 
   nb::posegraph::OptimiserOptions o;
   whole.edges.push_back(loop_edge(1, 1095));
   nb::posegraph::optimise(whole, o);
   nb::posegraph::PoseGraph reduced = kg.graph;
-  reduced.edges.push_back(moved[0].edges[1]);
+  reduced.edges.push_back(alone(1095));
   nb::posegraph::optimise(reduced, o);
   const double before = nb::evaluate_odometry(gt, drifting).ate_m;
   const double after_whole = nb::evaluate_odometry(gt, nb::posegraph::poses_in_id_order(whole)).ate_m;
@@ -177,6 +185,58 @@ TEST(WindowGraph, KeyframeGraphSolvesLikeTheWholeTrackingGraph) {
   EXPECT_GT(before, 5.0);
   EXPECT_LT(after_whole, 0.3 * before);
   EXPECT_NEAR(after_reduced, after_whole, 0.05 * after_whole) << "before " << before;
+}
+
+// Every other key-frame a node (keyframe_graph's `every`): the frames still placed exactly, an edge between
+// two kept key-frames the chain of tracking edges composed, its covariance the first-order propagation
+// computed here from central differences (the shared numerical-Jacobian helper), and a loop moved onto them.
+TEST(WindowGraph, KeyframeGraphOfEveryOtherKeyframeComposesTheChainAndItsCovariance) {
+  NB_REQUIRE_SHARED_DATA();
+  auto gt = relative_to_first(nb::read_kitti_poses(nb::test::shared_data("kitti/poses/07.txt")));
+  gt.resize(400);
+  const int n = static_cast<int>(gt.size());
+  std::vector<nb::WindowEdge> edges;
+  for (int j = 1; j < n; ++j) {
+    const int kf = nb::keyframe_of(j, 4);
+    edges.push_back({kf, kf, j, gt[j].inverse() * gt[kf]});
+  }
+  const nb::posegraph::PoseGraph whole = nb::build_tracking_graph(edges, nb::EdgeNoise{0.05, 0.004}.information());
+  const nb::KeyframeGraph kg = nb::keyframe_graph(whole, 2);
+  ASSERT_EQ(kg.graph.nodes.size(), static_cast<size_t>(((n - 2) / 4 + 1 + 1) / 2));
+  EXPECT_TRUE(kg.graph.nodes.count(8) && !kg.graph.nodes.count(4));
+  EXPECT_EQ(kg.keyframe(4), 0);
+  EXPECT_EQ(kg.keyframe(13), 8);
+  const auto placed = nb::poses_of_all_frames(kg, kg.graph.nodes);
+  ASSERT_EQ(placed.size(), gt.size());
+  for (int k = 0; k < n; ++k) EXPECT_LT((placed[k].matrix() - gt[k].matrix()).norm(), 1e-6) << "frame " << k;
+
+  const nb::posegraph::Edge* e08 = nullptr;
+  for (const auto& e : kg.graph.edges)
+    if (e.from == 0 && e.to == 8) e08 = &e;
+  ASSERT_NE(e08, nullptr);
+  EXPECT_LT((e08->T_from_to.matrix() - (gt[0].inverse() * gt[8]).matrix()).norm(), 1e-9);
+  const nb::Pose T04 = gt[0].inverse() * gt[4], T48 = gt[4].inverse() * gt[8];
+  const auto J = nb::test::numerical_jacobian<12>([&](const Eigen::Matrix<double, 12, 1>& d) {
+    const nb::Vec6 d1 = d.head<6>(), d2 = d.tail<6>();
+    return nb::se3::log(e08->T_from_to.inverse() * T04 * nb::se3::exp(d1) * T48 * nb::se3::exp(d2));
+  });
+  const nb::Mat6 sigma = nb::EdgeNoise{0.05, 0.004}.information().inverse();
+  const nb::Mat6 expected =
+      J.leftCols<6>() * sigma * J.leftCols<6>().transpose() + J.rightCols<6>() * sigma * J.rightCols<6>().transpose();
+  const nb::Mat6 got = e08->information.inverse();
+  EXPECT_LT((got - expected).norm(), 1e-6 * expected.norm()) << got << "\n" << expected;
+  EXPECT_GT((got - 2 * sigma).norm(), 1e-3 * sigma.norm()) << "the rotation's share moves into the translation";
+
+  nb::posegraph::Edge loop;
+  loop.from = 1, loop.to = 390, loop.T_from_to = gt[1].inverse() * gt[390], loop.kind = nb::posegraph::EdgeKind::loop;
+  loop.information = nb::Mat6::Identity();
+  const auto moved = nb::loops_on_keyframes(kg, {{390, {loop}}});
+  ASSERT_EQ(moved.size(), 1u);
+  EXPECT_EQ(moved[0].edges[0].from, 0);
+  EXPECT_EQ(moved[0].edges[0].to, kg.keyframe(390));
+  const nb::Pose expected_loop = gt[0].inverse() * gt[static_cast<size_t>(kg.keyframe(390))];
+  EXPECT_LT((moved[0].edges[0].T_from_to.matrix() - expected_loop.matrix()).norm(), 1e-6);
+  EXPECT_THROW(nb::keyframe_graph(whole, 0), nb::Error);
 }
 
 }  // namespace
