@@ -167,7 +167,9 @@ TEST(WindowGraph, KeyframeGraphSolvesLikeTheWholeTrackingGraph) {
   ASSERT_EQ(moved[0].edges.size(), 1u);
   EXPECT_EQ(moved[0].edges[0].from, 0);
   EXPECT_EQ(moved[0].edges[0].to, 1092);
-  const auto alone = [&](int frame) { return nb::loops_on_keyframes(kg, {{frame, {loop_edge(1, frame)}}})[0].edges[0]; };
+  const auto alone = [&](int frame) {
+    return nb::loops_on_keyframes(kg, {{frame, {loop_edge(1, frame)}}})[0].edges[0];
+  };
   const nb::Pose T_a = alone(1093).T_from_to, T_b = alone(1095).T_from_to, T = moved[0].edges[0].T_from_to;
   EXPECT_GT(nb::se3::log(T_a.inverse() * T_b).norm(), 1e-4) << "the two moved loops should differ (drift)";
   EXPECT_LT((nb::se3::log(T_a.inverse() * T) - nb::se3::log(T.inverse() * T_b)).norm(), 1e-6);
