@@ -23,6 +23,7 @@
 #include <exception>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -233,17 +234,33 @@ class C10dCommunicator : public Communicator {
     if (!missing.empty())
       fail("rank", missing.size() > 1 ? "s " : " ", join(missing), " did not join within ", o.timeout_s,
            " s (rendezvous at ", where, ", world size ", o.world_size, ", see --dist-timeout)");
-    for (int r = 0; r < o.world_size; ++r) {
-      const auto v = store_->get("nb/join/" + std::to_string(r));
-      const std::string theirs(v.begin(), v.end());
-      if (theirs.substr(0, theirs.find(' ')) != std::to_string(o.world_size))
-        fail("rank ", r, " was started with world size ", theirs.substr(0, theirs.find(' ')), ", rank ", o.rank,
-             " with ", o.world_size);
-      if (theirs != mine)
-        fail("rank ", r, "'s resolved config differs from rank ", o.rank, "'s",
-             first_difference(theirs.substr(theirs.find(' ') + 1), fingerprint),
-             ": start every rank with the same config file and --set overrides");
+    std::optional<Error> refused;
+    try {
+      for (int r = 0; r < o.world_size; ++r) {
+        const auto v = store_->get("nb/join/" + std::to_string(r));
+        const std::string theirs(v.begin(), v.end());
+        if (theirs.substr(0, theirs.find(' ')) != std::to_string(o.world_size))
+          fail("rank ", r, " was started with world size ", theirs.substr(0, theirs.find(' ')), ", rank ", o.rank,
+               " with ", o.world_size);
+        if (theirs != mine)
+          fail("rank ", r, "'s resolved config differs from rank ", o.rank, "'s",
+               first_difference(theirs.substr(theirs.find(' ') + 1), fingerprint),
+               ": start every rank with the same config file and --set overrides");
+      }
+    } catch (const Error& e) {
+      refused = e;
     }
+    // No rank leaves before every rank has read every join: rank 0 hosts the store, and leaving first turned the
+    // others' refusal into "Broken pipe". A peer lost here is an error only when nothing was refused.
+    try {
+      store_->set("nb/checked/" + std::to_string(o.rank), bytes("1"));
+      const auto deadline = Clock::now() + millis(std::min(o.timeout_s, 10.0));
+      while (!missing_keys(*store_, "nb/checked/", o.world_size).empty() && Clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    } catch (const std::exception& e) {
+      if (!refused) fail("rank ", o.rank, " lost the rendezvous at ", where, " after the join: ", cause(e));
+    }
+    if (refused) throw *refused;
   }
 
   // " at 'key' (theirs there, mine here)" for the first line of two fingerprints (config_fingerprint's
